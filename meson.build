@@ -1,0 +1,39 @@
+project('qbatch', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 1.0.0',
+  default_options : ['c_std=c17', 'buildtype=release', 'warning_level=2',
+                     'default_library=both', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+# FMAs are written out where the maths wants them; the compiler must not add others, so each
+# backend's rounding is what its source says (and the reference is portable).
+add_project_arguments('-ffp-contract=off', '-D_GNU_SOURCE', language : 'c')
+
+m_dep = cc.find_library('m', required : false)
+thread_dep = dependency('threads')
+omp_dep = dependency('openmp', required : get_option('openmp'))
+
+inc = include_directories('include')
+
+subdir('src')
+
+install_headers('include/qbatch/qbatch.h', subdir : 'qbatch')
+pkg = import('pkgconfig')
+pkg.generate(libqbatch, name : 'qbatch', filebase : 'qbatch',
+  description : 'Batch quaternion SLERP, NLERP and rotation over SoA data (scalar, SSE4.1, AVX2, AVX-512, OpenCL)')
+meson.override_dependency('qbatch', qbatch_dep)
+
+if get_option('tests') or get_option('bench')
+  subdir('tests/support')
+endif
+if get_option('tests')
+  subdir('tests')
+endif
+if get_option('bench')
+  subdir('bench')
+endif
+
+summary({'x86 SIMD backends' : have_simd,
+         'OpenCL backend' : have_opencl,
+         'OpenMP threads' : omp_dep.found()}, section : 'qbatch')

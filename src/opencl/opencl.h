@@ -1,0 +1,15 @@
+/* The OpenCL backend's entry points, as the API layer sees them. */
+#ifndef QBATCH_OPENCL_H
+#define QBATCH_OPENCL_H
+
+#include "../context.h"
+
+/* Non-zero when a usable OpenCL device exists (the probe runs once). */
+int qb_opencl_available(void);
+/* Picks the device, builds the programs, creates the queue: once per context. */
+qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts);
+void qb_opencl_destroy(qb_context *ctx);
+/* Runs op on host arrays. */
+qb_status qb_opencl_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n);
+
+#endif /* QBATCH_OPENCL_H */

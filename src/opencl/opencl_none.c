@@ -1,0 +1,20 @@
+/* Built without OpenCL (-Dopencl=disabled, or no OpenCL headers and loader found). */
+#include "opencl.h"
+
+int qb_opencl_available(void) { return 0; }
+
+qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts)
+{
+    (void)opts;
+    return qb_fail(ctx, QB_ERR_UNSUPPORTED,
+                   "this qbatch was built without OpenCL; install ocl-icd-opencl-dev and "
+                   "opencl-headers (and pocl-opencl-icd for a CPU device) and rebuild");
+}
+
+void qb_opencl_destroy(qb_context *ctx) { (void)ctx; }
+
+qb_status qb_opencl_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
+{
+    (void)op, (void)s, (void)n;
+    return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
+}

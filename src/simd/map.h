@@ -1,0 +1,69 @@
+/*
+ * Loop drivers: turn a per-vector body into a kernel over n elements. The main loop runs
+ * whole vectors; the last n % QB_W elements run the same body on masked loads and stores,
+ * so element i's result does not depend on where it falls, and nothing outside the arrays
+ * is read or written.
+ *
+ * A body is `void body(const vf *in, vf *out)` over the op's streams in order (src/ops.h).
+ */
+#ifndef QBATCH_MAP_H
+#define QBATCH_MAP_H
+
+#include "../ops.h"
+#include "vec.h"
+
+/* All streams SoA (stride 1). */
+#define QB_SOA_KERNEL(name, NIN, NOUT, body)                                                   \
+    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
+    {                                                                                          \
+        size_t i = 0;                                                                          \
+        for (; i + QB_W <= n; i += QB_W) {                                                     \
+            vf in[NIN], out[NOUT];                                                             \
+            _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i); \
+            body(in, out);                                                                     \
+            _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) v_store(s->out[k] + i, out[k]); \
+        }                                                                                      \
+        if (i < n) {                                                                           \
+            vf in[NIN], out[NOUT];                                                             \
+            for (int k = 0; k < NIN; k++) in[k] = v_load_n(s->in[k] + i, n - i);               \
+            body(in, out);                                                                     \
+            for (int k = 0; k < NOUT; k++) v_store_n(s->out[k] + i, out[k], n - i);           \
+        }                                                                                      \
+    }
+
+/* AoS interpolation: q0 (stride 4), q1 (stride 4), t (stride 1) -> out (stride 4). */
+#define QB_AOS_QQT_KERNEL(name, body)                                                          \
+    QB_INLINE void name##_block(const qb_streams *s, size_t i, size_t m)                       \
+    {                                                                                          \
+        vf in[9], out[4];                                                                      \
+        v_load_aos4(s->in[0] + 4 * i, m, &in[0], &in[1], &in[2], &in[3]);                      \
+        v_load_aos4(s->in[1] + 4 * i, m, &in[4], &in[5], &in[6], &in[7]);                      \
+        in[8] = m == QB_W ? v_load(s->in[2] + i) : v_load_n(s->in[2] + i, m);                  \
+        body(in, out);                                                                         \
+        v_store_aos4(s->out[0] + 4 * i, m, out[0], out[1], out[2], out[3]);                    \
+    }                                                                                          \
+    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
+    {                                                                                          \
+        size_t i = 0;                                                                          \
+        for (; i + QB_W <= n; i += QB_W) name##_block(s, i, QB_W);                             \
+        if (i < n) name##_block(s, i, n - i);                                                  \
+    }
+
+/* AoS rotation: q (stride 4), p (stride 3) -> out (stride 3). */
+#define QB_AOS_QP_KERNEL(name, body)                                                           \
+    QB_INLINE void name##_block(const qb_streams *s, size_t i, size_t m)                       \
+    {                                                                                          \
+        vf in[7], out[3];                                                                      \
+        v_load_aos4(s->in[0] + 4 * i, m, &in[0], &in[1], &in[2], &in[3]);                      \
+        v_load_aos3(s->in[1] + 3 * i, m, &in[4], &in[5], &in[6]);                              \
+        body(in, out);                                                                         \
+        v_store_aos3(s->out[0] + 3 * i, m, out[0], out[1], out[2]);                            \
+    }                                                                                          \
+    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
+    {                                                                                          \
+        size_t i = 0;                                                                          \
+        for (; i + QB_W <= n; i += QB_W) name##_block(s, i, QB_W);                             \
+        if (i < n) name##_block(s, i, n - i);                                                  \
+    }
+
+#endif /* QBATCH_MAP_H */

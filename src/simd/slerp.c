@@ -1,0 +1,112 @@
+/*
+ * SIMD slerp, HIGH and FAST, SoA and AoS. Written once against vec.h; compiled per ISA.
+ *
+ * HIGH works from the midpoint frame: with q1 flipped to dot(q0, q1) >= 0, a = q0 + q1 and
+ * b = q1 - q0 are orthogonal, |a| = 2 cos A, |b| = 2 sin A, A = theta / 2 <= pi/4, and
+ *     slerp(q0, q1, t) = cos(phi) a/|a| + sin(phi) b/|b|,   phi = (t - 1/2) theta = u A,
+ * u = 2t - 1. Only well-conditioned pieces are used (docs/accuracy.md has the error budget):
+ *   - A = atan(x): x = |b|/|a| while A <= pi/8; beyond, A = pi/4 + atan(x) with
+ *     x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)), cos(theta) = dot, which avoids the
+ *     cancellation of |b| - |a| (the issue's 2 atan2(|q0 - q1|, |q0 + q1|), conditioned).
+ *   - phi is reduced by k pi/2 before it is rounded, with the rounding error of u = 2t - 1
+ *     and of w pi/4 carried separately (FMA error-free products), so |phi| up to 3 pi/4
+ *     (t in [-1, 2]) costs no accuracy.
+ *   - sin(phi)/|b| is written sinc(phi) u atan(x)/x / |a| near theta = 0, so identical and
+ *     opposite pairs need no special case.
+ * FAST is Eberly's polynomial from the midpoint (src/poly.h): multiplies and adds only.
+ */
+#include <float.h>
+
+#include "map.h"
+#include "trig.h"
+
+/* Flips q1 onto q0's hemisphere: returns |dot| and writes sign(dot) q1 to p. */
+QB_INLINE vf hemisphere(const vf *q0, const vf *q1, vf *p)
+{
+    vf d = v_dot4(q0, q1);
+    vf sg = v_and(d, v_signmask());
+    for (int k = 0; k < 4; k++) p[k] = v_xor(q1[k], sg);
+    return v_xor(d, sg);
+}
+
+QB_INLINE void slerp_high_body(const vf *in, vf *out)
+{
+    const vf *q0 = in;
+    vf p[4], a[4], b[4];
+    vf d = hemisphere(q0, in + 4, p);
+    vf t = in[8];
+    for (int k = 0; k < 4; k++) {
+        a[k] = v_add(q0[k], p[k]);
+        b[k] = v_sub(p[k], q0[k]);
+    }
+    vf one = v_set1(1.0f);
+    vf aa = v_dot4(a, a);
+    vf bb = v_max(v_dot4(b, b), v_set1(FLT_MIN)); /* floor: |b| = 0 must not give 0 * inf */
+    vf ra = v_rsqrt(aa), rb = v_rsqrt(bb);         /* |a| >= sqrt(2) */
+    vf na = v_mul(aa, ra), nb = v_mul(bb, rb);
+
+    /* A = c pi/4 + atan(x), c in {0, 1} */
+    vm big = v_gt(nb, v_mul(v_set1(QB_TAN_PI_8), na));
+    vf sin_theta = v_mul(v_mul(na, nb), v_set1(0.5f));
+    vf x = v_div(v_sel(big, v_xor(d, v_signmask()), nb), v_sel(big, v_add(one, sin_theta), na));
+    vf pa = v_atanc_r(v_mul(x, x));
+    vf atn = v_mul(x, pa);
+    vf c = v_sel(big, one, v_set1(0.0f));
+
+    /* u = 2t - 1 and its rounding error (exact sums: u + 1 is exact where u is not) */
+    vf u = v_fms(v_set1(2.0f), t, one);
+    vf eu = v_sel(v_lt(t, v_set1(0.25f)), v_fms(v_set1(2.0f), t, v_add(u, one)), v_set1(0.0f));
+
+    /* psi = phi - k pi/2 = w pi/4 + u atan(x) + (eu A), w = c u - 2k exact */
+    vf A = v_fma(c, v_set1(QB_PI_4_HI), atn);
+    vf k = v_round(v_mul(v_mul(u, A), v_set1(QB_2_PI)));
+    vf w = v_fms(c, u, v_add(k, k));
+    vf wp = v_mul(w, v_set1(QB_PI_4_HI));
+    vf wpe = v_fms(w, v_set1(QB_PI_4_HI), wp);
+    vf lo = v_fma(eu, A, v_fma(w, v_set1(QB_PI_4_LO), wpe));
+    vf psi = v_add(v_fma(u, atn, wp), lo);
+
+    vf z = v_mul(psi, psi);
+    vf sinc = v_sinc_r(z);
+    vf sp = v_mul(psi, sinc), cp = v_cos_r(z);
+    v_quadrant(k, &cp, &sp);
+
+    /* coefficient of b: sin(phi)/|b|, in sinc form where b may vanish */
+    vm near = v_mand(v_eq(k, v_set1(0.0f)), v_mnot(big));
+    vf cb = v_sel(near, v_mul(v_mul(sinc, v_mul(u, pa)), ra), v_mul(sp, rb));
+    vf ca = v_mul(cp, ra);
+    for (int j = 0; j < 4; j++) out[j] = v_fma(ca, a[j], v_mul(cb, b[j]));
+}
+
+/* f(s, x) = sin(s A) / sin A from x - 1 = cos A - 1, Eberly's nested series (src/poly.h). */
+QB_INLINE vf eberly(vf s, vf xm1)
+{
+    vf s2 = v_mul(s, s), one = v_set1(1.0f);
+    vf acc = v_fma(v_fms(v_set1(QB_EB_U5), s2, v_set1(QB_EB_V5)), xm1, one);
+    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U4), s2, v_set1(QB_EB_V4)), xm1), acc, one);
+    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U3), s2, v_set1(QB_EB_V3)), xm1), acc, one);
+    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U2), s2, v_set1(QB_EB_V2)), xm1), acc, one);
+    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U1), s2, v_set1(QB_EB_V1)), xm1), acc, one);
+    return v_mul(s, acc);
+}
+
+/* slerp = (f(2 - 2t, cos A) q0 + f(2t, cos A) q1) / |q0 + q1| */
+QB_INLINE void slerp_fast_body(const vf *in, vf *out)
+{
+    const vf *q0 = in;
+    vf p[4], a[4];
+    hemisphere(q0, in + 4, p);
+    for (int k = 0; k < 4; k++) a[k] = v_add(q0[k], p[k]);
+    vf aa = v_dot4(a, a);
+    vf ra = v_rsqrt(aa);
+    vf xm1 = v_fms(v_mul(aa, ra), v_set1(0.5f), v_set1(1.0f));
+    vf s1 = v_add(in[8], in[8]);
+    vf c0 = v_mul(eberly(v_sub(v_set1(2.0f), s1), xm1), ra);
+    vf c1 = v_mul(eberly(s1, xm1), ra);
+    for (int j = 0; j < 4; j++) out[j] = v_fma(c0, q0[j], v_mul(c1, p[j]));
+}
+
+QB_SOA_KERNEL(slerp_high, 9, 4, slerp_high_body)
+QB_SOA_KERNEL(slerp_fast, 9, 4, slerp_fast_body)
+QB_AOS_QQT_KERNEL(slerp_aos_high, slerp_high_body)
+QB_AOS_QQT_KERNEL(slerp_aos_fast, slerp_fast_body)

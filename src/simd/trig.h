@@ -1,0 +1,58 @@
+/*
+ * Small trigonometric building blocks for the kernels, branch-free.
+ * Polynomials are those of src/poly.h (fit errors there); float evaluation adds ~1 ulp.
+ */
+#ifndef QBATCH_TRIG_H
+#define QBATCH_TRIG_H
+
+#include "../poly.h"
+#include "vec.h"
+
+/* sin(x)/x and cos(x) for |x| <= pi/4 (a little beyond is fine), from z = x^2. */
+QB_INLINE vf v_sinc_r(vf z) { return v_poly3(z, QB_SIN_C3, QB_SIN_C2, QB_SIN_C1, 1.0f); }
+QB_INLINE vf v_cos_r(vf z) { return v_poly4(z, QB_COS_C4, QB_COS_C3, QB_COS_C2, QB_COS_C1, 1.0f); }
+/* atan(x)/x for |x| <= tan(pi/8), from z = x^2. */
+QB_INLINE vf v_atanc_r(vf z)
+{
+    return v_poly5(z, QB_ATAN_C5, QB_ATAN_C4, QB_ATAN_C3, QB_ATAN_C2, QB_ATAN_C1, 1.0f);
+}
+
+/*
+ * (c, s) = (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, for integer-valued k of
+ * any sign: k = 2h + r with r in {-1, 0, 1}; the r quarter turn maps (c, s) to (-r s, r c),
+ * and an odd h (a half turn) negates both.
+ */
+QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
+{
+    vf h = v_round(v_mul(k, v_set1(0.5f)));
+    vf r = v_fnma(v_set1(2.0f), h, k);
+    vm odd = v_mnot(v_eq(r, v_set1(0.0f)));
+    vf c1 = v_sel(odd, v_mul(v_xor(r, v_signmask()), *s), *c);
+    vf s1 = v_sel(odd, v_mul(r, *c), *s);
+    vf hh = v_mul(h, v_set1(0.5f));
+    vm half = v_mnot(v_eq(hh, v_round(hh)));
+    vf flip = v_sel(half, v_signmask(), v_set1(0.0f));
+    *c = v_xor(c1, flip);
+    *s = v_xor(s1, flip);
+}
+
+/* Cody-Waite split of pi/2: the first two parts have few bits, so k * part is exact for
+ * |k| < 8192 even without FMA (x86 SSE4.1). */
+#define QB_PI_2_A 1.5703125f
+#define QB_PI_2_B 4.837512969970703125e-4f
+#define QB_PI_2_C 7.5497901e-08f
+
+/* (sin x, cos x) for |x| < 12867 to ~1.5 ulp: x = k pi/2 + psi, |psi| <= pi/4. */
+QB_INLINE void v_sincos(vf x, vf *s, vf *c)
+{
+    vf k = v_round(v_mul(x, v_set1(QB_2_PI)));
+    vf p = v_fnma(k, v_set1(QB_PI_2_A), x);
+    p = v_fnma(k, v_set1(QB_PI_2_B), p);
+    p = v_fnma(k, v_set1(QB_PI_2_C), p);
+    vf z = v_mul(p, p);
+    *s = v_mul(p, v_sinc_r(z));
+    *c = v_cos_r(z);
+    v_quadrant(k, c, s);
+}
+
+#endif /* QBATCH_TRIG_H */

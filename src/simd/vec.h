@@ -1,0 +1,53 @@
+/*
+ * The thin vector layer the SIMD kernels are written against. Each kernel source in this
+ * folder is compiled once per ISA, with that ISA's flags and QB_ISA_<NAME> defined (see
+ * src/meson.build); this header picks the matching layer and names the kernels after it.
+ *
+ * Each layer provides the same small set (vf: float vector of QB_W lanes, vm: lane mask):
+ *   v_set1 v_load v_store v_load_n v_store_n (masked tail: lanes [0, n) only)
+ *   v_add v_sub v_mul v_div v_fma (ab+c) v_fms (ab-c) v_fnma (c-ab) v_sqrt v_rsqrt v_rcp
+ *   v_min v_max v_round v_and v_xor v_signmask
+ *   v_lt v_gt v_eq v_mand v_mor v_mnot v_sel (m ? a : b)
+ *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)
+ * To add an ISA: write vec_<isa>.h with these, add a branch below and a line to the ISA
+ * list in src/meson.build, a table entry in src/dispatch.c and a backend enum value.
+ */
+#ifndef QBATCH_VEC_H
+#define QBATCH_VEC_H
+
+#if defined(QB_ISA_AVX512)
+#include "vec_avx512.h"
+#define QB_FN(name) qb_##name##_avx512
+#define QB_TABLE qb_table_avx512
+#elif defined(QB_ISA_AVX2)
+#include "vec_avx2.h"
+#define QB_FN(name) qb_##name##_avx2
+#define QB_TABLE qb_table_avx2
+#elif defined(QB_ISA_SSE41)
+#include "vec_sse41.h"
+#define QB_FN(name) qb_##name##_sse41
+#define QB_TABLE qb_table_sse41
+#else
+#error "compile src/simd/ with one of QB_ISA_AVX512, QB_ISA_AVX2, QB_ISA_SSE41"
+#endif
+
+/* Horner evaluation c0 + z (c1 + z (c2 + ...)), highest coefficient first in the call. */
+QB_INLINE vf v_poly3(vf z, float c3, float c2, float c1, float c0)
+{
+    return v_fma(v_fma(v_fma(v_set1(c3), z, v_set1(c2)), z, v_set1(c1)), z, v_set1(c0));
+}
+QB_INLINE vf v_poly4(vf z, float c4, float c3, float c2, float c1, float c0)
+{
+    return v_fma(v_poly3(z, c4, c3, c2, c1), z, v_set1(c0));
+}
+QB_INLINE vf v_poly5(vf z, float c5, float c4, float c3, float c2, float c1, float c0)
+{
+    return v_fma(v_poly4(z, c5, c4, c3, c2, c1), z, v_set1(c0));
+}
+/* a . b over four components */
+QB_INLINE vf v_dot4(const vf *a, const vf *b)
+{
+    return v_fma(a[0], b[0], v_fma(a[1], b[1], v_fma(a[2], b[2], v_mul(a[3], b[3]))));
+}
+
+#endif /* QBATCH_VEC_H */

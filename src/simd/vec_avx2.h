@@ -1,0 +1,115 @@
+/* Vector layer, AVX2 + FMA: 8 float lanes, masks as all-ones lanes. */
+#ifndef QBATCH_VEC_AVX2_H
+#define QBATCH_VEC_AVX2_H
+
+#include <immintrin.h>
+#include <stddef.h>
+
+#define QB_W 8
+typedef __m256 vf;
+typedef __m256 vm;
+
+#define QB_INLINE static inline __attribute__((always_inline))
+
+QB_INLINE vf v_set1(float a) { return _mm256_set1_ps(a); }
+QB_INLINE vf v_load(const float *p) { return _mm256_loadu_ps(p); }
+QB_INLINE void v_store(float *p, vf a) { _mm256_storeu_ps(p, a); }
+/* lane mask for the first n lanes: vmaskmovps never touches memory of masked-out lanes */
+QB_INLINE __m256i v_lanes_(size_t n)
+{
+    return _mm256_cmpgt_epi32(_mm256_set1_epi32((int)n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+QB_INLINE vf v_load_n(const float *p, size_t n) { return _mm256_maskload_ps(p, v_lanes_(n)); }
+QB_INLINE void v_store_n(float *p, vf a, size_t n) { _mm256_maskstore_ps(p, v_lanes_(n), a); }
+
+QB_INLINE vf v_add(vf a, vf b) { return _mm256_add_ps(a, b); }
+QB_INLINE vf v_sub(vf a, vf b) { return _mm256_sub_ps(a, b); }
+QB_INLINE vf v_mul(vf a, vf b) { return _mm256_mul_ps(a, b); }
+QB_INLINE vf v_div(vf a, vf b) { return _mm256_div_ps(a, b); }
+QB_INLINE vf v_fma(vf a, vf b, vf c) { return _mm256_fmadd_ps(a, b, c); }
+QB_INLINE vf v_fms(vf a, vf b, vf c) { return _mm256_fmsub_ps(a, b, c); }
+QB_INLINE vf v_fnma(vf a, vf b, vf c) { return _mm256_fnmadd_ps(a, b, c); }
+QB_INLINE vf v_sqrt(vf a) { return _mm256_sqrt_ps(a); }
+QB_INLINE vf v_min(vf a, vf b) { return _mm256_min_ps(a, b); }
+QB_INLINE vf v_max(vf a, vf b) { return _mm256_max_ps(a, b); }
+QB_INLINE vf v_round(vf a) { return _mm256_round_ps(a, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC); }
+QB_INLINE vf v_and(vf a, vf b) { return _mm256_and_ps(a, b); }
+QB_INLINE vf v_xor(vf a, vf b) { return _mm256_xor_ps(a, b); }
+QB_INLINE vf v_signmask(void) { return _mm256_castsi256_ps(_mm256_set1_epi32((int)0x80000000u)); }
+
+/* 1/sqrt(a): the 12-bit estimate and one Newton step gives ~23 bits; sqrt and divide give
+ * the correctly rounded parts instead, so the result is within about 1 ulp. */
+QB_INLINE vf v_rsqrt(vf a) { return _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(a)); }
+QB_INLINE vf v_rcp(vf a) { return _mm256_div_ps(_mm256_set1_ps(1.0f), a); }
+
+QB_INLINE vm v_lt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+QB_INLINE vm v_gt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+QB_INLINE vm v_eq(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
+QB_INLINE vm v_mand(vm a, vm b) { return _mm256_and_ps(a, b); }
+QB_INLINE vm v_mor(vm a, vm b) { return _mm256_or_ps(a, b); }
+QB_INLINE vm v_mnot(vm a) { return _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1))); }
+QB_INLINE vf v_sel(vm m, vf a, vf b) { return _mm256_blendv_ps(b, a, m); }
+
+/* partial loads for the AoS helpers: k floats of register j of an AoS block */
+QB_INLINE vf v_load_k_(const float *p, size_t k) { return k >= QB_W ? v_load(p) : v_load_n(p, k); }
+QB_INLINE void v_store_k_(float *p, vf a, size_t k)
+{
+    if (k >= QB_W) v_store(p, a);
+    else if (k) v_store_n(p, a, k);
+}
+#define QB_AOS_K_(n, s, j) ((n) * (s) > (size_t)(j) * QB_W ? (n) * (s) - (size_t)(j) * QB_W : 0)
+
+/* Deinterleave n <= 8 quaternions: 128-bit halves regrouped so a 4x4 transpose per half
+ * yields elements in order. */
+QB_INLINE void v_load_aos4(const float *p, size_t n, vf *x, vf *y, vf *z, vf *w)
+{
+    vf l0 = v_load_k_(p, QB_AOS_K_(n, 4, 0)), l1 = v_load_k_(p + 8, QB_AOS_K_(n, 4, 1));
+    vf l2 = v_load_k_(p + 16, QB_AOS_K_(n, 4, 2)), l3 = v_load_k_(p + 24, QB_AOS_K_(n, 4, 3));
+    vf r0 = _mm256_permute2f128_ps(l0, l2, 0x20), r1 = _mm256_permute2f128_ps(l0, l2, 0x31);
+    vf r2 = _mm256_permute2f128_ps(l1, l3, 0x20), r3 = _mm256_permute2f128_ps(l1, l3, 0x31);
+    vf t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+    vf t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+    *x = _mm256_shuffle_ps(t0, t2, 0x44);
+    *y = _mm256_shuffle_ps(t0, t2, 0xEE);
+    *z = _mm256_shuffle_ps(t1, t3, 0x44);
+    *w = _mm256_shuffle_ps(t1, t3, 0xEE);
+}
+
+QB_INLINE void v_store_aos4(float *p, size_t n, vf x, vf y, vf z, vf w)
+{
+    vf t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);
+    vf t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
+    vf r0 = _mm256_shuffle_ps(t0, t2, 0x44), r1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+    vf r2 = _mm256_shuffle_ps(t1, t3, 0x44), r3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+    v_store_k_(p, _mm256_permute2f128_ps(r0, r1, 0x20), QB_AOS_K_(n, 4, 0));
+    v_store_k_(p + 8, _mm256_permute2f128_ps(r2, r3, 0x20), QB_AOS_K_(n, 4, 1));
+    v_store_k_(p + 16, _mm256_permute2f128_ps(r0, r1, 0x31), QB_AOS_K_(n, 4, 2));
+    v_store_k_(p + 24, _mm256_permute2f128_ps(r2, r3, 0x31), QB_AOS_K_(n, 4, 3));
+}
+
+/* Deinterleave n <= 8 points. Component c of point e sits at float 3e + c: the lanes each
+ * register holds of one component are disjoint, so two blends collect a component and one
+ * lane permutation (an involution) puts it in order. */
+QB_INLINE void v_load_aos3(const float *p, size_t n, vf *x, vf *y, vf *z)
+{
+    vf l0 = v_load_k_(p, QB_AOS_K_(n, 3, 0)), l1 = v_load_k_(p + 8, QB_AOS_K_(n, 3, 1));
+    vf l2 = v_load_k_(p + 16, QB_AOS_K_(n, 3, 2));
+    vf bx = _mm256_blend_ps(_mm256_blend_ps(l0, l1, 0x92), l2, 0x24);
+    vf by = _mm256_blend_ps(_mm256_blend_ps(l0, l1, 0x24), l2, 0x49);
+    vf bz = _mm256_blend_ps(_mm256_blend_ps(l0, l1, 0x49), l2, 0x92);
+    *x = _mm256_permutevar8x32_ps(bx, _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+    *y = _mm256_permutevar8x32_ps(by, _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+    *z = _mm256_permutevar8x32_ps(bz, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+}
+
+QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
+{
+    vf bx = _mm256_permutevar8x32_ps(x, _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+    vf by = _mm256_permutevar8x32_ps(y, _mm256_setr_epi32(5, 0, 3, 6, 1, 4, 7, 2));
+    vf bz = _mm256_permutevar8x32_ps(z, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+    v_store_k_(p, _mm256_blend_ps(_mm256_blend_ps(bx, by, 0x92), bz, 0x24), QB_AOS_K_(n, 3, 0));
+    v_store_k_(p + 8, _mm256_blend_ps(_mm256_blend_ps(bx, by, 0x24), bz, 0x49), QB_AOS_K_(n, 3, 1));
+    v_store_k_(p + 16, _mm256_blend_ps(_mm256_blend_ps(bx, by, 0x49), bz, 0x92), QB_AOS_K_(n, 3, 2));
+}
+
+#endif /* QBATCH_VEC_AVX2_H */

@@ -1,0 +1,155 @@
+/* Vector layer, AVX-512 (F, VL, DQ, BW): 16 float lanes, masks in k registers. */
+#ifndef QBATCH_VEC_AVX512_H
+#define QBATCH_VEC_AVX512_H
+
+#include <immintrin.h>
+#include <stddef.h>
+
+#define QB_W 16
+typedef __m512 vf;
+typedef __mmask16 vm;
+
+#define QB_INLINE static inline __attribute__((always_inline))
+
+QB_INLINE vf v_set1(float a) { return _mm512_set1_ps(a); }
+QB_INLINE vf v_load(const float *p) { return _mm512_loadu_ps(p); }
+QB_INLINE void v_store(float *p, vf a) { _mm512_storeu_ps(p, a); }
+/* Lanes [0, n) from p, the rest zero; n < QB_W. Masked lanes are never touched. */
+QB_INLINE vf v_load_n(const float *p, size_t n)
+{
+    return _mm512_maskz_loadu_ps((__mmask16)((1u << n) - 1u), p);
+}
+QB_INLINE void v_store_n(float *p, vf a, size_t n)
+{
+    _mm512_mask_storeu_ps(p, (__mmask16)((1u << n) - 1u), a);
+}
+
+QB_INLINE vf v_add(vf a, vf b) { return _mm512_add_ps(a, b); }
+QB_INLINE vf v_sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
+QB_INLINE vf v_mul(vf a, vf b) { return _mm512_mul_ps(a, b); }
+QB_INLINE vf v_div(vf a, vf b) { return _mm512_div_ps(a, b); }
+QB_INLINE vf v_fma(vf a, vf b, vf c) { return _mm512_fmadd_ps(a, b, c); }  /* a b + c */
+QB_INLINE vf v_fms(vf a, vf b, vf c) { return _mm512_fmsub_ps(a, b, c); }  /* a b - c */
+QB_INLINE vf v_fnma(vf a, vf b, vf c) { return _mm512_fnmadd_ps(a, b, c); } /* c - a b */
+QB_INLINE vf v_sqrt(vf a) { return _mm512_sqrt_ps(a); }
+QB_INLINE vf v_min(vf a, vf b) { return _mm512_min_ps(a, b); }
+QB_INLINE vf v_max(vf a, vf b) { return _mm512_max_ps(a, b); }
+QB_INLINE vf v_round(vf a) { return _mm512_roundscale_ps(a, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC); }
+QB_INLINE vf v_and(vf a, vf b) { return _mm512_and_ps(a, b); }
+QB_INLINE vf v_xor(vf a, vf b) { return _mm512_xor_ps(a, b); }
+QB_INLINE vf v_signmask(void) { return _mm512_castsi512_ps(_mm512_set1_epi32((int)0x80000000u)); }
+
+/* 1/sqrt(a) to about 1 ulp: the 14-bit estimate and one Newton step
+ * y' = y (3 - a y^2) / 2, written y + y (1 - a y^2) / 2 to keep the correction small. */
+QB_INLINE vf v_rsqrt(vf a)
+{
+    vf y = _mm512_rsqrt14_ps(a);
+    vf e = v_fnma(v_mul(a, y), y, v_set1(1.0f));
+    return v_fma(v_mul(y, v_set1(0.5f)), e, y);
+}
+/* 1/a to about 1 ulp: 14-bit estimate and one Newton step y' = y + y (1 - a y). */
+QB_INLINE vf v_rcp(vf a)
+{
+    vf y = _mm512_rcp14_ps(a);
+    return v_fma(y, v_fnma(a, y, v_set1(1.0f)), y);
+}
+
+QB_INLINE vm v_lt(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+QB_INLINE vm v_gt(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
+QB_INLINE vm v_eq(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
+QB_INLINE vm v_mand(vm a, vm b) { return (vm)(a & b); }
+QB_INLINE vm v_mor(vm a, vm b) { return (vm)(a | b); }
+QB_INLINE vm v_mnot(vm a) { return (vm)~a; }
+/* m ? a : b, lane by lane */
+QB_INLINE vf v_sel(vm m, vf a, vf b) { return _mm512_mask_blend_ps(m, b, a); }
+
+/* Deinterleave n <= 16 quaternions (x, y, z, w each) from p into four vectors. */
+QB_INLINE void v_load_aos4(const float *p, size_t n, vf *x, vf *y, vf *z, vf *w)
+{
+    vf r[4];
+    for (int j = 0; j < 4; j++) {
+        size_t k = n * 4 > (size_t)j * 16 ? n * 4 - (size_t)j * 16 : 0;
+        r[j] = k >= 16 ? v_load(p + 16 * j) : v_load_n(p + 16 * j, k);
+    }
+    /* r[j] holds quaternions 4j..4j+3; gather lane c of each quaternion */
+    const __m512i i0 = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
+    const __m512i i1 = _mm512_setr_epi32(2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31);
+    vf a0 = _mm512_permutex2var_ps(r[0], i0, r[1]); /* x0..7 | y0..7 */
+    vf a1 = _mm512_permutex2var_ps(r[0], i1, r[1]); /* z0..7 | w0..7 */
+    vf b0 = _mm512_permutex2var_ps(r[2], i0, r[3]); /* x8..15 | y8..15 */
+    vf b1 = _mm512_permutex2var_ps(r[2], i1, r[3]);
+    const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23);
+    const __m512i hi = _mm512_setr_epi32(8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31);
+    *x = _mm512_permutex2var_ps(a0, lo, b0);
+    *y = _mm512_permutex2var_ps(a0, hi, b0);
+    *z = _mm512_permutex2var_ps(a1, lo, b1);
+    *w = _mm512_permutex2var_ps(a1, hi, b1);
+}
+
+/* Interleave four vectors back into n <= 16 quaternions at p. */
+QB_INLINE void v_store_aos4(float *p, size_t n, vf x, vf y, vf z, vf w)
+{
+    const __m512i lo = _mm512_setr_epi32(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+    const __m512i hi = _mm512_setr_epi32(8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
+    vf xy0 = _mm512_permutex2var_ps(x, lo, y), xy1 = _mm512_permutex2var_ps(x, hi, y);
+    vf zw0 = _mm512_permutex2var_ps(z, lo, w), zw1 = _mm512_permutex2var_ps(z, hi, w);
+    /* xy0 = x0 y0 x1 y1 .. x7 y7; interleave pairs (64-bit lanes) with zw */
+    const __m512i plo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11);
+    const __m512i phi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
+    __m512d r[4];
+    r[0] = _mm512_permutex2var_pd(_mm512_castps_pd(xy0), plo, _mm512_castps_pd(zw0));
+    r[1] = _mm512_permutex2var_pd(_mm512_castps_pd(xy0), phi, _mm512_castps_pd(zw0));
+    r[2] = _mm512_permutex2var_pd(_mm512_castps_pd(xy1), plo, _mm512_castps_pd(zw1));
+    r[3] = _mm512_permutex2var_pd(_mm512_castps_pd(xy1), phi, _mm512_castps_pd(zw1));
+    for (int j = 0; j < 4; j++) {
+        size_t k = n * 4 > (size_t)j * 16 ? n * 4 - (size_t)j * 16 : 0;
+        if (k >= 16) v_store(p + 16 * j, _mm512_castpd_ps(r[j]));
+        else if (k) v_store_n(p + 16 * j, _mm512_castpd_ps(r[j]), k);
+    }
+}
+
+/* Deinterleave n <= 16 points (x, y, z each) from p. */
+QB_INLINE void v_load_aos3(const float *p, size_t n, vf *x, vf *y, vf *z)
+{
+    vf r[3];
+    for (int j = 0; j < 3; j++) {
+        size_t k = n * 3 > (size_t)j * 16 ? n * 3 - (size_t)j * 16 : 0;
+        r[j] = k >= 16 ? v_load(p + 16 * j) : v_load_n(p + 16 * j, k);
+    }
+    /* element e of component c sits at float 3e + c of the 48 */
+    const __m512i ix01 = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0);
+    const __m512i iy01 = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 25, 28, 31, 0, 0, 0, 0, 0);
+    const __m512i iz01 = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0);
+    vf tx = _mm512_permutex2var_ps(r[0], ix01, r[1]); /* lanes 0..10 valid */
+    vf ty = _mm512_permutex2var_ps(r[0], iy01, r[1]); /* lanes 0..10 valid */
+    vf tz = _mm512_permutex2var_ps(r[0], iz01, r[1]); /* lanes 0..9 valid */
+    const __m512i jx = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 17, 20, 23, 26, 29);
+    const __m512i jy = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30);
+    const __m512i jz = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31);
+    *x = _mm512_permutex2var_ps(tx, jx, r[2]);
+    *y = _mm512_permutex2var_ps(ty, jy, r[2]);
+    *z = _mm512_permutex2var_ps(tz, jz, r[2]);
+}
+
+/* Interleave three vectors back into n <= 16 points at p. */
+QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
+{
+    /* output float f = 3e + c; r0 covers f 0..15, r1 16..31, r2 32..47 */
+    const __m512i a0 = _mm512_setr_epi32(0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5);
+    const __m512i b0 = _mm512_setr_epi32(0, 1, 16, 3, 4, 17, 6, 7, 18, 9, 10, 19, 12, 13, 20, 15);
+    const __m512i a1 = _mm512_setr_epi32(21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26);
+    const __m512i b1 = _mm512_setr_epi32(0, 21, 2, 3, 22, 5, 6, 23, 8, 9, 24, 11, 12, 25, 14, 15);
+    const __m512i a2 = _mm512_setr_epi32(0, 11, 27, 0, 12, 28, 0, 13, 29, 0, 14, 30, 0, 15, 31, 0);
+    const __m512i b2 = _mm512_setr_epi32(26, 1, 2, 27, 4, 5, 28, 7, 8, 29, 10, 11, 30, 13, 14, 31);
+    vf r[3];
+    r[0] = _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, a0, y), b0, z);
+    r[1] = _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, a1, y), b1, z);
+    r[2] = _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, a2, y), b2, z);
+    for (int j = 0; j < 3; j++) {
+        size_t k = n * 3 > (size_t)j * 16 ? n * 3 - (size_t)j * 16 : 0;
+        if (k >= 16) v_store(p + 16 * j, r[j]);
+        else if (k) v_store_n(p + 16 * j, r[j], k);
+    }
+}
+
+#endif /* QBATCH_VEC_AVX512_H */

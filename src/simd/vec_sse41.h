@@ -1,0 +1,105 @@
+/* Vector layer, SSE4.1: 4 float lanes, masks as all-ones lanes, no FMA (v_fma rounds twice). */
+#ifndef QBATCH_VEC_SSE41_H
+#define QBATCH_VEC_SSE41_H
+
+#include <smmintrin.h>
+#include <stddef.h>
+#include <string.h>
+
+#define QB_W 4
+typedef __m128 vf;
+typedef __m128 vm;
+
+#define QB_INLINE static inline __attribute__((always_inline))
+
+QB_INLINE vf v_set1(float a) { return _mm_set1_ps(a); }
+QB_INLINE vf v_load(const float *p) { return _mm_loadu_ps(p); }
+QB_INLINE void v_store(float *p, vf a) { _mm_storeu_ps(p, a); }
+/* SSE has no masked load: go through a small buffer, touching only p[0, n). */
+QB_INLINE vf v_load_n(const float *p, size_t n)
+{
+    float b[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    memcpy(b, p, n * sizeof(float));
+    return _mm_loadu_ps(b);
+}
+QB_INLINE void v_store_n(float *p, vf a, size_t n)
+{
+    float b[4];
+    _mm_storeu_ps(b, a);
+    memcpy(p, b, n * sizeof(float));
+}
+
+QB_INLINE vf v_add(vf a, vf b) { return _mm_add_ps(a, b); }
+QB_INLINE vf v_sub(vf a, vf b) { return _mm_sub_ps(a, b); }
+QB_INLINE vf v_mul(vf a, vf b) { return _mm_mul_ps(a, b); }
+QB_INLINE vf v_div(vf a, vf b) { return _mm_div_ps(a, b); }
+QB_INLINE vf v_fma(vf a, vf b, vf c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
+QB_INLINE vf v_fms(vf a, vf b, vf c) { return _mm_sub_ps(_mm_mul_ps(a, b), c); }
+QB_INLINE vf v_fnma(vf a, vf b, vf c) { return _mm_sub_ps(c, _mm_mul_ps(a, b)); }
+QB_INLINE vf v_sqrt(vf a) { return _mm_sqrt_ps(a); }
+QB_INLINE vf v_min(vf a, vf b) { return _mm_min_ps(a, b); }
+QB_INLINE vf v_max(vf a, vf b) { return _mm_max_ps(a, b); }
+QB_INLINE vf v_round(vf a) { return _mm_round_ps(a, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC); }
+QB_INLINE vf v_and(vf a, vf b) { return _mm_and_ps(a, b); }
+QB_INLINE vf v_xor(vf a, vf b) { return _mm_xor_ps(a, b); }
+QB_INLINE vf v_signmask(void) { return _mm_castsi128_ps(_mm_set1_epi32((int)0x80000000u)); }
+QB_INLINE vf v_rsqrt(vf a) { return _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(a)); }
+QB_INLINE vf v_rcp(vf a) { return _mm_div_ps(_mm_set1_ps(1.0f), a); }
+
+QB_INLINE vm v_lt(vf a, vf b) { return _mm_cmplt_ps(a, b); }
+QB_INLINE vm v_gt(vf a, vf b) { return _mm_cmpgt_ps(a, b); }
+QB_INLINE vm v_eq(vf a, vf b) { return _mm_cmpeq_ps(a, b); }
+QB_INLINE vm v_mand(vm a, vm b) { return _mm_and_ps(a, b); }
+QB_INLINE vm v_mor(vm a, vm b) { return _mm_or_ps(a, b); }
+QB_INLINE vm v_mnot(vm a) { return _mm_xor_ps(a, _mm_castsi128_ps(_mm_set1_epi32(-1))); }
+QB_INLINE vf v_sel(vm m, vf a, vf b) { return _mm_blendv_ps(b, a, m); }
+
+QB_INLINE vf v_load_k_(const float *p, size_t k) { return k >= QB_W ? v_load(p) : v_load_n(p, k); }
+QB_INLINE void v_store_k_(float *p, vf a, size_t k)
+{
+    if (k >= QB_W) v_store(p, a);
+    else if (k) v_store_n(p, a, k);
+}
+#define QB_AOS_K_(n, s, j) ((n) * (s) > (size_t)(j) * QB_W ? (n) * (s) - (size_t)(j) * QB_W : 0)
+
+QB_INLINE void v_load_aos4(const float *p, size_t n, vf *x, vf *y, vf *z, vf *w)
+{
+    vf r0 = v_load_k_(p, QB_AOS_K_(n, 4, 0)), r1 = v_load_k_(p + 4, QB_AOS_K_(n, 4, 1));
+    vf r2 = v_load_k_(p + 8, QB_AOS_K_(n, 4, 2)), r3 = v_load_k_(p + 12, QB_AOS_K_(n, 4, 3));
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    *x = r0, *y = r1, *z = r2, *w = r3;
+}
+
+QB_INLINE void v_store_aos4(float *p, size_t n, vf x, vf y, vf z, vf w)
+{
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    v_store_k_(p, x, QB_AOS_K_(n, 4, 0));
+    v_store_k_(p + 4, y, QB_AOS_K_(n, 4, 1));
+    v_store_k_(p + 8, z, QB_AOS_K_(n, 4, 2));
+    v_store_k_(p + 12, w, QB_AOS_K_(n, 4, 3));
+}
+
+/* Points: as in vec_avx2.h, two blends per component and one lane involution. */
+QB_INLINE void v_load_aos3(const float *p, size_t n, vf *x, vf *y, vf *z)
+{
+    vf l0 = v_load_k_(p, QB_AOS_K_(n, 3, 0)), l1 = v_load_k_(p + 4, QB_AOS_K_(n, 3, 1));
+    vf l2 = v_load_k_(p + 8, QB_AOS_K_(n, 3, 2));
+    vf bx = _mm_blend_ps(_mm_blend_ps(l0, l1, 0x4), l2, 0x2);
+    vf by = _mm_blend_ps(_mm_blend_ps(l0, l1, 0x9), l2, 0x4);
+    vf bz = _mm_blend_ps(_mm_blend_ps(l0, l1, 0x2), l2, 0x9);
+    *x = _mm_shuffle_ps(bx, bx, _MM_SHUFFLE(1, 2, 3, 0));
+    *y = _mm_shuffle_ps(by, by, _MM_SHUFFLE(2, 3, 0, 1));
+    *z = _mm_shuffle_ps(bz, bz, _MM_SHUFFLE(3, 0, 1, 2));
+}
+
+QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
+{
+    vf bx = _mm_shuffle_ps(x, x, _MM_SHUFFLE(1, 2, 3, 0));
+    vf by = _mm_shuffle_ps(y, y, _MM_SHUFFLE(2, 3, 0, 1));
+    vf bz = _mm_shuffle_ps(z, z, _MM_SHUFFLE(3, 0, 1, 2));
+    v_store_k_(p, _mm_blend_ps(_mm_blend_ps(bx, by, 0x2), bz, 0x4), QB_AOS_K_(n, 3, 0));
+    v_store_k_(p + 4, _mm_blend_ps(_mm_blend_ps(bx, by, 0x9), bz, 0x2), QB_AOS_K_(n, 3, 1));
+    v_store_k_(p + 8, _mm_blend_ps(_mm_blend_ps(bx, by, 0x4), bz, 0x9), QB_AOS_K_(n, 3, 2));
+}
+
+#endif /* QBATCH_VEC_SSE41_H */
