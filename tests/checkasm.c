@@ -199,7 +199,8 @@ static int bench(pair *pairs, int np)
         if (qb_context_create(&o, &c) != QB_OK) continue;
         qbt_buffers b;
         if (qbt_alloc(&b, p->op, n, 0)) return 1;
-        qbt_fill_mixed(&b, 0, 1);
+        if (getenv("QBT_CLASS")) qbt_fill(&b, atoi(getenv("QBT_CLASS")), 0, 1);
+        else qbt_fill_mixed(&b, 0, 1);
         double r[15];
         int reps = 1;
         for (;;) { /* calibrate to >= 2 ms a run */

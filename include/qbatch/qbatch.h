@@ -199,6 +199,37 @@ QB_API qb_status qb_axis_angle_to_quat(qb_context *ctx, qb_const_vec3_soa axis, 
 QB_API qb_status qb_quat_normalize(qb_context *ctx, qb_const_quat_soa q, qb_quat_soa out, size_t n);
 
 /* ------------------------------------------------------------------------------------------ */
+/* OpenCL devices and timings (no OpenCL headers needed; cl_mem interop: qbatch_opencl.h)       */
+
+typedef struct {
+    int platform, device;       /* indices, as accepted by qb_options.opencl_platform/_device */
+    char platform_name[128];
+    char device_name[128];
+    char device_type[16];       /* "CPU", "GPU", "ACCELERATOR", "OTHER" */
+    char version[64];           /* CL_DEVICE_VERSION */
+    int compute_units;
+    int preferred_float_width;  /* CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT */
+    size_t global_mem_bytes;
+    int host_unified_memory;    /* shares host memory: host arrays are used without copies */
+} qb_opencl_device_desc;
+
+/* Number of OpenCL devices over all platforms (0 without OpenCL or without devices). */
+QB_API int qb_opencl_device_count(void);
+/* Description of device `index` in [0, qb_opencl_device_count()). */
+QB_API qb_status qb_opencl_device_info(int index, qb_opencl_device_desc *out);
+
+typedef struct {
+    double build_seconds;       /* program build at qb_context_create */
+    int build_cached;           /* non-zero when the build came from PoCL's kernel cache */
+    double last_kernel_seconds; /* last call: kernel time from profiling events */
+    double last_total_seconds;  /* last call: end to end (mapping or copies included) */
+    char device_name[128];
+} qb_opencl_stats;
+
+/* Timings of an OPENCL context; QB_ERR_UNSUPPORTED for other backends. */
+QB_API qb_status qb_context_opencl_stats(const qb_context *ctx, qb_opencl_stats *out);
+
+/* ------------------------------------------------------------------------------------------ */
 /* Memory                                                                                       */
 
 /* 64-byte aligned allocation (a cache line, and one AVX-512 register). NULL on failure. */

@@ -18,3 +18,17 @@ qb_status qb_opencl_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n
     (void)op, (void)s, (void)n;
     return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
 }
+
+int qb_opencl_device_count(void) { return 0; }
+
+qb_status qb_opencl_device_info(int index, qb_opencl_device_desc *out)
+{
+    (void)out;
+    return qb_fail(NULL, QB_ERR_UNSUPPORTED, "qb_opencl_device_info(%d): built without OpenCL", index);
+}
+
+qb_status qb_context_opencl_stats(const qb_context *ctx, qb_opencl_stats *out)
+{
+    (void)ctx, (void)out;
+    return QB_ERR_UNSUPPORTED;
+}

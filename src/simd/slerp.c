@@ -15,8 +15,6 @@
  *     opposite pairs need no special case.
  * FAST is Eberly's polynomial from the midpoint (src/poly.h): multiplies and adds only.
  */
-#include <float.h>
-
 #include "map.h"
 #include "trig.h"
 
@@ -41,7 +39,9 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     }
     vf one = v_set1(1.0f);
     vf aa = v_dot4(a, a);
-    vf bb = v_max(v_dot4(b, b), v_set1(FLT_MIN)); /* floor: |b| = 0 must not give 0 * inf */
+    /* floor: |b| = 0 must not give 0 * inf, and 1e-30 keeps x^2 clear of subnormals (their
+     * microcode assists cost ~100 cycles a lane); below it only the sinc path uses |b| */
+    vf bb = v_max(v_dot4(b, b), v_set1(1e-30f));
     vf ra = v_rsqrt(aa), rb = v_rsqrt(bb);         /* |a| >= sqrt(2) */
     vf na = v_mul(aa, ra), nb = v_mul(bb, rb);
 
