@@ -19,7 +19,7 @@ have_simd = host_machine.cpu_family() in ['x86_64', 'x86'] and not get_option('s
 if have_simd
   foreach isa : isas
     isa_libs += static_library('qbatch_' + isa[0], simd_src,
-      c_args : isa[1] + ['-DQB_ISA_' + isa[0].to_upper(), '-DQB_BUILDING_LIBRARY'],
+      c_args : isa[1] + ['-DQB_ISA_' + isa[0].to_upper(), '-DQB_BUILDING_LIBRARY', '-fschedule-insns', '-fsched-pressure'],
       include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden')
   endforeach
   lib_args += '-DQB_HAVE_X86_SIMD'

@@ -190,7 +190,7 @@ static int cmp_d(const void *a, const void *b)
 static int bench(pair *pairs, int np)
 {
     const size_t n = 16384;
-    printf("%-32s %10s %10s\n", "pair (n = 16384)", "ns/elem", "Melem/s");
+    printf("%-32s %10s %10s %10s\n", "pair (n = 16384)", "ns/elem", "Melem/s", "min ns");
     for (int i = 0; i < np; i++) {
         pair *p = &pairs[i];
         if (!qb_backend_available(p->backend)) continue;
@@ -215,7 +215,7 @@ static int bench(pair *pairs, int np)
             r[j] = (now() - t0) / reps / (double)n * 1e9;
         }
         qsort(r, 15, sizeof r[0], cmp_d);
-        printf("%-32s %10.3f %10.1f\n", p->name, r[7], 1e3 / r[7]);
+        printf("%-32s %10.3f %10.1f %10.3f\n", p->name, r[7], 1e3 / r[7], r[0]);
         qbt_free(&b);
         qb_context_destroy(c);
     }

@@ -17,6 +17,17 @@
     void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
         size_t i = 0;                                                                          \
+        /* two independent vectors an iteration: their dependency chains interleave, which \
+         * the kernels (latency-bound, not port-bound) turn into throughput */               \
+        for (; i + 2 * QB_W <= n; i += 2 * QB_W) {                                             \
+            vf in[NIN], out[NOUT], in2[NIN], out2[NOUT];                                       \
+            _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i); \
+            _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+            body(in, out);                                                                     \
+            body(in2, out2);                                                                   \
+            _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) v_store(s->out[k] + i, out[k]); \
+            _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) v_store(s->out[k] + i + QB_W, out2[k]); \
+        }                                                                                      \
         for (; i + QB_W <= n; i += QB_W) {                                                     \
             vf in[NIN], out[NOUT];                                                             \
             _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i); \
