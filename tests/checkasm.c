@@ -49,11 +49,11 @@ static void print_element(const qbt_op *op, const qbt_buffers *b, size_t i)
     qbt_gather_out(b, i, out);
     long double ref[40];
     op->oracle(in, ref);
-    print_message("    in :");
+    print_message("#    in :");
     for (int k = 0; k < op->in_floats; k++) print_message(" %.9g", (double)in[k]);
-    print_message("\n    out:");
+    print_message("\n#    out:");
     for (int k = 0; k < op->out_floats; k++) print_message(" %.9g", (double)out[k]);
-    print_message("\n    ref:");
+    print_message("\n#    ref:");
     for (int k = 0; k < op->out_floats; k++) print_message(" %.9Lg", ref[k]);
     print_message("\n");
 }
@@ -105,7 +105,7 @@ static void run_class(const pair *p, qb_context *ctx, int cls, int extrap, uint6
         if (e.abs_err > worst) worst = e.abs_err;
         if (e.norm_err > worst_norm) worst_norm = e.norm_err;
         if (!(e.abs_err <= bound) || !(e.norm_err <= bound)) {
-            print_message("%s: class %s%s, seed %llu: element %zu: error %.3g, norm error %.3g, "
+            print_message("# %s: class %s%s, seed %llu: element %zu: error %.3g, norm error %.3g, "
                           "bound %.3g\n", p->name, op->classes[cls], extrap ? " (t in [-1,2])" : "",
                           (unsigned long long)seed, i, e.abs_err, e.norm_err, bound);
             print_element(op, &big, i);
@@ -114,7 +114,7 @@ static void run_class(const pair *p, qb_context *ctx, int cls, int extrap, uint6
         }
     }
     if (getenv("QBT_VERBOSE"))
-        print_message("  %-28s %-15s %s max err %.3e, norm %.3e\n", p->name, op->classes[cls],
+        print_message("#  %-28s %-15s %s max err %.3e, norm %.3e\n", p->name, op->classes[cls],
                       extrap ? "t[-1,2]" : "t[0,1] ", worst, worst_norm);
 
     /* every tail length, misaligned, and at a shifted position: bit-identical */
@@ -127,7 +127,7 @@ static void run_class(const pair *p, qb_context *ctx, int cls, int extrap, uint6
             st = qbt_run(ctx, &sm);
             if (st != QB_OK) fail_msg("%s n=%zu: %s", p->name, n, qb_context_last_error(ctx));
             if (!outputs_match(&big, from, &sm, n)) {
-                print_message("%s: class %s, seed %llu: n = %zu at element %zu, %d floats off "
+                print_message("# %s: class %s, seed %llu: n = %zu at element %zu, %d floats off "
                               "alignment differs from the same elements in a batch of %d\n",
                               p->name, op->classes[cls], (unsigned long long)seed, n, from, skew, N_BIG);
                 qbt_free(&sm);
@@ -144,7 +144,7 @@ static void test_pair(void **state)
 {
     const pair *p = *state;
     if (!qb_backend_available(p->backend)) {
-        print_message("%s: backend not available here (skipped)\n", p->name);
+        print_message("# %s: backend not available here (skipped)\n", p->name);
         skip();
     }
     qb_context *ctx = make_ctx(p, 1);
@@ -253,6 +253,6 @@ int main(int argc, char **argv)
                 np++;
             }
     if (do_bench) return bench(pairs, np);
-    print_message("checkasm: seed %llu (set QBT_SEED to change)\n", (unsigned long long)g_seed);
+    print_message("# checkasm: seed %llu (set QBT_SEED to change)\n", (unsigned long long)g_seed);
     return _cmocka_run_group_tests("checkasm", tests, (size_t)np, NULL, NULL);
 }

@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# qbatch's one entry point on a fresh Debian 12 machine: installs what is missing (as root, from
+# Debian's archive), configures and builds with meson, then runs the main job.
+#
+#   ./setup.sh bench [qbatch-bench options]   build, then run the benchmark (default suite)
+#   ./setup.sh test                           build, then run the whole test suite: the release
+#                                             build and an ASan+UBSan build; last line
+#                                             'N passed, N failed, N skipped'
+#   ./setup.sh build                          install and build only
+set -euo pipefail
+cd "$(dirname "$0")"
+
+# Why each package is here: README.md, "Dependencies".
+PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev)
+PKGS_OPENCL=(ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo)
+PKGS_TEST=(libcmocka-dev)
+PKGS_BENCH=(gnuplot-nox libcglm-dev libeigen3-dev)
+
+ensure_packages() {
+    local missing=() p
+    for p in "$@"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "setup.sh: missing Debian packages: ${missing[*]}" >&2
+        echo "setup.sh: run as root, or: sudo apt-get install ${missing[*]}" >&2
+        exit 1
+    fi
+    echo "setup.sh: installing ${missing[*]}" >&2
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq >&2
+    apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+}
+
+configure() { # dir, meson options...
+    local dir=$1
+    shift
+    if [ -f "$dir/build.ninja" ]; then
+        meson setup --reconfigure "$dir" "$@" >/dev/null
+    else
+        meson setup "$dir" "$@" >/dev/null
+    fi
+}
+
+# PoCL compiles kernels into a cache; keep it inside the build tree (writable, and shared by
+# the test runs) unless the caller chose one.
+export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$PWD/build/pocl-cache}
+mkdir -p "$POCL_CACHE_DIR"
+
+cmd=${1:-}
+[ $# -gt 0 ] && shift
+case "$cmd" in
+bench)
+    ensure_packages "${PKGS_BUILD[@]}" "${PKGS_OPENCL[@]}" "${PKGS_TEST[@]}" "${PKGS_BENCH[@]}"
+    configure build --buildtype=release
+    ninja -C build >&2
+    exec ./build/bench/qbatch-bench "$@"
+    ;;
+build)
+    ensure_packages "${PKGS_BUILD[@]}" "${PKGS_OPENCL[@]}" "${PKGS_TEST[@]}" "${PKGS_BENCH[@]}"
+    configure build --buildtype=release
+    ninja -C build
+    ;;
+test)
+    ensure_packages "${PKGS_BUILD[@]}" "${PKGS_OPENCL[@]}" "${PKGS_TEST[@]}" "${PKGS_BENCH[@]}"
+    configure build --buildtype=release
+    ninja -C build
+    meson test -C build --print-errorlogs --num-processes 2 || true
+    # the same suite under AddressSanitizer and UndefinedBehaviorSanitizer
+    configure build-san --buildtype=debugoptimized -Db_sanitize=address,undefined \
+        -Db_lundef=false -Dc_args=-fno-sanitize-recover=all -Dcpp_args=-fno-sanitize-recover=all \
+        -Dbench=false
+    ninja -C build-san
+    ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
+    LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan.supp:print_suppressions=0} \
+        meson test -C build-san --print-errorlogs --num-processes 2 --timeout-multiplier 3 || true
+    echo
+    echo "release build and ASan+UBSan build (per test case):"
+    exec python3 tests/count_results.py build build-san
+    ;;
+*)
+    sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+    [ -z "$cmd" ] && exit 2
+    echo "setup.sh: unknown command '$cmd' (use bench, test or build)" >&2
+    exit 2
+    ;;
+esac

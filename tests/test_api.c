@@ -1,0 +1,284 @@
+/* The API contract: statuses and messages for bad arguments, in-place use, n == 0, options,
+ * backend choice (QBATCH_BACKEND, QBATCH_DISABLE_ISA), input checks, names and versions. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "qbatch/qbatch.h"
+#include "support/skip.h"
+
+#define N 37
+
+typedef struct {
+    float x[N], y[N], z[N], w[N];
+} soa4;
+
+static void fill_unit(soa4 *q, float phase)
+{
+    for (int i = 0; i < N; i++) {
+        float a = 0.37f * (float)i + phase, b = 0.11f * (float)i;
+        float x = sinf(a) * cosf(b), y = sinf(a) * sinf(b), z = cosf(a) * 0.6f, w = cosf(a) * 0.8f;
+        float n = sqrtf(x * x + y * y + z * z + w * w);
+        q->x[i] = x / n, q->y[i] = y / n, q->z[i] = z / n, q->w[i] = w / n;
+    }
+}
+
+static qb_const_quat_soa cq(const soa4 *q) { return (qb_const_quat_soa){q->x, q->y, q->z, q->w}; }
+static qb_quat_soa oq(soa4 *q) { return (qb_quat_soa){q->x, q->y, q->z, q->w}; }
+
+static qb_context *ctx_with(qb_backend b, int check)
+{
+    qb_options o = {0};
+    o.backend = b, o.check_inputs = check;
+    qb_context *c = NULL;
+    assert_int_equal(qb_context_create(&o, &c), QB_OK);
+    return c;
+}
+
+static void test_null_arguments(void **st)
+{
+    (void)st;
+    qb_context *c = ctx_with(QB_BACKEND_AUTO, 0);
+    soa4 a, b, o;
+    float t[N] = {0};
+    fill_unit(&a, 0), fill_unit(&b, 1);
+    qb_const_quat_soa bad = cq(&b);
+    bad.z = NULL;
+    assert_int_equal(qb_slerp(c, cq(&a), bad, t, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(c), "q1.z is NULL"));
+    assert_int_equal(qb_slerp(c, cq(&a), cq(&b), NULL, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(c), "t is NULL"));
+    assert_int_equal(qb_rotate_aos(c, NULL, a.x, o.x, 3), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(c), "qb_rotate_aos"));
+    /* n == 0 is a no-op, NULL allowed */
+    qb_const_quat_soa z = {0};
+    assert_int_equal(qb_slerp(c, z, z, NULL, (qb_quat_soa){0}, 0), QB_OK);
+    /* NULL context */
+    assert_int_equal(qb_slerp(NULL, cq(&a), cq(&b), t, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    qb_context_destroy(c);
+    qb_context_destroy(NULL);
+}
+
+static void test_overlap(void **st)
+{
+    (void)st;
+    qb_context *c = ctx_with(QB_BACKEND_AUTO, 0);
+    static float buf[8 * N];
+    soa4 a, b;
+    float t[N];
+    for (int i = 0; i < N; i++) t[i] = 0.25f;
+    fill_unit(&a, 0), fill_unit(&b, 1);
+    /* output x shifted by one element into q0.x: partial overlap */
+    float *q0x = buf;
+    memcpy(q0x, a.x, sizeof a.x);
+    qb_const_quat_soa q0 = {q0x, a.y, a.z, a.w};
+    qb_quat_soa out = {buf + 1, buf + 2 * N, buf + 3 * N, buf + 4 * N};
+    assert_int_equal(qb_slerp(c, q0, cq(&b), t, out, N), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(c), "partially overlaps"));
+    /* two outputs overlapping each other */
+    qb_quat_soa out2 = {buf + 2 * N, buf + 2 * N + 3, buf + 5 * N, buf + 6 * N};
+    assert_int_equal(qb_slerp(c, cq(&a), cq(&b), t, out2, N), QB_ERR_INVALID_ARGUMENT);
+    /* AoS: out == q0 exactly is in place; out = q0 + 1 float is a partial overlap */
+    static float aos0[4 * N], aos1[4 * N], ref[4 * N];
+    for (int i = 0; i < N; i++) {
+        aos0[4 * i] = a.x[i], aos0[4 * i + 1] = a.y[i], aos0[4 * i + 2] = a.z[i], aos0[4 * i + 3] = a.w[i];
+        aos1[4 * i] = b.x[i], aos1[4 * i + 1] = b.y[i], aos1[4 * i + 2] = b.z[i], aos1[4 * i + 3] = b.w[i];
+    }
+    assert_int_equal(qb_slerp_aos(c, aos0, aos1, t, ref, N), QB_OK);
+    assert_int_equal(qb_slerp_aos(c, aos0, aos1, t, aos0 + 1, N - 1), QB_ERR_INVALID_ARGUMENT);
+    assert_int_equal(qb_slerp_aos(c, aos0, aos1, t, aos0, N), QB_OK);
+    assert_memory_equal(aos0, ref, sizeof ref);
+    qb_context_destroy(c);
+}
+
+static void test_in_place(void **st)
+{
+    (void)st;
+    for (int be = QB_BACKEND_SCALAR; be <= QB_BACKEND_AVX512; be++) {
+        if (!qb_backend_available((qb_backend)be)) continue;
+        qb_context *c = ctx_with((qb_backend)be, 0);
+        soa4 a, b, ref, io;
+        float t[N];
+        for (int i = 0; i < N; i++) t[i] = (float)i / N;
+        fill_unit(&a, 0.3f), fill_unit(&b, 1.7f);
+        assert_int_equal(qb_slerp(c, cq(&a), cq(&b), t, oq(&ref), N), QB_OK);
+        io = a;
+        assert_int_equal(qb_slerp(c, cq(&io), cq(&b), t, oq(&io), N), QB_OK);
+        assert_memory_equal(&io, &ref, sizeof ref);
+        /* rotate in place on the point arrays */
+        float px[N], py[N], pz[N], rx[N], ry[N], rz[N];
+        for (int i = 0; i < N; i++) px[i] = (float)i, py[i] = 1.0f - (float)i, pz[i] = 0.5f;
+        assert_int_equal(qb_rotate(c, cq(&a), (qb_const_vec3_soa){px, py, pz}, (qb_vec3_soa){rx, ry, rz}, N), QB_OK);
+        assert_int_equal(qb_rotate(c, cq(&a), (qb_const_vec3_soa){px, py, pz}, (qb_vec3_soa){px, py, pz}, N), QB_OK);
+        assert_memory_equal(px, rx, sizeof px);
+        assert_memory_equal(pz, rz, sizeof pz);
+        qb_context_destroy(c);
+    }
+}
+
+static void test_options(void **st)
+{
+    (void)st;
+    qb_context *c = NULL;
+    qb_options o = {0};
+    o.backend = (qb_backend)42;
+    assert_int_equal(qb_context_create(&o, &c), QB_ERR_INVALID_ARGUMENT);
+    assert_null(c);
+    assert_non_null(strstr(qb_last_error_global(), "backend 42"));
+    o.backend = QB_BACKEND_AUTO, o.accuracy = (qb_accuracy)7;
+    assert_int_equal(qb_context_create(&o, &c), QB_ERR_INVALID_ARGUMENT);
+    o.accuracy = QB_ACCURACY_FAST, o.threads = -5;
+    assert_int_equal(qb_context_create(&o, &c), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_last_error_global(), "threads"));
+    o.threads = 0, o.unit_tolerance = -1;
+    assert_int_equal(qb_context_create(&o, &c), QB_ERR_INVALID_ARGUMENT);
+    o.unit_tolerance = 0;
+    assert_int_equal(qb_context_create(NULL, NULL), QB_ERR_INVALID_ARGUMENT);
+    /* zeroed options and NULL mean the same */
+    assert_int_equal(qb_context_create(NULL, &c), QB_OK);
+    assert_int_equal(qb_context_accuracy(c), QB_ACCURACY_HIGH);
+    assert_int_equal(qb_context_threads(c), 1);
+    qb_context_destroy(c);
+    o.threads = QB_THREADS_ALL;
+    assert_int_equal(qb_context_create(&o, &c), QB_OK);
+    assert_true(qb_context_threads(c) >= 1);
+    assert_int_equal(qb_context_accuracy(c), QB_ACCURACY_FAST);
+    qb_context_destroy(c);
+}
+
+static void test_backend_choice(void **st)
+{
+    (void)st;
+    const char *saved = getenv("QBATCH_BACKEND");
+    char keep[64] = "";
+    if (saved) snprintf(keep, sizeof keep, "%s", saved);
+    qb_context *c = NULL;
+    /* scalar is always there; AUTO never picks OpenCL */
+    assert_true(qb_backend_available(QB_BACKEND_SCALAR));
+    unsetenv("QBATCH_BACKEND");
+    assert_int_equal(qb_context_create(NULL, &c), QB_OK);
+    assert_int_equal(qb_context_backend(c), qb_backend_best());
+    assert_true(qb_context_backend(c) != QB_BACKEND_OPENCL);
+    qb_context_destroy(c);
+    /* the environment overrides AUTO only */
+    setenv("QBATCH_BACKEND", "scalar", 1);
+    assert_int_equal(qb_context_create(NULL, &c), QB_OK);
+    assert_int_equal(qb_context_backend(c), QB_BACKEND_SCALAR);
+    qb_context_destroy(c);
+    if (qb_backend_available(QB_BACKEND_SSE41)) {
+        qb_options o = {.backend = QB_BACKEND_SSE41};
+        assert_int_equal(qb_context_create(&o, &c), QB_OK);
+        assert_int_equal(qb_context_backend(c), QB_BACKEND_SSE41);
+        qb_context_destroy(c);
+    }
+    setenv("QBATCH_BACKEND", "avx9000", 1);
+    assert_int_equal(qb_context_create(NULL, &c), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_last_error_global(), "avx9000"));
+    /* a CPU without AVX-512 and AVX2 (simulated): AUTO falls to the next path down, and an
+     * explicit AVX-512 context is refused with the reason */
+    unsetenv("QBATCH_BACKEND");
+    setenv("QBATCH_DISABLE_ISA", "avx2", 1);
+    qb_backend b = qb_backend_best();
+    assert_true(b == QB_BACKEND_SSE41 || b == QB_BACKEND_SCALAR);
+    qb_options o = {.backend = QB_BACKEND_AVX512};
+    assert_int_equal(qb_context_create(&o, &c), QB_ERR_UNSUPPORTED);
+    assert_non_null(strstr(qb_last_error_global(), "avx512"));
+    assert_false(qb_backend_available(QB_BACKEND_AVX2));
+    setenv("QBATCH_DISABLE_ISA", "sse41", 1);
+    assert_int_equal(qb_backend_best(), QB_BACKEND_SCALAR);
+    unsetenv("QBATCH_DISABLE_ISA");
+    if (saved) setenv("QBATCH_BACKEND", keep, 1);
+}
+
+static void test_names(void **st)
+{
+    (void)st;
+    static const char *names[] = {"auto", "scalar", "sse41", "avx2", "avx512", "opencl"};
+    for (int i = 0; i < QB_BACKEND_COUNT; i++) {
+        assert_string_equal(qb_backend_name((qb_backend)i), names[i]);
+        assert_int_equal(qb_backend_from_name(names[i]), i);
+    }
+    assert_int_equal(qb_backend_from_name("AVX512"), QB_BACKEND_AVX512);
+    assert_int_equal(qb_backend_from_name("nope"), -1);
+    assert_string_equal(qb_backend_name((qb_backend)99), "unknown");
+    assert_string_equal(qb_status_string(QB_ERR_INVALID_INPUT), "invalid input");
+    assert_string_equal(qb_status_string((qb_status)99), "unknown status");
+    assert_int_equal(qb_version(), QB_VERSION);
+    assert_string_equal(qb_version_string(), "0.1.0");
+    void *p = qb_aligned_alloc(1000);
+    assert_non_null(p);
+    assert_int_equal((uintptr_t)p % 64, 0);
+    qb_aligned_free(p);
+    qb_aligned_free(NULL);
+}
+
+static void test_input_checks(void **st)
+{
+    (void)st;
+    for (int be = QB_BACKEND_SCALAR; be <= QB_BACKEND_AVX512; be++) {
+        if (!qb_backend_available((qb_backend)be)) continue;
+        qb_context *c = ctx_with((qb_backend)be, 1);
+        soa4 a, b, o;
+        float t[N];
+        for (int i = 0; i < N; i++) t[i] = 0.5f;
+        fill_unit(&a, 0), fill_unit(&b, 2);
+        memset(&o, 0x55, sizeof o);
+        soa4 o0 = o;
+        /* a far-from-unit q1 at 17 and a NaN t at 30: the first (17) is named, nothing written */
+        b.x[17] *= 1.5f;
+        t[30] = NAN;
+        assert_int_equal(qb_slerp(c, cq(&a), cq(&b), t, oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "element 17 of q1"));
+        assert_memory_equal(&o, &o0, sizeof o);
+        fill_unit(&b, 2);
+        assert_int_equal(qb_slerp(c, cq(&a), cq(&b), t, oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "element 30 of t is not finite"));
+        t[30] = 0.5f;
+        assert_int_equal(qb_slerp(c, cq(&a), cq(&b), t, oq(&o), N), QB_OK);
+        /* without checks the bad element only spoils itself */
+        qb_context *u = ctx_with((qb_backend)be, 0);
+        a.x[5] = a.y[5] = a.z[5] = a.w[5] = 0;
+        b.w[9] = INFINITY;
+        assert_int_equal(qb_slerp(u, cq(&a), cq(&b), t, oq(&o), N), QB_OK);
+        for (int i = 0; i < N; i++)
+            if (i != 5 && i != 9) assert_true(isfinite(o.x[i]) && isfinite(o.w[i]));
+        /* zero axis, zero normalize input, reflection matrix */
+        float ax[N], ay[N], az[N], ang[N];
+        for (int i = 0; i < N; i++) ax[i] = 1, ay[i] = 0, az[i] = 0, ang[i] = 0.1f * (float)i;
+        ax[3] = 0;
+        assert_int_equal(qb_axis_angle_to_quat(c, (qb_const_vec3_soa){ax, ay, az}, ang, oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "element 3 of axis is a zero axis"));
+        assert_int_equal(qb_axis_angle_to_quat(u, (qb_const_vec3_soa){ax, ay, az}, ang, oq(&o), N), QB_OK);
+        assert_true(isnan(o.w[3]) || isnan(o.x[3]));
+        float m[9][N];
+        for (int i = 0; i < N; i++)
+            for (int k = 0; k < 9; k++) m[k][i] = (k % 4 == 0) ? 1.0f : 0.0f;
+        m[8][11] = -1; /* a reflection */
+        qb_const_mat3_soa mm;
+        for (int k = 0; k < 9; k++) mm.m[k] = m[k];
+        assert_int_equal(qb_mat3_to_quat(c, mm, oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "element 11 of m"));
+        qb_context_destroy(u);
+        qb_context_destroy(c);
+    }
+}
+
+int main(void)
+{
+    int skip_status = qbt_skip_unavailable_backend();
+    if (skip_status) return skip_status;
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_null_arguments), cmocka_unit_test(test_overlap),
+        cmocka_unit_test(test_in_place),       cmocka_unit_test(test_options),
+        cmocka_unit_test(test_backend_choice), cmocka_unit_test(test_names),
+        cmocka_unit_test(test_input_checks),
+    };
+    return cmocka_run_group_tests_name("api", tests, NULL, NULL);
+}
