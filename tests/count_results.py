@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Counts test cases from meson's test logs and prints 'N passed, N failed, N skipped'.
 
-Each meson test is a cmocka group: its cases are read from cmocka's report ('[ RUN      ]'
+Each meson test is a cmocka group (or a TAP producer: 'ok', 'not ok', '# SKIP'): its cases are read from cmocka's report ('[ RUN      ]'
 followed by '[       OK ]', '[  FAILED  ]', '[  SKIPPED ]' or '[  ERROR   ]'). A case that
 started but never reported (a crash, a sanitizer abort) counts as failed; a test that meson
 marks SKIP (exit status 77: its backend is not on this machine) counts as one skipped; any
@@ -14,6 +14,7 @@ import os
 import re
 import sys
 
+TAP = re.compile(r"^(ok|not ok)\b[^#]*(#\s*(SKIP|TODO)\b)?", re.I)
 STATUS = re.compile(r"^\[\s*(OK|FAILED|SKIPPED|ERROR)\s*\]\s+(\S+)")
 RUN = re.compile(r"^\[ RUN\s*\]\s+(\S+)")
 
@@ -26,6 +27,17 @@ def count(log_path):
             t = json.loads(line)
             out = (t.get("stdout") or "").splitlines()
             current, cases = None, 0
+            tap = [TAP.match(l) for l in out if TAP.match(l)]
+            if tap and not any(RUN.match(l) for l in out):  # a TAP producer (plain scripts)
+                for m in tap:
+                    if m.group(3) and m.group(3).upper() == "SKIP":
+                        skipped += 1
+                    elif m.group(1) == "ok":
+                        passed += 1
+                    else:
+                        failed += 1
+                        failures.append(f"{t['name']}: {m.group(0)}")
+                continue
             for l in out:
                 m = RUN.match(l)
                 if m:

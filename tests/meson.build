@@ -21,3 +21,12 @@ endforeach
 
 test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_dep, cmocka_dep])
 test('guard', test_guard, env : test_env, timeout : 300)
+
+# the README's example compiles against the public header alone and runs
+example = executable('example', '../docs/example.c', dependencies : [qbatch_dep])
+test('readme-example', example)
+
+if add_languages('cpp', required : false, native : false)
+  header_cxx = executable('header_cxx', 'header_cxx.cpp', dependencies : [qbatch_dep])
+  test('header-cxx', header_cxx)
+endif
