@@ -169,6 +169,41 @@ static void test_pair(void **state)
         fail_msg("%s: 2 threads differ from 1 (seed %llu)", p->name, (unsigned long long)g_seed);
     }
     qbt_free(&a), qbt_free(&b);
+
+    /* calls large enough for streaming stores (and their alignment peel, skew 1) give the
+     * same bits as the same elements computed in small calls */
+    size_t nbig = (16u << 20) / (sizeof(float) * (size_t)op->n_out) + 37;
+    int simd = p->backend >= QB_BACKEND_SSE41 && p->backend <= QB_BACKEND_AVX512 &&
+               (p->acc == QB_ACCURACY_HIGH || op->uses_accuracy);
+    for (int skew = 0; simd && skew <= 1; skew++) {
+        assert_int_equal(qbt_alloc(&a, op, nbig, skew), 0);
+        /* inputs: one random block of every class, repeated (only bits are compared here) */
+        qbt_buffers blk;
+        assert_int_equal(qbt_alloc(&blk, op, 4096, 0), 0);
+        qbt_fill_mixed(&blk, op->has_t, g_seed + 7 + (uint64_t)skew);
+        for (int k = 0; k < op->n_in; k++) {
+            size_t st = (size_t)op->in_stride[k];
+            for (size_t e = 0; e < nbig; e += 4096)
+                memcpy(a.in[k] + e * st, blk.in[k], (nbig - e < 4096 ? nbig - e : 4096) * st * sizeof(float));
+        }
+        qbt_free(&blk);
+        assert_int_equal(qbt_run(ctx, &a), QB_OK);
+        const size_t chunk = 65537;
+        for (size_t from = 0; from < nbig; from += chunk) {
+            size_t m = nbig - from < chunk ? nbig - from : chunk;
+            assert_int_equal(qbt_alloc(&b, op, m, 0), 0);
+            copy_inputs(&b, &a, from, m);
+            assert_int_equal(qbt_run(ctx, &b), QB_OK);
+            int same = outputs_match(&a, from, &b, m);
+            qbt_free(&b);
+            if (!same) {
+                qbt_free(&a);
+                fail_msg("%s: a call of %zu elements (skew %d) differs from small calls at [%zu, %zu)",
+                         p->name, nbig, skew, from, from + m);
+            }
+        }
+        qbt_free(&a);
+    }
     qb_context_destroy(ctx2);
     qb_context_destroy(ctx);
 }

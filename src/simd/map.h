@@ -9,37 +9,69 @@
 #ifndef QBATCH_MAP_H
 #define QBATCH_MAP_H
 
+#include <stdint.h>
+
 #include "../ops.h"
 #include "vec.h"
 
+/*
+ * Streaming (non-temporal) stores for calls whose outputs cannot stay in cache anyway: they
+ * skip the read-for-ownership of every output line (20-30 % more throughput at DRAM sizes).
+ * They need aligned addresses, so the first few elements are peeled off with the masked path;
+ * outputs whose alignments differ keep ordinary stores. Returns the peel count, or SIZE_MAX
+ * for ordinary stores.
+ */
+#define QB_STREAM_MIN_BYTES (16u << 20)
+QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
+{
+    const size_t vb = QB_W * sizeof(float);
+    if (n * sizeof(float) * (size_t)nout < QB_STREAM_MIN_BYTES) return (size_t)-1;
+    uintptr_t a = (uintptr_t)out[0] % vb;
+    if (a % sizeof(float)) return (size_t)-1;
+    for (int k = 1; k < nout; k++)
+        if ((uintptr_t)out[k] % vb != a) return (size_t)-1;
+    return ((vb - a) % vb) / sizeof(float);
+}
+
 /* All streams SoA (stride 1). */
 #define QB_SOA_KERNEL(name, NIN, NOUT, body)                                                   \
+    /* m <= QB_W elements at i: whole vector or masked tail */                               \
+    QB_INLINE void name##_one(const qb_streams *s, size_t i, size_t m)                         \
+    {                                                                                          \
+        vf in[NIN], out[NOUT];                                                                 \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++)                                 \
+            in[k] = m == QB_W ? v_load(s->in[k] + i) : v_load_n(s->in[k] + i, m);              \
+        body(in, out);                                                                         \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                              \
+            if (m == QB_W) v_store(s->out[k] + i, out[k]);                                     \
+            else v_store_n(s->out[k] + i, out[k], m);                                          \
+        }                                                                                      \
+    }                                                                                          \
+    /* two independent vectors at i: their dependency chains interleave, which the kernels  \
+     * (latency-bound, not port-bound) turn into throughput */                               \
+    QB_INLINE void name##_two(const qb_streams *s, size_t i, int nt)                           \
+    {                                                                                          \
+        vf in[NIN], out[NOUT], in2[NIN], out2[NOUT];                                           \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        body(in, out);                                                                         \
+        body(in2, out2);                                                                       \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                              \
+            if (nt) v_stream(s->out[k] + i, out[k]), v_stream(s->out[k] + i + QB_W, out2[k]);  \
+            else v_store(s->out[k] + i, out[k]), v_store(s->out[k] + i + QB_W, out2[k]);       \
+        }                                                                                      \
+    }                                                                                          \
     void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
-        size_t i = 0;                                                                          \
-        /* two independent vectors an iteration: their dependency chains interleave, which \
-         * the kernels (latency-bound, not port-bound) turn into throughput */               \
-        for (; i + 2 * QB_W <= n; i += 2 * QB_W) {                                             \
-            vf in[NIN], out[NOUT], in2[NIN], out2[NOUT];                                       \
-            _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i); \
-            _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
-            body(in, out);                                                                     \
-            body(in2, out2);                                                                   \
-            _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) v_store(s->out[k] + i, out[k]); \
-            _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) v_store(s->out[k] + i + QB_W, out2[k]); \
+        size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
+        if (peel != (size_t)-1) {                                                              \
+            if (peel) name##_one(s, 0, peel);                                                  \
+            for (i = peel; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 1);              \
+            v_sfence();                                                                        \
         }                                                                                      \
-        for (; i + QB_W <= n; i += QB_W) {                                                     \
-            vf in[NIN], out[NOUT];                                                             \
-            _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i); \
-            body(in, out);                                                                     \
-            _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) v_store(s->out[k] + i, out[k]); \
-        }                                                                                      \
-        if (i < n) {                                                                           \
-            vf in[NIN], out[NOUT];                                                             \
-            for (int k = 0; k < NIN; k++) in[k] = v_load_n(s->in[k] + i, n - i);               \
-            body(in, out);                                                                     \
-            for (int k = 0; k < NOUT; k++) v_store_n(s->out[k] + i, out[k], n - i);           \
-        }                                                                                      \
+        for (; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 0);                          \
+        for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
+        if (i < n) name##_one(s, i, n - i);                                                    \
     }
 
 /* AoS interpolation: q0 (stride 4), q1 (stride 4), t (stride 1) -> out (stride 4). */

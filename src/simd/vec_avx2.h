@@ -22,6 +22,10 @@ QB_INLINE __m256i v_lanes_(size_t n)
 QB_INLINE vf v_load_n(const float *p, size_t n) { return _mm256_maskload_ps(p, v_lanes_(n)); }
 QB_INLINE void v_store_n(float *p, vf a, size_t n) { _mm256_maskstore_ps(p, v_lanes_(n), a); }
 
+/* non-temporal store (p aligned to the vector) and the fence that orders them */
+QB_INLINE void v_stream(float *p, vf a) { _mm256_stream_ps(p, a); }
+QB_INLINE void v_sfence(void) { _mm_sfence(); }
+
 QB_INLINE vf v_add(vf a, vf b) { return _mm256_add_ps(a, b); }
 QB_INLINE vf v_sub(vf a, vf b) { return _mm256_sub_ps(a, b); }
 QB_INLINE vf v_mul(vf a, vf b) { return _mm256_mul_ps(a, b); }

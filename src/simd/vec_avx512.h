@@ -24,6 +24,10 @@ QB_INLINE void v_store_n(float *p, vf a, size_t n)
     _mm512_mask_storeu_ps(p, (__mmask16)((1u << n) - 1u), a);
 }
 
+/* non-temporal store (p aligned to the vector) and the fence that orders them */
+QB_INLINE void v_stream(float *p, vf a) { _mm512_stream_ps(p, a); }
+QB_INLINE void v_sfence(void) { _mm_sfence(); }
+
 QB_INLINE vf v_add(vf a, vf b) { return _mm512_add_ps(a, b); }
 QB_INLINE vf v_sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
 QB_INLINE vf v_mul(vf a, vf b) { return _mm512_mul_ps(a, b); }

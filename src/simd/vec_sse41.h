@@ -29,6 +29,10 @@ QB_INLINE void v_store_n(float *p, vf a, size_t n)
     memcpy(p, b, n * sizeof(float));
 }
 
+/* non-temporal store (p aligned to the vector) and the fence that orders them */
+QB_INLINE void v_stream(float *p, vf a) { _mm_stream_ps(p, a); }
+QB_INLINE void v_sfence(void) { _mm_sfence(); }
+
 QB_INLINE vf v_add(vf a, vf b) { return _mm_add_ps(a, b); }
 QB_INLINE vf v_sub(vf a, vf b) { return _mm_sub_ps(a, b); }
 QB_INLINE vf v_mul(vf a, vf b) { return _mm_mul_ps(a, b); }
