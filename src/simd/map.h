@@ -74,39 +74,62 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
         if (i < n) name##_one(s, i, n - i);                                                    \
     }
 
-/* AoS interpolation: q0 (stride 4), q1 (stride 4), t (stride 1) -> out (stride 4). */
+/* AoS interpolation: q0 (stride 4), q1 (stride 4), t (stride 1) -> out (stride 4); blocks of
+ * QB_W elements are transposed in registers (vec_*.h), two blocks an iteration. */
 #define QB_AOS_QQT_KERNEL(name, body)                                                          \
-    QB_INLINE void name##_block(const qb_streams *s, size_t i, size_t m)                       \
+    QB_INLINE void name##_load(const qb_streams *s, size_t i, size_t m, vf *in)                \
     {                                                                                          \
-        vf in[9], out[4];                                                                      \
         v_load_aos4(s->in[0] + 4 * i, m, &in[0], &in[1], &in[2], &in[3]);                      \
         v_load_aos4(s->in[1] + 4 * i, m, &in[4], &in[5], &in[6], &in[7]);                      \
         in[8] = m == QB_W ? v_load(s->in[2] + i) : v_load_n(s->in[2] + i, m);                  \
-        body(in, out);                                                                         \
-        v_store_aos4(s->out[0] + 4 * i, m, out[0], out[1], out[2], out[3]);                    \
     }                                                                                          \
     void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
         size_t i = 0;                                                                          \
-        for (; i + QB_W <= n; i += QB_W) name##_block(s, i, QB_W);                             \
-        if (i < n) name##_block(s, i, n - i);                                                  \
+        for (; i + 2 * QB_W <= n; i += 2 * QB_W) {                                             \
+            vf in[9], out[4], in2[9], out2[4];                                                 \
+            name##_load(s, i, QB_W, in);                                                       \
+            name##_load(s, i + QB_W, QB_W, in2);                                               \
+            body(in, out);                                                                     \
+            body(in2, out2);                                                                   \
+            v_store_aos4(s->out[0] + 4 * i, QB_W, out[0], out[1], out[2], out[3]);             \
+            v_store_aos4(s->out[0] + 4 * (i + QB_W), QB_W, out2[0], out2[1], out2[2], out2[3]); \
+        }                                                                                      \
+        for (; i < n; i += QB_W) {                                                             \
+            size_t m = n - i < QB_W ? n - i : QB_W;                                            \
+            vf in[9], out[4];                                                                  \
+            name##_load(s, i, m, in);                                                          \
+            body(in, out);                                                                     \
+            v_store_aos4(s->out[0] + 4 * i, m, out[0], out[1], out[2], out[3]);                \
+        }                                                                                      \
     }
 
 /* AoS rotation: q (stride 4), p (stride 3) -> out (stride 3). */
 #define QB_AOS_QP_KERNEL(name, body)                                                           \
-    QB_INLINE void name##_block(const qb_streams *s, size_t i, size_t m)                       \
+    QB_INLINE void name##_load(const qb_streams *s, size_t i, size_t m, vf *in)                \
     {                                                                                          \
-        vf in[7], out[3];                                                                      \
         v_load_aos4(s->in[0] + 4 * i, m, &in[0], &in[1], &in[2], &in[3]);                      \
         v_load_aos3(s->in[1] + 3 * i, m, &in[4], &in[5], &in[6]);                              \
-        body(in, out);                                                                         \
-        v_store_aos3(s->out[0] + 3 * i, m, out[0], out[1], out[2]);                            \
     }                                                                                          \
     void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
         size_t i = 0;                                                                          \
-        for (; i + QB_W <= n; i += QB_W) name##_block(s, i, QB_W);                             \
-        if (i < n) name##_block(s, i, n - i);                                                  \
+        for (; i + 2 * QB_W <= n; i += 2 * QB_W) {                                             \
+            vf in[7], out[3], in2[7], out2[3];                                                 \
+            name##_load(s, i, QB_W, in);                                                       \
+            name##_load(s, i + QB_W, QB_W, in2);                                               \
+            body(in, out);                                                                     \
+            body(in2, out2);                                                                   \
+            v_store_aos3(s->out[0] + 3 * i, QB_W, out[0], out[1], out[2]);                     \
+            v_store_aos3(s->out[0] + 3 * (i + QB_W), QB_W, out2[0], out2[1], out2[2]);         \
+        }                                                                                      \
+        for (; i < n; i += QB_W) {                                                             \
+            size_t m = n - i < QB_W ? n - i : QB_W;                                            \
+            vf in[7], out[3];                                                                  \
+            name##_load(s, i, m, in);                                                          \
+            body(in, out);                                                                     \
+            v_store_aos3(s->out[0] + 3 * i, m, out[0], out[1], out[2]);                        \
+        }                                                                                      \
     }
 
 #endif /* QBATCH_MAP_H */

@@ -17,25 +17,6 @@ QB_INLINE vf v_atanc_r(vf z)
     return v_poly5(z, QB_ATAN_C5, QB_ATAN_C4, QB_ATAN_C3, QB_ATAN_C2, QB_ATAN_C1, 1.0f);
 }
 
-/*
- * (c, s) = (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, for integer-valued k of
- * any sign: k = 2h + r with r in {-1, 0, 1}; the r quarter turn maps (c, s) to (-r s, r c),
- * and an odd h (a half turn) negates both.
- */
-QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
-{
-    vf h = v_round(v_mul(k, v_set1(0.5f)));
-    vf r = v_fnma(v_set1(2.0f), h, k);
-    vm odd = v_mnot(v_eq(r, v_set1(0.0f)));
-    vf c1 = v_sel(odd, v_mul(v_xor(r, v_signmask()), *s), *c);
-    vf s1 = v_sel(odd, v_mul(r, *c), *s);
-    vf hh = v_mul(h, v_set1(0.5f));
-    vm half = v_mnot(v_eq(hh, v_round(hh)));
-    vf flip = v_sel(half, v_signmask(), v_set1(0.0f));
-    *c = v_xor(c1, flip);
-    *s = v_xor(s1, flip);
-}
-
 /* Cody-Waite split of pi/2: the first two parts have few bits, so k * part is exact for
  * |k| < 8192 even without FMA (x86 SSE4.1). */
 #define QB_PI_2_A 1.5703125f

@@ -9,6 +9,7 @@
  *   v_add v_sub v_mul v_div v_fma (ab+c) v_fms (ab-c) v_fnma (c-ab) v_sqrt v_rsqrt v_rcp
  *   v_min v_max v_round v_and v_xor v_signmask
  *   v_lt v_gt v_eq v_mand v_mor v_mnot v_sel (m ? a : b)
+ *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)
  *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)
  * To add an ISA: write vec_<isa>.h with these, add a branch below and a line to the ISA
  * list in src/meson.build, a table entry in src/dispatch.c and a backend enum value.

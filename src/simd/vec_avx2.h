@@ -57,6 +57,19 @@ QB_INLINE vf v_rcp(vf a)
     return v_fma(y, v_fnma(a, y, one), y);
 }
 
+/* (c, s) <- (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, k integer-valued: an odd k
+ * swaps them; cos is negated for k = 1, 2 (mod 4), sin for k = 2, 3 (mod 4). */
+QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
+{
+    __m256i ki = _mm256_cvtps_epi32(k), one = _mm256_set1_epi32(1);
+    vf odd = _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(ki, one), one));
+    vf negc = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_add_epi32(ki, one), 30));
+    vf negs = _mm256_castsi256_ps(_mm256_slli_epi32(ki, 30));
+    vf c1 = _mm256_blendv_ps(*c, *s, odd), s1 = _mm256_blendv_ps(*s, *c, odd);
+    *c = _mm256_xor_ps(c1, _mm256_and_ps(negc, v_signmask())); /* bit 1 of k+1 -> sign bit */
+    *s = _mm256_xor_ps(s1, _mm256_and_ps(negs, v_signmask()));
+}
+
 QB_INLINE vm v_lt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
 QB_INLINE vm v_gt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
 QB_INLINE vm v_eq(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }

@@ -58,6 +58,19 @@ QB_INLINE vf v_rcp(vf a)
     return v_fma(y, v_fnma(a, y, v_set1(1.0f)), y);
 }
 
+/* (c, s) <- (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, k integer-valued: an odd k
+ * swaps them; cos is negated for k = 1, 2 (mod 4), sin for k = 2, 3 (mod 4). */
+QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
+{
+    __m512i ki = _mm512_cvtps_epi32(k), one = _mm512_set1_epi32(1), two = _mm512_set1_epi32(2);
+    __mmask16 odd = _mm512_test_epi32_mask(ki, one);
+    __mmask16 negc = _mm512_test_epi32_mask(_mm512_add_epi32(ki, one), two);
+    __mmask16 negs = _mm512_test_epi32_mask(ki, two);
+    vf c1 = _mm512_mask_blend_ps(odd, *c, *s), s1 = _mm512_mask_blend_ps(odd, *s, *c);
+    *c = _mm512_mask_xor_ps(c1, negc, c1, v_signmask());
+    *s = _mm512_mask_xor_ps(s1, negs, s1, v_signmask());
+}
+
 QB_INLINE vm v_lt(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
 QB_INLINE vm v_gt(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
 QB_INLINE vm v_eq(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }

@@ -63,6 +63,19 @@ QB_INLINE vf v_rcp(vf a)
     return v_fma(y, v_fnma(a, y, one), y);
 }
 
+/* (c, s) <- (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, k integer-valued: an odd k
+ * swaps them; cos is negated for k = 1, 2 (mod 4), sin for k = 2, 3 (mod 4). */
+QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
+{
+    __m128i ki = _mm_cvtps_epi32(k), one = _mm_set1_epi32(1);
+    vf odd = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(ki, one), one));
+    vf negc = _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(ki, one), 30));
+    vf negs = _mm_castsi128_ps(_mm_slli_epi32(ki, 30));
+    vf c1 = _mm_blendv_ps(*c, *s, odd), s1 = _mm_blendv_ps(*s, *c, odd);
+    *c = _mm_xor_ps(c1, _mm_and_ps(negc, v_signmask())); /* bit 1 of k+1 -> sign bit */
+    *s = _mm_xor_ps(s1, _mm_and_ps(negs, v_signmask()));
+}
+
 QB_INLINE vm v_lt(vf a, vf b) { return _mm_cmplt_ps(a, b); }
 QB_INLINE vm v_gt(vf a, vf b) { return _mm_cmpgt_ps(a, b); }
 QB_INLINE vm v_eq(vf a, vf b) { return _mm_cmpeq_ps(a, b); }
