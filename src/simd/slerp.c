@@ -6,8 +6,8 @@
  *     slerp(q0, q1, t) = cos(phi) a/|a| + sin(phi) b/|b|,   phi = (t - 1/2) theta = u A,
  * u = 2t - 1. Only well-conditioned pieces are used (docs/accuracy.md has the error budget):
  *   - A = atan(x): x = |b|/|a| while A <= pi/8; beyond, A = pi/4 + atan(x) with
- *     x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)), cos(theta) = dot, which avoids the
- *     cancellation of |b| - |a| (the issue's 2 atan2(|q0 - q1|, |q0 + q1|), conditioned).
+ *     x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)) from the dot product alone (an
+ *     accurate one, v_dot4_accurate), which avoids the cancellation of |b| - |a|.
  *   - phi is reduced by k pi/2 before it is rounded, with the rounding error of u = 2t - 1
  *     and of w pi/4 carried separately (FMA error-free products), so |phi| up to 3 pi/4
  *     (t in [-1, 2]) costs no accuracy.
@@ -47,11 +47,21 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
 
     /* A = c pi/4 + atan(x), c in {0, 1}:
      *   A <= pi/8:  x = tan A = |b|/|a| = bb / (|a||b|)
-     *   A >  pi/8:  x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)),
-     *               cos(theta) = dot, sin(theta) = |a||b| / 2 (no cancellation either way) */
+     *   A >  pi/8:  x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)), from the dot alone:
+     *               cos(theta) = d, sin(theta) = sqrt(1 - d^2) (d <= cos(pi/4) here), and
+     *               the quotient refined by its FMA residual. Taking sin(theta) from |a||b|
+     *               instead doubles x's error, which t = -1 or 2 triples in phi. */
     vm big = v_gt(bb, v_mul(v_set1(QB_TAN_PI_8 * QB_TAN_PI_8), aa));
-    vf den = v_fma(v_mul(ab, rab), v_set1(0.5f), one);
-    vf x = v_sel(big, v_mul(v_xor(d, v_signmask()), v_rcp(den)), v_mul(bb, rab));
+    /* here the dot's own rounding (a few 1e-8 from the float products and sums) would be
+     * tripled by t = 2: recompute it to within half an ulp */
+    vf da = v_dot4_accurate(q0, p);
+    d = v_xor(da, v_and(da, v_signmask()));
+    vf m = v_fnma(d, d, one);
+    vf den = v_add(one, v_mul(m, v_rsqrt(m)));
+    vf y = v_rcp(den), nd = v_xor(d, v_signmask());
+    vf xb = v_mul(nd, y);
+    xb = v_fma(v_fnma(den, xb, nd), y, xb);
+    vf x = v_sel(big, xb, v_mul(bb, rab));
     vf c = v_sel(big, one, zero);
     vf z = v_mul(x, x);
 
@@ -68,9 +78,12 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     vf wp = v_mul(w, v_set1(QB_PI_4_HI));
     vf lo = v_fma(eu, A1, v_fma(w, v_set1(QB_PI_4_LO), v_fms(w, v_set1(QB_PI_4_HI), wp)));
 
-    /* psi = phi - k pi/2 = w pi/4 + u atan(x) + (eu A), rounded once */
-    vf pa = v_atanc_r(z);
-    vf psi = v_add(v_fma(v_mul(u, x), pa, wp), lo);
+    /* psi = phi - k pi/2 = w pi/4 + u atan(x) + (eu A), with atan(x) = x + x z Q(z) kept as
+     * that unevaluated sum: u x goes into one FMA with w pi/4, so only the small x z Q term
+     * and the final sum are rounded (rounding atan(x) first would cost 3 ulp of it at t = 2) */
+    vf g = v_mul(v_mul(x, z), v_atan_tail_r(z)); /* atan(x) - x */
+    vf pa = v_fma(z, v_atan_tail_r(z), one);      /* atan(x) / x */
+    vf psi = v_add(v_fma(u, g, v_fma(u, x, wp)), lo);
 
     vf z2 = v_mul(psi, psi);
     vf sinc = v_sinc_r(z2);
@@ -82,8 +95,14 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     vm near = v_mand(v_eq(k, zero), v_mnot(big));
     vf rb = v_mul(v_mul(aa, ra), rab); /* 1/|b| = |a| / (|a||b|) */
     vf cb = v_sel(near, v_mul(v_mul(sinc, v_mul(u, pa)), ra), v_mul(sp, rb));
-    vf ca = v_mul(cp, ra);
-    for (int j = 0; j < 4; j++) out[j] = v_fma(ca, a[j], v_mul(cb, b[j]));
+    vf ca = v_mul(cp, ra), r[4];
+    for (int j = 0; j < 4; j++) r[j] = v_fma(ca, a[j], v_mul(cb, b[j]));
+    /* renormalised: the radial part of the rounding errors above goes away (the norm error
+     * drops from ~2.9e-7 to ~1.3e-7, the component error by ~10 %) */
+    vf rn = v_rsqrt(v_dot4(r, r));
+    /* t = 0 and t = 1 are the keyframes themselves: exactly q0 and q1' (on q0's side) */
+    vm t0 = v_eq(t, zero), t1 = v_eq(t, one);
+    for (int j = 0; j < 4; j++) out[j] = v_sel(t0, q0[j], v_sel(t1, p[j], v_mul(r[j], rn)));
 }
 
 /* f(s, x) = sin(s A) / sin A from x - 1 = cos A - 1, Eberly's nested series (src/poly.h). */

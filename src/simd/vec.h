@@ -10,6 +10,7 @@
  *   v_min v_max v_round v_and v_xor v_signmask
  *   v_lt v_gt v_eq v_mand v_mor v_mnot v_sel (m ? a : b)
  *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)
+ *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
  *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)
  * To add an ISA: write vec_<isa>.h with these, add a branch below and a line to the ISA
  * list in src/meson.build, a table entry in src/dispatch.c and a backend enum value.

@@ -4,6 +4,7 @@
 
 #include <immintrin.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #define QB_W 8
 typedef __m256 vf;
@@ -68,6 +69,24 @@ QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
     vf c1 = _mm256_blendv_ps(*c, *s, odd), s1 = _mm256_blendv_ps(*s, *c, odd);
     *c = _mm256_xor_ps(c1, _mm256_and_ps(negc, v_signmask())); /* bit 1 of k+1 -> sign bit */
     *s = _mm256_xor_ps(s1, _mm256_and_ps(negs, v_signmask()));
+}
+
+/* a . b over four components to within ~0.5 ulp of the exact value: Ogita-Rump-Oishi Dot2,
+ * products split exactly by FMA and the sums by TwoSum (Knuth), errors added at the end. */
+QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
+{
+    vf h[4], l = v_set1(0.0f);
+    for (int k = 0; k < 4; k++) {
+        h[k] = v_mul(a[k], b[k]);
+        l = v_add(l, v_fms(a[k], b[k], h[k]));
+    }
+    vf s = h[0];
+    for (int k = 1; k < 4; k++) {
+        vf t = v_add(s, h[k]), bv = v_sub(t, s);
+        l = v_add(l, v_add(v_sub(s, v_sub(t, bv)), v_sub(h[k], bv)));
+        s = t;
+    }
+    return v_add(s, l);
 }
 
 QB_INLINE vm v_lt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
@@ -138,6 +157,61 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
     v_store_k_(p, _mm256_blend_ps(_mm256_blend_ps(bx, by, 0x92), bz, 0x24), QB_AOS_K_(n, 3, 0));
     v_store_k_(p + 8, _mm256_blend_ps(_mm256_blend_ps(bx, by, 0x24), bz, 0x49), QB_AOS_K_(n, 3, 1));
     v_store_k_(p + 16, _mm256_blend_ps(_mm256_blend_ps(bx, by, 0x49), bz, 0x92), QB_AOS_K_(n, 3, 2));
+}
+
+/* ---- additions for the animation kernels (src/simd/sample.c, skin.c) ---- */
+/* floor, lane by lane */
+QB_INLINE vf v_floor(vf a) { return _mm256_floor_ps(a); }
+/* bit l set where lane l of m is true */
+QB_INLINE unsigned v_mask_bits(vm m) { return (unsigned)_mm256_movemask_ps(m); }
+/* Lanes [0, n) are base[idx[l]] (idx: exact non-negative integers as floats, < 2^24), the
+ * rest 0; n <= QB_W. vgatherdps with a lane mask: masked lanes read nothing. */
+QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
+{
+    __m256i i = _mm256_cvttps_epi32(idx);
+    if (n >= QB_W) return _mm256_i32gather_ps(base, i, 4);
+    return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, i, _mm256_castsi256_ps(v_lanes_(n)), 4);
+}
+
+/* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
+ *     out[e][l] = sum_{k < K} w[k QB_W + l] base[off[k QB_W + l] + e],   e < R (R = 8 or 12),
+ * lanes >= m are 0. Each lane's record is blended in registers first (floats 0..7 in a ymm,
+ * 8..11 in an xmm), then transposed into lane order once (8x8 and 4x8), instead of gathering
+ * every entry. Reads base[off + e], e < R, only. */
+QB_INLINE void v_blend_records(const float *base, const uint32_t *off, const float *w, int K,
+                               int R, size_t m, vf *out)
+{
+    __m256 lo[8];
+    __m128 hi[8];
+    for (int l = 0; l < 8; l++) {
+        lo[l] = _mm256_setzero_ps(), hi[l] = _mm_setzero_ps();
+        if ((size_t)l >= m) continue;
+        for (int k = 0; k < K; k++) {
+            const float *p = base + off[k * 8 + l];
+            lo[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(&w[k * 8 + l]), _mm256_loadu_ps(p), lo[l]);
+            if (R > 8) hi[l] = _mm_fmadd_ps(_mm_broadcast_ss(&w[k * 8 + l]), _mm_loadu_ps(p + 8), hi[l]);
+        }
+    }
+    /* 8x8: lanes (rows) x entries 0..7 */
+    __m256 t[8], u[8];
+    for (int i = 0; i < 8; i += 2) t[i] = _mm256_unpacklo_ps(lo[i], lo[i + 1]), t[i + 1] = _mm256_unpackhi_ps(lo[i], lo[i + 1]);
+    for (int i = 0; i < 8; i += 4) {
+        u[i] = _mm256_shuffle_ps(t[i], t[i + 2], 0x44), u[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], 0xEE);
+        u[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0x44), u[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
+    }
+    /* u[j] (rows 0..3) and u[4 + j] (rows 4..7): 128-bit block c holds entry 4c + j */
+    for (int j = 0; j < 4; j++) {
+        out[j] = _mm256_permute2f128_ps(u[j], u[4 + j], 0x20);
+        out[4 + j] = _mm256_permute2f128_ps(u[j], u[4 + j], 0x31);
+    }
+    if (R > 8) {
+        __m256 y[4];
+        for (int i = 0; i < 4; i++) y[i] = _mm256_insertf128_ps(_mm256_castps128_ps256(hi[i]), hi[i + 4], 1);
+        __m256 a0 = _mm256_unpacklo_ps(y[0], y[1]), a1 = _mm256_unpackhi_ps(y[0], y[1]);
+        __m256 a2 = _mm256_unpacklo_ps(y[2], y[3]), a3 = _mm256_unpackhi_ps(y[2], y[3]);
+        out[8] = _mm256_shuffle_ps(a0, a2, 0x44), out[9] = _mm256_shuffle_ps(a0, a2, 0xEE);
+        out[10] = _mm256_shuffle_ps(a1, a3, 0x44), out[11] = _mm256_shuffle_ps(a1, a3, 0xEE);
+    }
 }
 
 #endif /* QBATCH_VEC_AVX2_H */

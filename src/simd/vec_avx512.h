@@ -4,6 +4,7 @@
 
 #include <immintrin.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #define QB_W 16
 typedef __m512 vf;
@@ -69,6 +70,24 @@ QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
     vf c1 = _mm512_mask_blend_ps(odd, *c, *s), s1 = _mm512_mask_blend_ps(odd, *s, *c);
     *c = _mm512_mask_xor_ps(c1, negc, c1, v_signmask());
     *s = _mm512_mask_xor_ps(s1, negs, s1, v_signmask());
+}
+
+/* a . b over four components to within ~0.5 ulp of the exact value: Ogita-Rump-Oishi Dot2,
+ * products split exactly by FMA and the sums by TwoSum (Knuth), errors added at the end. */
+QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
+{
+    vf h[4], l = v_set1(0.0f);
+    for (int k = 0; k < 4; k++) {
+        h[k] = v_mul(a[k], b[k]);
+        l = v_add(l, v_fms(a[k], b[k], h[k]));
+    }
+    vf s = h[0];
+    for (int k = 1; k < 4; k++) {
+        vf t = v_add(s, h[k]), bv = v_sub(t, s);
+        l = v_add(l, v_add(v_sub(s, v_sub(t, bv)), v_sub(h[k], bv)));
+        s = t;
+    }
+    return v_add(s, l);
 }
 
 QB_INLINE vm v_lt(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
@@ -166,6 +185,53 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
         size_t k = n * 3 > (size_t)j * 16 ? n * 3 - (size_t)j * 16 : 0;
         if (k >= 16) v_store(p + 16 * j, r[j]);
         else if (k) v_store_n(p + 16 * j, r[j], k);
+    }
+}
+
+/* ---- additions for the animation kernels (src/simd/sample.c, skin.c) ---- */
+/* floor, lane by lane */
+QB_INLINE vf v_floor(vf a) { return _mm512_roundscale_ps(a, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC); }
+/* bit l set where lane l of m is true */
+QB_INLINE unsigned v_mask_bits(vm m) { return (unsigned)m; }
+/* Lanes [0, n) are base[idx[l]] (idx: exact non-negative integers as floats, < 2^24), the
+ * rest 0; n <= QB_W. vgatherdps with a k mask: masked lanes read nothing. */
+QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
+{
+    __m512i i = _mm512_cvttps_epi32(idx);
+    if (n >= QB_W) return _mm512_i32gather_ps(i, base, 4);
+    return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), (__mmask16)((1u << n) - 1u), i, base, 4);
+}
+
+/* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
+ *     out[e][l] = sum_{k < K} w[k QB_W + l] base[off[k QB_W + l] + e],   e < R (R = 8 or 12),
+ * lanes >= m are 0. Each lane's record is blended in one zmm first (a masked load of R
+ * floats: nothing past the record is read), then the 16 records are transposed into lane
+ * order once (a 16x16 transpose, 4 shuffles a lane), instead of gathering every entry. */
+QB_INLINE void v_blend_records(const float *base, const uint32_t *off, const float *w, int K,
+                               int R, size_t m, vf *out)
+{
+    __m512 r[16], a[16], b[16];
+    const __mmask16 rm = (__mmask16)((1u << R) - 1u);
+    for (int l = 0; l < 16; l++) {
+        r[l] = _mm512_setzero_ps();
+        if ((size_t)l >= m) continue;
+        for (int k = 0; k < K; k++)
+            r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[k * 16 + l]), _mm512_maskz_loadu_ps(rm, base + off[k * 16 + l]), r[l]);
+    }
+    for (int i = 0; i < 16; i += 2) a[i] = _mm512_unpacklo_ps(r[i], r[i + 1]), a[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+    for (int i = 0; i < 16; i += 4) {
+        b[i] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(a[i]), _mm512_castps_pd(a[i + 2])));
+        b[i + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(a[i]), _mm512_castps_pd(a[i + 2])));
+        b[i + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(a[i + 1]), _mm512_castps_pd(a[i + 3])));
+        b[i + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(a[i + 1]), _mm512_castps_pd(a[i + 3])));
+    }
+    /* b[4i + j], 128-bit block c: entry 4c + j of rows 4i..4i+3 */
+    for (int j = 0; j < 4; j++) {
+        __m512 s0 = _mm512_shuffle_f32x4(b[j], b[4 + j], 0x88), s1 = _mm512_shuffle_f32x4(b[8 + j], b[12 + j], 0x88);
+        __m512 s2 = _mm512_shuffle_f32x4(b[j], b[4 + j], 0xDD), s3 = _mm512_shuffle_f32x4(b[8 + j], b[12 + j], 0xDD);
+        out[j] = _mm512_shuffle_f32x4(s0, s1, 0x88);     /* blocks 0 */
+        out[4 + j] = _mm512_shuffle_f32x4(s2, s3, 0x88); /* blocks 1 */
+        if (R > 8) out[8 + j] = _mm512_shuffle_f32x4(s0, s1, 0xDD); /* blocks 2 */
     }
 }
 

@@ -4,6 +4,7 @@
 
 #include <smmintrin.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 #define QB_W 4
@@ -76,6 +77,20 @@ QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
     *s = _mm_xor_ps(s1, _mm_and_ps(negs, v_signmask()));
 }
 
+/* a . b over four components to within ~0.5 ulp of the exact value: float products are exact
+ * in double (24 + 24 < 53 bits), so the sum is formed in double and rounded once. (No FMA
+ * here for the error-free products of vec_avx2.h.) */
+QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
+{
+    __m128d lo = _mm_setzero_pd(), hi = _mm_setzero_pd();
+    for (int k = 0; k < 4; k++) {
+        lo = _mm_add_pd(lo, _mm_mul_pd(_mm_cvtps_pd(a[k]), _mm_cvtps_pd(b[k])));
+        hi = _mm_add_pd(hi, _mm_mul_pd(_mm_cvtps_pd(_mm_movehl_ps(a[k], a[k])),
+                                       _mm_cvtps_pd(_mm_movehl_ps(b[k], b[k]))));
+    }
+    return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi));
+}
+
 QB_INLINE vm v_lt(vf a, vf b) { return _mm_cmplt_ps(a, b); }
 QB_INLINE vm v_gt(vf a, vf b) { return _mm_cmpgt_ps(a, b); }
 QB_INLINE vm v_eq(vf a, vf b) { return _mm_cmpeq_ps(a, b); }
@@ -130,6 +145,46 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
     v_store_k_(p, _mm_blend_ps(_mm_blend_ps(bx, by, 0x2), bz, 0x4), QB_AOS_K_(n, 3, 0));
     v_store_k_(p + 4, _mm_blend_ps(_mm_blend_ps(bx, by, 0x9), bz, 0x2), QB_AOS_K_(n, 3, 1));
     v_store_k_(p + 8, _mm_blend_ps(_mm_blend_ps(bx, by, 0x4), bz, 0x9), QB_AOS_K_(n, 3, 2));
+}
+
+/* ---- additions for the animation kernels (src/simd/sample.c, skin.c) ---- */
+/* floor, lane by lane */
+QB_INLINE vf v_floor(vf a) { return _mm_floor_ps(a); }
+/* bit l set where lane l of m is true */
+QB_INLINE unsigned v_mask_bits(vm m) { return (unsigned)_mm_movemask_ps(m); }
+/* Lanes [0, n) are base[idx[l]] (idx: exact non-negative integers as floats, < 2^24), the
+ * rest 0; n <= QB_W. SSE has no gather: four scalar loads. Masked lanes read nothing. */
+QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
+{
+    float ix[4], r[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    _mm_storeu_ps(ix, idx);
+    for (size_t k = 0; k < n; k++) r[k] = base[(size_t)ix[k]];
+    return _mm_loadu_ps(r);
+}
+
+/* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
+ *     out[e][l] = sum_{k < K} w[k QB_W + l] base[off[k QB_W + l] + e],   e < R (R = 8 or 12),
+ * lanes >= m are 0. Each lane's record is blended in registers first (quads of 4 floats), and
+ * transposed into lane order once, instead of gathering every entry. Reads base[off + e],
+ * e < R, only. */
+QB_INLINE void v_blend_records(const float *base, const uint32_t *off, const float *w, int K,
+                               int R, size_t m, vf *out)
+{
+    __m128 acc[4][3];
+    for (int l = 0; l < 4; l++) {
+        for (int q = 0; q < R / 4; q++) acc[l][q] = _mm_setzero_ps();
+        if ((size_t)l >= m) continue;
+        for (int k = 0; k < K; k++) {
+            const float *p = base + off[k * 4 + l];
+            __m128 wk = _mm_set1_ps(w[k * 4 + l]);
+            for (int q = 0; q < R / 4; q++) acc[l][q] = _mm_add_ps(acc[l][q], _mm_mul_ps(wk, _mm_loadu_ps(p + 4 * q)));
+        }
+    }
+    for (int q = 0; q < R / 4; q++) {
+        __m128 a = acc[0][q], b = acc[1][q], c = acc[2][q], d = acc[3][q];
+        _MM_TRANSPOSE4_PS(a, b, c, d);
+        out[4 * q] = a, out[4 * q + 1] = b, out[4 * q + 2] = c, out[4 * q + 3] = d;
+    }
 }
 
 #endif /* QBATCH_VEC_SSE41_H */
