@@ -1,0 +1,229 @@
+/*
+ * qbatch-bench: the benchmark engine (bench/). Shared types of its modules:
+ *   main.c       command line, orchestration, exit status
+ *   suite.c      suites and filters -> the list of rows; sizes from the cache hierarchy
+ *   data.c       distinct random inputs (parallel, deterministic), scalar references, errors
+ *   timer.c      clocks, warm-up, calibration, median of repeated samples, thread pinning
+ *   roof.c       STREAM-style copy and triad (the memory-bandwidth roof)
+ *   machine.c    CPU model, ISA extensions, cores, caches, compiler, library, backends
+ *   compare.c    accuracy of every backend and peer on every input class (--compare)
+ *   report_*.c   table, CSV, Google Benchmark JSON
+ *   plot.c       gnuplot data, scripts and images (--plot DIR)
+ *   progress.c   progress bar on standard error (terminal only)
+ *   peers/       cglm, Eigen and a double-precision Lie-group comparator
+ */
+#ifndef QBATCH_BENCH_H
+#define QBATCH_BENCH_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "support/qbt.h"
+
+#define BENCH_MAX_SIZES 32
+#define BENCH_MAX_THREADS 8
+#define BENCH_MAX_OPS 16
+#define BENCH_MAX_PEERS 8
+
+/* exit statuses */
+enum { EXIT_BENCH_OK = 0, EXIT_BENCH_FAILED = 1, EXIT_BENCH_USAGE = 2, EXIT_BENCH_RUNTIME = 3 };
+
+typedef enum { FMT_TABLE, FMT_CSV, FMT_JSON } bench_format;
+typedef enum { LEVEL_L1, LEVEL_L2, LEVEL_L3, LEVEL_DRAM } bench_level;
+
+/* ---- peers (comparators from other libraries, timed by the same harness) -------------- */
+
+/* runs on the SoA buffers of qbt's op (slerp: 9 inputs, 4 outputs; rotate: 7 and 3) */
+typedef void (*peer_fn)(const float *const *in, float *const *out, size_t n);
+typedef struct {
+    const char *name;  /* "cglm", "eigen", "lie" */
+    const char *op;    /* qbt op name it stands beside */
+    const char *what;  /* the call it times */
+    peer_fn fn;
+    int slow;          /* double-precision reference: skipped at DRAM sizes in the default suite */
+} bench_peer;
+
+int bench_peers(const bench_peer **out); /* the peers built into this binary */
+const char *bench_peer_names(void);      /* "cglm, eigen, lie" (those built), for messages */
+
+/* ---- machine ---------------------------------------------------------------------- */
+
+typedef struct {
+    char cpu_model[128];
+    char isa[256];
+    int cores_online;
+    long l1d, l2, l3;              /* bytes, as the OS reports them (0 unknown) */
+    long l3_effective;             /* what the sizes use (see machine.c: VM figures) */
+    char l3_note[200];
+    long long mem_available;       /* bytes */
+    char compiler[128], flags[256], build_type[32];
+    char library[64];
+    char backends_built[128];
+    char opencl[512];
+    char peers[128];
+    char pinning[200];
+    char date[40], host[64];
+} bench_machine;
+
+void machine_probe(bench_machine *m);
+void machine_print(FILE *f, const bench_machine *m);
+const char *backend_unavailable_reason(qb_backend b); /* NULL if available */
+long long machine_mem_available(void);
+
+/* ---- sizes, rows, results ---------------------------------------------------------- */
+
+typedef struct {
+    const qbt_op *op;
+    int acc;                /* qb_accuracy; -1 for ops where it makes no difference */
+} bench_opsel;
+
+typedef struct {
+    /* what */
+    const qbt_op *op;
+    int acc;                /* qb_accuracy, or -1 (no accuracy choice) */
+    int backend;            /* qb_backend, or -1 for a peer */
+    const bench_peer *peer;
+    size_t n;
+    int threads_req;        /* 1, N, or QB_THREADS_ALL */
+    int threads;            /* resolved */
+    bench_level level;
+    int hidden;             /* scalar baseline measured for speedups but not asked for */
+    /* results */
+    int done, ok;
+    char error[160];
+    double med_s, min_s, max_s;  /* one call over n elements, seconds */
+    double cpu_s;                /* process CPU seconds per call (median sample) */
+    long long iterations;        /* calls timed in all samples */
+    int samples, calls_per_sample;
+    double max_err;              /* max |out - scalar| per component (rotate: / |p|) */
+    uint32_t max_ulp;            /* max ulp distance from the scalar backend */
+    int ref_checked;             /* 0: no reference (scalar itself or not comparable) */
+    double speedup;              /* scalar time / this time (same op, accuracy, n, threads); 0 = n/a */
+    double gbps, roof_share;     /* GB/s moved (op->bytes per element), share of the roof */
+    int bound;                   /* 0 n/a (not DRAM), 1 memory-bound, 2 compute-bound */
+    /* OpenCL only */
+    int has_cl, cl_cached;
+    double cl_kernel_s, cl_total_s, cl_build_s;
+} bench_row;
+
+typedef struct {
+    double copy_gbps[2], triad_gbps[2]; /* [0] one thread, [1] all cores */
+    double copy_nt_gbps[2];             /* copy with non-temporal stores */
+    int threads_all;
+    size_t bytes;                       /* working set of the arrays */
+    int done, measured_twice;
+} bench_roof;
+
+typedef struct {
+    /* per (op, backend|peer, accuracy) over all input classes */
+    const qbt_op *op;
+    int acc, backend;
+    const bench_peer *peer;
+    double max_abs, mean_abs, max_angle, max_norm;
+    uint32_t max_ulp;       /* vs scalar (same inputs); UINT32_MAX NaN mismatch */
+    int ulp_valid;
+    const char *worst_class;
+    int worst_extrap;
+    double bound;
+    int pass;               /* 1 pass, 0 fail; peers: within (1) / exceeds (0) qbatch's bound */
+    long long elements;
+} bench_cmp;
+
+typedef struct {
+    int n_sizes;
+    size_t sizes[BENCH_MAX_SIZES];
+    bench_level levels[BENCH_MAX_SIZES];
+    char why[BENCH_MAX_SIZES][160];  /* how each size was chosen */
+} bench_sizes;
+
+typedef struct {
+    const char *suite;
+    double min_time;
+    int repeat;
+    uint64_t seed;
+    bench_format format;
+    int format_set;
+    const char *out_path;
+    const char *plot_dir;
+    int compare_only;
+    int no_compare, no_roof, list;
+    int progress;           /* 1 on a terminal */
+    size_t cmp_n;           /* elements per input class in the compare */
+    /* filters (0 = not given) */
+    int n_ops; bench_opsel ops[BENCH_MAX_OPS * 2];
+    int ops_given;
+    int n_backends; int backends[QB_BACKEND_COUNT]; int backends_given;
+    int n_peers; const bench_peer *peers[BENCH_MAX_PEERS]; int peers_given;
+    int n_sizes; size_t sizes[BENCH_MAX_SIZES];
+    int n_threads; int threads[BENCH_MAX_THREADS];
+    int accs_given; int acc_mask;   /* bit 0 HIGH, bit 1 FAST */
+} bench_config;
+
+typedef struct {
+    bench_machine machine;
+    bench_config cfg;
+    bench_sizes sizes;
+    bench_roof roof;
+    bench_row *rows;
+    int n_rows;
+    bench_cmp *cmp;
+    int n_cmp;
+    int cmp_compact;
+    char notes[16][480];
+    int n_notes;
+    double wall_s;
+} bench_report;
+
+void report_note(bench_report *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* suite.c */
+int suite_known(const char *name);
+void suite_sizes(const bench_report *r, bench_sizes *s);
+int suite_rows(bench_report *r); /* fills r->rows; returns -1 on allocation failure */
+int suite_ops(const bench_report *r, bench_opsel *ops); /* the (op, accuracy) pairs selected */
+const char *level_name(bench_level l);
+bench_level level_of(const bench_machine *m, size_t bytes);
+
+/* data.c */
+void data_fill(qbt_buffers *b, uint64_t seed, int cls, int extrap);
+size_t data_bytes_needed(const qbt_op *op, size_t n);
+/* max |out - ref| per component (rotate: / |p|) and max ulp distance over all outputs;
+ * elements where the op accepts either answer (slerp/nlerp with |dot| < 1e-6, q vs -q for
+ * sign-free ops) are compared with the nearer answer or skipped (*skipped counts them) */
+float *data_weights(const qbt_buffers *b); /* qb_aligned_free it */
+void data_diff(const qbt_buffers *b, float *const *ref, const float *weights, double *max_err, uint32_t *max_ulp,
+               long long *skipped);
+void data_transpose(const qbt_buffers *from, qbt_buffers *to);
+
+/* timer.c */
+double timer_now(void);
+double timer_cpu(void);
+void timer_pin(int threads);
+void timer_pin_setup(bench_machine *m, char **argv);
+typedef int (*timed_fn)(void *arg, size_t n); /* one call on the first n elements; non-zero on failure */
+int timer_measure(timed_fn fn, void *arg, size_t n, double min_time, int repeat, int reduce, bench_row *row);
+
+/* roof.c */
+void roof_measure(bench_roof *roof, size_t bytes, double min_time);
+double roof_gbps(const bench_roof *roof, int threads);
+
+/* compare.c */
+int compare_run(bench_report *r, size_t n_per_class); /* returns number of failed bounds */
+
+/* reports */
+void report_table(FILE *f, const bench_report *r);
+void report_csv(FILE *f, const bench_report *r);
+void report_json(FILE *f, const bench_report *r);
+void report_compare_table(FILE *f, const bench_report *r);
+void row_name(const bench_row *row, char *buf, size_t len);
+const char *row_backend_name(const bench_row *row);
+const char *acc_name(int acc);
+/* plot.c: returns 0 on success */
+int plot_write(const bench_report *r, const char *dir, FILE *msg);
+
+/* progress.c */
+void progress_start(int enabled, int total);
+void progress_update(int index, const char *label, double est_left_s);
+void progress_end(void);
+
+#endif

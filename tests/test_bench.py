@@ -1,0 +1,198 @@
+#!/usr/bin/env python3
+"""qbatch-bench command-line tests (TAP): option parsing, every report format (the JSON
+checked against the fields Google Benchmark's compare.py reads), the --compare exit status,
+bad input, --plot. Tiny sizes and times only; no timing thresholds.
+
+usage: test_bench.py PATH/TO/qbatch-bench
+"""
+import csv
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+BENCH = sys.argv[1] if len(sys.argv) > 1 else "qbatch-bench"
+FAST = ["--min-time", "0.002", "--repeat", "2", "--no-roof", "--no-compare", "--no-progress"]
+results = []
+
+
+def run(args, env=None):
+    e = dict(os.environ)
+    e.update(env or {})
+    p = subprocess.run([BENCH] + args, capture_output=True, text=True, env=e, timeout=120)
+    return p.returncode, p.stdout, p.stderr
+
+
+def check(name, cond, detail=""):
+    results.append((name, bool(cond), detail))
+
+
+def bad(name, args, *needles):
+    """exit status 2, the message names the argument (and the choices), nothing written"""
+    tmp = tempfile.mkdtemp()
+    out = os.path.join(tmp, "report.txt")
+    plot = os.path.join(tmp, "plots")
+    rc, so, se = run(["--out", out, "--plot", plot] + args)
+    ok = rc == 2 and all(n in se for n in needles) and not os.path.exists(out) and not os.path.exists(plot)
+    check("bad input: " + name, ok, "rc=%d stderr=%r" % (rc, se[:300]))
+    shutil.rmtree(tmp)
+
+
+# ---- help, list, version ------------------------------------------------------------------
+rc, so, se = run(["--help"])
+check("--help exits 0 and shows usage and every option", rc == 0 and "usage: qbatch-bench" in so and
+      all(o in so for o in ["--suite", "--op", "--backend", "--n", "--threads", "--accuracy", "--min-time",
+                             "--repeat", "--seed", "--format", "--out", "--plot", "--compare"]))
+rc, so, se = run(["--list"])
+check("--list exits 0 and lists operations and backends", rc == 0 and "slerp" in so and "scalar" in so)
+unavailable = [l.split()[0] for l in so.splitlines() if "unavailable:" in l]
+
+# ---- bad input ------------------------------------------------------------------------------
+bad("unknown option", ["--frobnicate"], "--frobnicate", "valid options")
+bad("option without its value", ["--n"], "--n", "needs a value")
+bad("bad number", ["--n", "12x"], "12x", "positive integer")
+bad("zero size", ["--n", "0"], "'0'")
+bad("negative min-time", ["--min-time", "-1"], "-1", "--min-time")
+bad("bad repeat", ["--repeat", "zero"], "zero", "--repeat")
+bad("unknown backend", ["--backend", "avx1024"], "avx1024", "valid backends", "avx512")
+bad("unknown operation", ["--op", "slurp"], "slurp", "valid operations", "slerp")
+bad("unknown suite", ["--suite", "huge"], "huge", "valid suites", "quick")
+bad("unknown format", ["--format", "xml"], "xml", "valid formats", "json")
+bad("unknown accuracy", ["--accuracy", "medium"], "medium", "valid accuracies", "high")
+bad("empty list item", ["--op", "slerp,,rotate"], "slerp,,rotate")
+bad("bad thread count", ["--threads", "many"], "many", "all")
+bad("size too large for memory", ["--n", "90G", "--op", "slerp"], "too large for memory")
+for b in unavailable:
+    bad("unavailable backend %s names the reason" % b, ["--backend", b], "not available here:")
+if not unavailable:
+    check("unavailable backend # SKIP every backend is available here", True)
+
+# ---- skinning suite -------------------------------------------------------------------------
+rc, so, se = run(["--suite", "skinning"])
+check("skinning suite: exit 0, says it has no operations", rc == 0 and "no operations" in so, so + se)
+
+# ---- formats ----------------------------------------------------------------------------------
+sel = ["--op", "slerp,rotate", "--backend", "scalar,avx2,peer:lie", "--n", "256,1000", "--threads", "1"]
+rc, so, se = run(FAST + sel + ["--format", "table"])
+check("table: exit 0, units in the header, one block per size",
+      rc == 0 and "ns/elem" in so and "Melem/s" in so and "GB/s" in so and so.count("== n = ") == 2, se)
+check("table: machine, compiler, library and backends before the rows",
+      all(k in so for k in ["machine ", "caches ", "compiler ", "library ", "sizes "]) and so.index("machine") < so.index("== n ="))
+
+avx2 = "avx2" not in unavailable
+rc, so, se = run(FAST + sel + ["--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so)))
+need = {"name", "operation", "accuracy", "backend", "n", "threads", "ns_per_elem", "melem_per_s",
+        "speedup_vs_scalar", "bytes_per_elem", "gb_per_s", "max_abs_err_vs_scalar", "max_ulp_vs_scalar"}
+backends = {"scalar", "peer:lie"} | ({"avx2"} if avx2 else set())
+check("csv: header has the documented columns", rc == 0 and rows and need <= set(rows[0].keys()), so[:300])
+# slerp high+fast and rotate, per backend that applies, per size (peer:lie: slerp high only)
+# per size: slerp high (scalar, avx2, lie), slerp fast (scalar, avx2), rotate (scalar, avx2)
+expect = 2 * (7 if avx2 else 4)
+check("csv: filters combine (ops x accuracies x backends x sizes)", len(rows) == expect and
+      {r["backend"] for r in rows} == backends and {r["n"] for r in rows} == {"256", "1000"},
+      "%d rows, expected %d: %r" % (len(rows), expect, [r["name"] for r in rows]))
+check("csv: every non-scalar row has a speedup and an error against scalar",
+      all(r["speedup_vs_scalar"] and r["max_abs_err_vs_scalar"] for r in rows if r["backend"] != "scalar"))
+
+rc, so, se = run(FAST + ["--op", "nlerp", "--backend", "scalar", "--accuracy", "fast", "--n=300", "--threads=1",
+                         "--format=csv"])
+rows = list(csv.DictReader(io.StringIO(so)))
+check("--opt=value form, and ops without an accuracy choice survive --accuracy",
+      rc == 0 and len(rows) == 1 and rows[0]["operation"] == "nlerp", so)
+rc, so, se = run(FAST + ["--op", "slerp", "--backend", "scalar", "--accuracy", "fast", "--n", "300", "--threads", "1",
+                         "--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so)))
+check("--accuracy fast keeps only slerp fast", rc == 0 and [r["accuracy"] for r in rows] == ["fast"], so)
+
+
+def gbench_valid(doc):
+    """the fields and types Google Benchmark's JSON reporter writes and compare.py reads"""
+    errs = []
+    if not isinstance(doc.get("context"), dict):
+        errs.append("context")
+    else:
+        for k, t in [("date", str), ("host_name", str), ("executable", str), ("num_cpus", int),
+                     ("mhz_per_cpu", (int, float)), ("caches", list), ("library_build_type", str)]:
+            if not isinstance(doc["context"].get(k), t):
+                errs.append("context." + k)
+    b = doc.get("benchmarks")
+    if not isinstance(b, list) or not b:
+        return errs + ["benchmarks"]
+    for x in b:
+        for k, t in [("name", str), ("run_name", str), ("run_type", str), ("iterations", int),
+                     ("real_time", (int, float)), ("cpu_time", (int, float)), ("time_unit", str),
+                     ("items_per_second", (int, float)), ("bytes_per_second", (int, float)),
+                     ("repetitions", int), ("threads", int), ("family_index", int),
+                     ("per_family_instance_index", int)]:
+            if not isinstance(x.get(k), t) or isinstance(x.get(k), bool):
+                errs.append("%s.%s" % (x.get("name"), k))
+        if x.get("time_unit") not in ("ns", "us", "ms", "s") or x.get("run_type") not in ("iteration", "aggregate"):
+            errs.append("%s: time_unit/run_type" % x.get("name"))
+    names = [x["name"] for x in b if "name" in x]
+    if len(names) != len(set(names)):
+        errs.append("duplicate names")
+    return errs
+
+
+tmp = tempfile.mkdtemp()
+jpath = os.path.join(tmp, "run.json")
+rc, so, se = run(FAST + sel + ["--out", jpath])
+try:
+    doc = json.load(open(jpath))
+    errs = gbench_valid(doc)
+except Exception as ex:  # noqa
+    doc, errs = None, [repr(ex)]
+check("json (--out FILE.json picks the format): Google Benchmark schema", rc == 0 and not errs and so == "",
+      "rc=%d %r" % (rc, errs[:5]))
+if doc:
+    x = doc["benchmarks"][0]
+    check("json: qbatch's own fields", all(k in x for k in ["qb_operation", "qb_backend", "qb_n", "qb_ns_per_elem",
+                                                              "qb_speedup_vs_scalar", "qb_bytes_per_elem"]))
+
+# roof and compact compare present in a full-featured JSON (small roof: min-time only)
+rc, so, se = run(["--min-time", "0.002", "--repeat", "2", "--no-progress", "--op", "rotate", "--backend", "scalar",
+                  "--n", "128", "--threads", "1", "--format", "json"])
+try:
+    doc = json.loads(so)
+    ok = not gbench_valid(doc) and doc["qbatch_roof"].get("copy_gb_per_s") and doc["qbatch_compare"]
+except Exception as ex:  # noqa
+    ok = False
+check("json: roof and compact compare sections; stdout is pure JSON", rc == 0 and ok, se[:300])
+
+# ---- --compare exit status ------------------------------------------------------------------
+cmp = ["--compare", "--n", "64", "--op", "rotate,slerp", "--backend", "scalar", "--no-progress"]
+rc, so, se = run(cmp)
+check("--compare: exit 0 when every bound holds, table with verdicts", rc == 0 and "PASS" in so and "FAIL" not in so,
+      so[-400:] + se)
+rc, so, se = run(cmp, env={"QBATCH_BENCH_BOUND_SCALE": "1e-9"})
+check("--compare: exit 1 when a bound fails", rc == 1 and "FAIL" in so, "rc=%d" % rc)
+rc, so, se = run(cmp + ["--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so)))
+check("--compare --format csv: one line per (op, backend, accuracy)",
+      rc == 0 and len(rows) >= 3 and all(r["verdict"] in ("pass", "within", "exceeds") for r in rows), so[:300])
+
+# ---- --plot -------------------------------------------------------------------------------------
+pdir = os.path.join(tmp, "plots")
+rc, so, se = run(FAST + ["--op", "rotate", "--backend", "scalar", "--n", "100,1000", "--threads", "1",
+                         "--plot", pdir, "--format", "csv"])
+files = sorted(os.listdir(pdir)) if os.path.isdir(pdir) else []
+ok = rc == 0 and "rotate.dat" in files and "rotate.gp" in files
+if shutil.which("gnuplot"):
+    ok = ok and "rotate.png" in files and "rotate.svg" in files
+check("--plot DIR: data and gnuplot script (and PNG/SVG when gnuplot is installed)", ok, repr(files) + se)
+shutil.rmtree(tmp)
+
+# ---- TAP -------------------------------------------------------------------------------------------
+print("1..%d" % len(results))
+fails = 0
+for i, (name, ok, detail) in enumerate(results, 1):
+    print("%s %d - %s" % ("ok" if ok else "not ok", i, name))
+    if not ok:
+        fails += 1
+        for line in str(detail).splitlines()[:20]:
+            print("# " + line)
+sys.exit(1 if fails else 0)
