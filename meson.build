@@ -17,8 +17,10 @@ omp_dep = dependency('openmp', required : get_option('openmp'))
 inc = include_directories('include')
 
 subdir('src')
+subdir('tools')
 
 install_headers('include/qbatch/qbatch.h', subdir : 'qbatch')
+install_headers('include/qbatch/qbatch_anim.h', subdir : 'qbatch')
 pkg = import('pkgconfig')
 pkg.generate(libqbatch, name : 'qbatch', filebase : 'qbatch',
   description : 'Batch quaternion SLERP, NLERP and rotation over SoA data (scalar, SSE4.1, AVX2, AVX-512, OpenCL)')

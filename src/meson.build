@@ -1,10 +1,14 @@
 # libqbatch: the API layer, the C reference, one build of src/simd/ per ISA, and OpenCL.
 
-core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'ops.c')
+core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'ops.c',
+                'anim/api.c')
 ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c',
-                'ref/slerp.c', 'ref/table.c')
+                'ref/slerp.c', 'ref/table.c',
+                'anim/ref_sample.c', 'anim/ref_l2m.c', 'anim/ref_skin.c', 'anim/ref_palette.c',
+                'anim/ref_table.c')
 simd_src = files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
-                 'simd/slerp.c', 'simd/table.c')
+                 'simd/slerp.c', 'simd/table.c',
+                 'simd/sample.c', 'simd/l2m.c', 'simd/skin.c', 'simd/anim_table.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
 isa_libs = []
@@ -26,8 +30,30 @@ if have_simd
 endif
 
 opencl_dep = dependency('OpenCL', required : get_option('opencl'))
-have_opencl = false
+have_opencl = opencl_dep.found() and cc.has_header('CL/cl.h', dependencies : opencl_dep)
+if get_option('opencl').enabled() and not have_opencl
+  error('-Dopencl=enabled but CL/cl.h was not found: install opencl-headers')
+endif
 opencl_src = files('opencl/opencl_none.c')
+if have_opencl
+  # kernels/*.cl, with src/poly.h's constants first, embedded into the library as one string
+  # (src/opencl/embed_kernels.py; python3 only), so an installed library needs no .cl file.
+  python3 = find_program('python3')
+  cl_kernel_files = files('poly.h', '../kernels/common.cl', '../kernels/slerp.cl',
+                          '../kernels/rotate.cl', '../kernels/convert.cl')
+  cl_kernels_c = custom_target('qbatch_cl_kernels', input : cl_kernel_files,
+    output : 'qbatch_cl_kernels.c',
+    command : [python3, files('opencl/embed_kernels.py'), '@OUTPUT@', '@INPUT@'])
+  # the real backend, linked whole into libqbatch (OpenCL comes with it)
+  isa_libs += static_library('qbatch_opencl',
+    files('opencl/opencl.c', 'opencl/devices.c', 'opencl/errors.c', 'opencl/interop.c'),
+    cl_kernels_c,
+    c_args : ['-DQB_BUILDING_LIBRARY', '-DCL_TARGET_OPENCL_VERSION=120'],
+    include_directories : inc, dependencies : [opencl_dep, thread_dep],
+    pic : true, gnu_symbol_visibility : 'hidden')
+  opencl_src = []
+  install_headers('../include/qbatch/qbatch_opencl.h', subdir : 'qbatch')
+endif
 
 libqbatch = library('qbatch', core_src, ref_src, opencl_src,
   c_args : lib_args,

@@ -11,10 +11,11 @@
 /* sin(x)/x and cos(x) for |x| <= pi/4 (a little beyond is fine), from z = x^2. */
 QB_INLINE vf v_sinc_r(vf z) { return v_poly3(z, QB_SIN_C3, QB_SIN_C2, QB_SIN_C1, 1.0f); }
 QB_INLINE vf v_cos_r(vf z) { return v_poly4(z, QB_COS_C4, QB_COS_C3, QB_COS_C2, QB_COS_C1, 1.0f); }
-/* atan(x)/x for |x| <= tan(pi/8), from z = x^2. */
-QB_INLINE vf v_atanc_r(vf z)
+/* Q(z) with atan(x)/x = 1 + z Q(z), for |x| <= tan(pi/8), z = x^2 (the tail alone, so that
+ * callers can keep x + x z Q(z) unrounded). */
+QB_INLINE vf v_atan_tail_r(vf z)
 {
-    return v_poly5(z, QB_ATAN_C5, QB_ATAN_C4, QB_ATAN_C3, QB_ATAN_C2, QB_ATAN_C1, 1.0f);
+    return v_poly4(z, QB_ATAN_C5, QB_ATAN_C4, QB_ATAN_C3, QB_ATAN_C2, QB_ATAN_C1);
 }
 
 /* Cody-Waite split of pi/2: the first two parts have few bits, so k * part is exact for

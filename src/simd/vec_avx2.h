@@ -174,12 +174,14 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
 }
 
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
- *     out[e][l] = sum_{k < K} w[k QB_W + l] base[off[k QB_W + l] + e],   e < R (R = 8 or 12),
+ *     out[e][l] = sum_{k < K} w[l wstride + k] base[rstride min(idx[l istride + k], maxj) + e],
+ *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements),
  * lanes >= m are 0. Each lane's record is blended in registers first (floats 0..7 in a ymm,
  * 8..11 in an xmm), then transposed into lane order once (8x8 and 4x8), instead of gathering
  * every entry. Reads base[off + e], e < R, only. */
-QB_INLINE void v_blend_records(const float *base, const uint32_t *off, const float *w, int K,
-                               int R, size_t m, vf *out)
+QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t istride,
+                               const float *w, size_t wstride, unsigned maxj, int K, int R,
+                               size_t rstride, size_t m, vf *out)
 {
     __m256 lo[8];
     __m128 hi[8];
@@ -187,9 +189,10 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, const flo
         lo[l] = _mm256_setzero_ps(), hi[l] = _mm_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
-            const float *p = base + off[k * 8 + l];
-            lo[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(&w[k * 8 + l]), _mm256_loadu_ps(p), lo[l]);
-            if (R > 8) hi[l] = _mm_fmadd_ps(_mm_broadcast_ss(&w[k * 8 + l]), _mm_loadu_ps(p + 8), hi[l]);
+            unsigned jx = idx[l * istride + (size_t)k];
+            const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
+            lo[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(&w[l * wstride + (size_t)k]), _mm256_loadu_ps(p), lo[l]);
+            if (R > 8) hi[l] = _mm_fmadd_ps(_mm_broadcast_ss(&w[l * wstride + (size_t)k]), _mm_loadu_ps(p + 8), hi[l]);
         }
     }
     /* 8x8: lanes (rows) x entries 0..7 */

@@ -203,20 +203,60 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
 }
 
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
- *     out[e][l] = sum_{k < K} w[k QB_W + l] base[off[k QB_W + l] + e],   e < R (R = 8 or 12),
+ *     out[e][l] = sum_{k < K} w[l wstride + k] base[rstride min(idx[l istride + k], maxj) + e],
+ *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements),
  * lanes >= m are 0. Each lane's record is blended in one zmm first (a masked load of R
  * floats: nothing past the record is read), then the 16 records are transposed into lane
  * order once (a 16x16 transpose, 4 shuffles a lane), instead of gathering every entry. */
-QB_INLINE void v_blend_records(const float *base, const uint32_t *off, const float *w, int K,
-                               int R, size_t m, vf *out)
+QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t istride,
+                               const float *w, size_t wstride, unsigned maxj, int K, int R,
+                               size_t rstride, size_t m, vf *out)
 {
+    if (R == 8) {
+        /* 8-float records (dual quaternions): two lanes a register, lane l in the low half and
+         * lane l + 8 in the high half, so each half is AVX2's 8x8 transpose and the 16 lanes
+         * take 40 shuffles instead of the 56 of a 16x16 transpose */
+        __m512 r2[8], t[8], u[8];
+        for (int l = 0; l < 8; l++) {
+            __m256 lo = _mm256_setzero_ps(), hi = _mm256_setzero_ps();
+            for (int h = 0; h < 2; h++) {
+                size_t L = (size_t)l + 8u * (size_t)h;
+                if (L >= m) continue;
+                __m256 acc = _mm256_setzero_ps();
+                for (int k = 0; k < K; k++) {
+                    unsigned jx = idx[L * istride + (size_t)k];
+                    const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
+                    acc = _mm256_fmadd_ps(_mm256_set1_ps(w[L * wstride + (size_t)k]), _mm256_loadu_ps(p), acc);
+                }
+                if (h) hi = acc;
+                else lo = acc;
+            }
+            r2[l] = _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1);
+        }
+        for (int i = 0; i < 8; i += 2) t[i] = _mm512_unpacklo_ps(r2[i], r2[i + 1]), t[i + 1] = _mm512_unpackhi_ps(r2[i], r2[i + 1]);
+        for (int i = 0; i < 8; i += 4) {
+            u[i] = _mm512_shuffle_ps(t[i], t[i + 2], 0x44), u[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], 0xEE);
+            u[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0x44), u[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
+        }
+        /* u[i + j], block q: entry 4 (q % 2) + j of rows i..i+3 of half q / 2 */
+        for (int j = 0; j < 4; j++) {
+            __m512 s0 = _mm512_shuffle_f32x4(u[j], u[4 + j], 0x88); /* entry j: [u_j.0, u_j.2, u_4j.0, u_4j.2] */
+            __m512 s1 = _mm512_shuffle_f32x4(u[j], u[4 + j], 0xDD); /* entry 4 + j */
+            out[j] = _mm512_shuffle_f32x4(s0, s0, 0xD8);
+            out[4 + j] = _mm512_shuffle_f32x4(s1, s1, 0xD8);
+        }
+        return;
+    }
     __m512 r[16], a[16], b[16];
     const __mmask16 rm = (__mmask16)((1u << R) - 1u);
     for (int l = 0; l < 16; l++) {
         r[l] = _mm512_setzero_ps();
         if ((size_t)l >= m) continue;
-        for (int k = 0; k < K; k++)
-            r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[k * 16 + l]), _mm512_maskz_loadu_ps(rm, base + off[k * 16 + l]), r[l]);
+        for (int k = 0; k < K; k++) {
+            unsigned jx = idx[l * istride + (size_t)k];
+            const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
+            r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[l * wstride + (size_t)k]), _mm512_maskz_loadu_ps(rm, p), r[l]);
+        }
     }
     for (int i = 0; i < 16; i += 2) a[i] = _mm512_unpacklo_ps(r[i], r[i + 1]), a[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
     for (int i = 0; i < 16; i += 4) {

@@ -163,20 +163,23 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
 }
 
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
- *     out[e][l] = sum_{k < K} w[k QB_W + l] base[off[k QB_W + l] + e],   e < R (R = 8 or 12),
+ *     out[e][l] = sum_{k < K} w[l wstride + k] base[rstride min(idx[l istride + k], maxj) + e],
+ *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements),
  * lanes >= m are 0. Each lane's record is blended in registers first (quads of 4 floats), and
  * transposed into lane order once, instead of gathering every entry. Reads base[off + e],
  * e < R, only. */
-QB_INLINE void v_blend_records(const float *base, const uint32_t *off, const float *w, int K,
-                               int R, size_t m, vf *out)
+QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t istride,
+                               const float *w, size_t wstride, unsigned maxj, int K, int R,
+                               size_t rstride, size_t m, vf *out)
 {
     __m128 acc[4][3];
     for (int l = 0; l < 4; l++) {
         for (int q = 0; q < R / 4; q++) acc[l][q] = _mm_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
-            const float *p = base + off[k * 4 + l];
-            __m128 wk = _mm_set1_ps(w[k * 4 + l]);
+            unsigned jx = idx[l * istride + (size_t)k];
+            const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
+            __m128 wk = _mm_set1_ps(w[l * wstride + (size_t)k]);
             for (int q = 0; q < R / 4; q++) acc[l][q] = _mm_add_ps(acc[l][q], _mm_mul_ps(wk, _mm_loadu_ps(p + 4 * q)));
         }
     }

@@ -1,0 +1,259 @@
+/*
+ * qbatch animation: keyframe clips and their sampling, local-to-model transforms, skinning
+ * palettes, linear-blend and dual-quaternion skinning. The conventions of qbatch.h hold
+ * (scalar-last Hamilton quaternions, active rotations p' = q p q̄, statuses, contexts).
+ *
+ * Every function takes the qb_context: its backend picks the kernels (scalar, sse41, avx2,
+ * avx512; QB_BACKEND_OPENCL temporarily runs the best CPU kernels: the animation paths have no
+ * OpenCL kernels yet), its accuracy picks slerp HIGH or FAST, its thread count splits vertex
+ * and instance batches, and check_inputs turns on the per-element input checks described per
+ * function. Structural checks (NULL pointers, counts, parent order, index ranges of clips)
+ * are always on. Failures return a status and leave a message naming the track and key, or
+ * the vertex and influence, in qb_context_last_error(ctx); nothing is written then.
+ *
+ * A transform (rotation q, translation t, uniform scale s) maps a point p to s R(q) p + t.
+ * Transforms compose as (q1, t1, s1) (q2, t2, s2) = (q1 q2, t1 + s1 R(q1) t2, s1 s2).
+ */
+#ifndef QBATCH_QBATCH_ANIM_H
+#define QBATCH_QBATCH_ANIM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "qbatch/qbatch.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------------------------------ */
+/* Poses                                                                                        */
+
+/*
+ * A pose of n transforms in SoA form: rotation (4 arrays), translation (3 arrays) and uniform
+ * scale (1 array). Where a function says so, translation.x == NULL means "no translations"
+ * and scale == NULL means "no scales" (read as 0 and 1, or not written).
+ */
+typedef struct {
+    qb_quat_soa rotation;
+    qb_vec3_soa translation;
+    float *scale;
+} qb_pose_soa;
+
+typedef struct {
+    qb_const_quat_soa rotation;
+    qb_const_vec3_soa translation;
+    const float *scale;
+} qb_const_pose_soa;
+
+/* ------------------------------------------------------------------------------------------ */
+/* Keyframe tracks and clips                                                                    */
+
+/*
+ * One track: key_count >= 1 keys at strictly increasing, finite times. Rotation keys are
+ * float[4 * key_count] (x, y, z, w), finite and non-zero; they are normalised, and each key
+ * is negated where needed so that consecutive keys lie in one hemisphere (dot >= 0), at build
+ * time. translations (float[3 * key_count]) and scales (float[key_count], finite, > 0) are
+ * optional (NULL: zero translation, unit scale).
+ */
+typedef struct {
+    size_t key_count;
+    const float *times;
+    const float *rotations;
+    const float *translations;
+    const float *scales;
+} qb_track_desc;
+
+/* A clip: one track per joint, copied into the library's own layout. Immutable once built, so
+ * one clip may be sampled from many threads at once. */
+typedef struct qb_clip qb_clip;
+
+/*
+ * Builds a clip from track_count >= 1 tracks. duration is the loop period (QB_WRAP_LOOP maps
+ * a time t to t - duration floor(t / duration)); 0 means the latest key time of all tracks.
+ * For a seamless loop, give every track keys at 0 and at the duration with equal values.
+ * Refused with QB_ERR_INVALID_INPUT (message: "track J key K: ...") for unsorted, duplicate
+ * or non-finite times, zero or non-finite rotations, non-positive scales; with
+ * QB_ERR_INVALID_ARGUMENT for NULL arrays, key_count 0, a negative or non-finite duration, or
+ * more than 2^24 - 1 keys in all.
+ */
+QB_API qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t track_count,
+                                float duration, qb_clip **out);
+/* Releases a clip. NULL is accepted. */
+QB_API void qb_clip_destroy(qb_clip *clip);
+QB_API size_t qb_clip_track_count(const qb_clip *clip);
+QB_API float qb_clip_duration(const qb_clip *clip);
+/* Non-zero when some track has translation keys, and when some track has scale keys. */
+QB_API int qb_clip_has_translations(const qb_clip *clip);
+QB_API int qb_clip_has_scales(const qb_clip *clip);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Sampling                                                                                     */
+
+typedef enum {
+    QB_INTERP_NLERP = 0, /* normalised lerp of the two keys around t (ozz's choice) */
+    QB_INTERP_SLERP      /* slerp, HIGH or FAST after the context's accuracy */
+} qb_interp;
+
+typedef enum {
+    QB_WRAP_CLAMP = 0, /* before the first key: the first key; after the last: the last */
+    QB_WRAP_LOOP       /* t wraps into [0, duration), then clamps to the track's keys */
+} qb_wrap;
+
+typedef struct {
+    qb_interp interp;
+    qb_wrap wrap;
+} qb_sample_mode;
+
+/*
+ * A playback cursor: the key segment each track of one clip was last sampled in, so that
+ * sampling at nearby times (forward playback) finds its keys in O(1) instead of a binary
+ * search. A cursor belongs to one clip and must not be used by two threads at once; results
+ * are the same with or without it.
+ */
+typedef struct qb_sample_cursor qb_sample_cursor;
+QB_API qb_status qb_sample_cursor_create(const qb_clip *clip, qb_sample_cursor **out);
+QB_API void qb_sample_cursor_destroy(qb_sample_cursor *cursor);
+
+/*
+ * Samples every track of the clip at one time into out (track_count elements). Translations
+ * and scales: linear. out.translation.x == NULL skips translations, out.scale == NULL skips
+ * scales. cursor may be NULL (every track is then found by binary search). Accuracy: nlerp
+ * <= 3e-7 per component against the exact nlerp of the keys; slerp as qb_slerp.
+ * With check_inputs, a non-finite time is refused.
+ */
+QB_API qb_status qb_sample_clip(qb_context *ctx, const qb_clip *clip, float time,
+                                qb_sample_mode mode, qb_sample_cursor *cursor, qb_pose_soa out);
+
+/*
+ * Samples one track of the clip at n times (any order; sorted runs take a cursor walk rather
+ * than a binary search per time) into out (n elements; translation and scale optional as for
+ * qb_sample_clip). With check_inputs, non-finite times are refused, naming the first.
+ */
+QB_API qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track,
+                                 const float *times, size_t n, qb_sample_mode mode,
+                                 qb_pose_soa out);
+
+/*
+ * A crowd: `instances` copies of one clip sampled at their own times (times[i] for instance
+ * i) into out, SoA across instances: element (track j, instance i) at index j * instances + i
+ * (the layout of qb_local_to_model_batch), so the wide backends fill their lanes with
+ * instances. Results are bit-identical to qb_sample_clip of each instance. Different clips:
+ * one call per clip (into the same arrays at their own instance ranges). With check_inputs,
+ * non-finite times are refused, naming the first.
+ */
+QB_API qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const float *times,
+                                          size_t instances, qb_sample_mode mode, qb_pose_soa out);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Local to model                                                                               */
+
+/*
+ * Model-space transforms of a skeleton: model[j] = model[parents[j]] local[j], and
+ * model[j] = local[j] for roots (parents[j] == -1). parents must be in topological order,
+ * -1 <= parents[j] < j (refused with QB_ERR_INVALID_INPUT naming the joint otherwise).
+ * local.scale == NULL means unit scales; model.scale may then be NULL too. local and model
+ * may be the very same arrays (in place), but must not otherwise overlap.
+ */
+QB_API qb_status qb_local_to_model(qb_context *ctx, const int16_t *parents, size_t joint_count,
+                                   qb_const_pose_soa local, qb_pose_soa model);
+
+/*
+ * The same for `instances` copies of one skeleton at once (a crowd), SoA across instances:
+ * element (joint j, instance i) of every array is at index j * instances + i, so the wide
+ * backends fill their lanes with instances. Threads split the instances.
+ */
+QB_API qb_status qb_local_to_model_batch(qb_context *ctx, const int16_t *parents,
+                                         size_t joint_count, size_t instances,
+                                         qb_const_pose_soa local, qb_pose_soa model);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Skinning palettes                                                                            */
+
+/*
+ * Joint matrices for linear blend skinning: out[12 j ..] is the 3x4 row-major matrix
+ * [s R | t] of model[j] inverse_bind[j] (rows r0, r1, r2; p' = M (p, 1)). Scales may be NULL
+ * (unit). With check_inputs, non-finite or non-unit (1e-3) rotations are refused.
+ */
+QB_API qb_status qb_palette_matrices(qb_context *ctx, qb_const_pose_soa model,
+                                     qb_const_pose_soa inverse_bind, size_t joint_count, float *out);
+
+/*
+ * Unit dual quaternions for dual-quaternion skinning: out[8 j ..] = (real x y z w, dual x y z
+ * w) of the rigid transform model[j] inverse_bind[j]: real = q, dual = (1/2) (t, 0) q.
+ * Dual quaternions carry no scale: a composed scale further than 1e-3 from 1 is refused with
+ * QB_ERR_INVALID_INPUT naming the joint (scales NULL: unit).
+ */
+QB_API qb_status qb_palette_dual_quats(qb_context *ctx, qb_const_pose_soa model,
+                                       qb_const_pose_soa inverse_bind, size_t joint_count,
+                                       float *out);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Skinning                                                                                     */
+
+/*
+ * A vertex attribute of 3 floats with a byte stride: component c of vertex v is at
+ * (const char *)c_ptr + v * stride. SoA streams: three arrays, stride 4. Interleaved (AoS)
+ * vertices: x = base + offset, y = x + 1, z = x + 2, stride = the vertex size. stride must
+ * be a multiple of 4.
+ */
+typedef struct {
+    const float *x, *y, *z;
+    size_t stride;
+} qb_attr3;
+
+typedef struct {
+    float *x, *y, *z;
+    size_t stride;
+} qb_attr3_out;
+
+/*
+ * A skinning job over vertex_count vertices with `influences` (1..8) influences each: the
+ * influences of vertex v are joints[k] and weights[k], k < influences, consecutive from
+ * (const char *)joints + v * joint_stride and (const char *)weights + v * weight_stride
+ * (packed streams: strides 2 * influences and 4 * influences; or fields of an AoS vertex).
+ * Weights are >= 0 and sum to 1 within 1e-3; joints are < the palette's joint count.
+ * normals.x == NULL: no normals (out_normals is then ignored).
+ */
+typedef struct {
+    size_t vertex_count;
+    int influences;
+    const uint16_t *joints;
+    size_t joint_stride;
+    const float *weights;
+    size_t weight_stride;
+    qb_attr3 positions;
+    qb_attr3 normals;
+    qb_attr3_out out_positions;
+    qb_attr3_out out_normals;
+} qb_skin_desc;
+
+/*
+ * Linear blend skinning: p' = (sum_k w_k M[j_k]) (p, 1), n' = (sum_k w_k M[j_k]) (n, 0), with
+ * the palette of qb_palette_matrices (float[12 * joint_count]). Normals are not renormalised
+ * (as in ozz; with uniform scales n' is parallel to the exact normal).
+ * check_inputs: joint indices >= joint_count, negative or non-finite weights, weights whose
+ * sum is not within 1e-3 of 1 and non-finite positions or normals are refused naming the
+ * vertex and influence. Without checks, an index out of range reads joint joint_count - 1
+ * (that vertex's result is then meaningless), never memory outside the palette.
+ * Outputs must not overlap the inputs (in-place skinning is not supported).
+ */
+QB_API qb_status qb_skin_lbs(qb_context *ctx, const float *palette, size_t joint_count,
+                             const qb_skin_desc *desc);
+
+/*
+ * Dual-quaternion skinning (Kavan, Collins, Zara, O'Sullivan 2007, "Skinning with dual
+ * quaternions"; 2008, "Geometric skinning with approximate dual quaternion blending"): the
+ * unit dual quaternions of qb_palette_dual_quats (float[8 * joint_count]) are blended with
+ * weights, each negated where its real part lies in the other hemisphere from the vertex's
+ * largest-weight influence, divided by the norm of the blended real part, and applied to the
+ * point; normals are rotated by the real part only. Checks as for qb_skin_lbs.
+ */
+QB_API qb_status qb_skin_dqs(qb_context *ctx, const float *palette, size_t joint_count,
+                             const qb_skin_desc *desc);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* QBATCH_QBATCH_ANIM_H */

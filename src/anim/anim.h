@@ -1,0 +1,128 @@
+/*
+ * The internal contract of the animation paths: the clip layout, the jobs the API layer
+ * (src/anim/api.c) hands the kernels, and the per-backend kernel table. The scalar reference
+ * (src/anim/ref_*.c) and the SIMD kernels (src/simd/sample.c, l2m.c, skin.c, compiled once per
+ * ISA) implement the same table.
+ */
+#ifndef QBATCH_ANIM_H
+#define QBATCH_ANIM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "qbatch/qbatch.h"
+#include "qbatch/qbatch_anim.h"
+
+/* Key indices travel as floats in the kernels (exact below 2^24), so the SIMD search and
+ * gathers need no integer vectors. */
+#define QB_ANIM_MAX_KEYS ((1u << 24) - 1u)
+
+/*
+ * A clip: the keys of all tracks concatenated, one array per component (SoA over keys), with
+ * per-track first-key offset, last key index (count - 1) and first/last key times, all as
+ * float arrays over tracks so lanes (= tracks) load them directly.
+ */
+struct qb_clip {
+    size_t tracks, keys;
+    float duration;
+    int has_t, has_s;
+    float max_last;             /* largest count - 1 over tracks (binary search depth) */
+    float *time;                /* [keys] */
+    float *r[4];                /* [keys] rotation keys, unit, hemisphere-consistent */
+    float *t[3];                /* [keys] or NULL */
+    float *s;                   /* [keys] or NULL */
+    float *off, *last, *t_lo, *t_hi; /* [tracks] */
+    void *block;                /* the one allocation behind all arrays */
+};
+
+struct qb_sample_cursor {
+    const qb_clip *clip;
+    float *pos; /* [tracks]: key index of the last segment found */
+};
+
+/*
+ * A sampling job over n lanes: each lane samples one track at one time. For a whole clip at
+ * one time, lane i is track i (per-track arrays with stride 1, time with stride 0); for one
+ * track at many times, lane i is time i (track arrays with stride 0, times with stride 1).
+ * Strides are 0 (broadcast element 0) or 1.
+ */
+typedef struct {
+    const qb_clip *clip;
+    const float *off, *last, *t_lo, *t_hi; /* track data of lane 0 */
+    int track_stride;
+    const float *time;
+    int time_stride;
+    int loop;
+    float duration;
+    int interp;           /* qb_interp */
+    int accuracy;         /* qb_accuracy, for slerp */
+    float *cursor;        /* per-lane cursor (stride 1), or NULL */
+    float *out_r[4];
+    float *out_t[3];      /* NULL: not written */
+    float *out_s;         /* NULL: not written */
+} qb_sample_job;
+
+/* local to model over `joints` joints; element (j, i) at j * stride + i, instances [i0, i1) */
+typedef struct {
+    const int16_t *parents;
+    size_t joints, stride;
+    const float *lr[4], *lt[3], *ls; /* ls NULL: unit scales */
+    float *mr[4], *mt[3], *ms;       /* ms NULL: only when ls is NULL */
+} qb_l2m_job;
+
+typedef struct {
+    const float *palette;
+    size_t pal_stride; /* floats from one joint's record to the next (LBS: 12, or 16 padded) */
+    size_t joints;
+    int k;
+    const uint16_t *jidx;
+    size_t jstride;
+    const float *w;
+    size_t wstride;
+    const float *p[3];
+    size_t pstride;
+    const float *nrm[3]; /* nrm[0] NULL: no normals */
+    size_t nstride;
+    float *op[3];
+    size_t opstride;
+    float *on[3];
+    size_t onstride;
+} qb_skin_job;
+
+typedef struct {
+    void (*sample)(const qb_sample_job *j, size_t n);
+    void (*l2m)(const qb_l2m_job *j, size_t i0, size_t i1);
+    void (*skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1);
+    void (*skin_dqs)(const qb_skin_job *j, size_t v0, size_t v1);
+} qb_anim_table;
+
+extern const qb_anim_table qb_anim_table_scalar;
+extern const qb_anim_table qb_anim_table_sse41;
+extern const qb_anim_table qb_anim_table_avx2;
+extern const qb_anim_table qb_anim_table_avx512;
+
+/*
+ * The time a lane samples at, shared by every backend so that all pick the same key segment:
+ * loop: u = t - duration floor(t / duration) (one division, one product, one difference, each
+ * rounded once; u == duration after rounding is taken as 0), then clamp to the track's keys.
+ */
+static inline float qb_anim_wrap_time(float t, int loop, float duration, float lo, float hi)
+{
+    if (loop) {
+        float q = t / duration;
+        float f = (float)__builtin_floorf(q);
+        float u = t - f * duration;
+        t = u >= duration ? 0.0f : u;
+    }
+    t = t < lo ? lo : t;
+    t = t > hi ? hi : t;
+    return t;
+}
+
+/* The interpolation fraction between keys at t0 <= t <= t1 (0 when they are one key). */
+static inline float qb_anim_alpha(float t, float t0, float t1)
+{
+    return t1 > t0 ? (t - t0) / (t1 - t0) : 0.0f;
+}
+
+#endif /* QBATCH_ANIM_H */

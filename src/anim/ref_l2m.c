@@ -1,0 +1,50 @@
+/*
+ * Reference local-to-model: model[j] = model[parent] local[j], in double from the float
+ * inputs (the parent's model transform is read back as the float already written, as every
+ * backend does), rounded once per output:
+ *   q = qp ql (Hamilton), t = tp + sp R(qp) tl, s = sp sl.
+ */
+#include "anim.h"
+
+/* R(q) v for unit q: v + w u + v_q x u with u = 2 v_q x v (docs/maths.md) */
+static void rot(const double *q, const double *v, double *o)
+{
+    double ux = 2.0 * (q[1] * v[2] - q[2] * v[1]);
+    double uy = 2.0 * (q[2] * v[0] - q[0] * v[2]);
+    double uz = 2.0 * (q[0] * v[1] - q[1] * v[0]);
+    o[0] = v[0] + q[3] * ux + (q[1] * uz - q[2] * uy);
+    o[1] = v[1] + q[3] * uy + (q[2] * ux - q[0] * uz);
+    o[2] = v[2] + q[3] * uz + (q[0] * uy - q[1] * ux);
+}
+
+void qb_anim_ref_l2m(const qb_l2m_job *jb, size_t i0, size_t i1)
+{
+    for (size_t j = 0; j < jb->joints; j++) {
+        int p = jb->parents[j];
+        for (size_t i = i0; i < i1; i++) {
+            size_t e = j * jb->stride + i;
+            double l[4], lt[3], ls = jb->ls ? jb->ls[e] : 1.0;
+            for (int k = 0; k < 4; k++) l[k] = jb->lr[k][e];
+            for (int k = 0; k < 3; k++) lt[k] = jb->lt[k][e];
+            if (p < 0) {
+                for (int k = 0; k < 4; k++) jb->mr[k][e] = (float)l[k];
+                for (int k = 0; k < 3; k++) jb->mt[k][e] = (float)lt[k];
+                if (jb->ms) jb->ms[e] = (float)ls;
+                continue;
+            }
+            size_t pe = (size_t)p * jb->stride + i;
+            double q[4], pt[3], ps = jb->ms ? jb->ms[pe] : 1.0, r[3];
+            for (int k = 0; k < 4; k++) q[k] = jb->mr[k][pe];
+            for (int k = 0; k < 3; k++) pt[k] = jb->mt[k][pe];
+            double x = q[3] * l[0] + q[0] * l[3] + q[1] * l[2] - q[2] * l[1];
+            double y = q[3] * l[1] - q[0] * l[2] + q[1] * l[3] + q[2] * l[0];
+            double z = q[3] * l[2] + q[0] * l[1] - q[1] * l[0] + q[2] * l[3];
+            double w = q[3] * l[3] - q[0] * l[0] - q[1] * l[1] - q[2] * l[2];
+            rot(q, lt, r);
+            jb->mr[0][e] = (float)x, jb->mr[1][e] = (float)y, jb->mr[2][e] = (float)z;
+            jb->mr[3][e] = (float)w;
+            for (int k = 0; k < 3; k++) jb->mt[k][e] = (float)(pt[k] + ps * r[k]);
+            if (jb->ms) jb->ms[e] = (float)(ps * ls);
+        }
+    }
+}

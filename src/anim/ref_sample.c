@@ -1,0 +1,64 @@
+/*
+ * Reference clip sampling: per lane, the key segment by binary search (the largest key k
+ * with time[k] <= t, t wrapped and clamped as in anim.h), the fraction in float (shared with
+ * the SIMD kernels, so that every backend interpolates the same two keys by the same
+ * fraction), and the interpolation in double, rounded once.
+ */
+#include <math.h>
+
+#include "../ref/ref.h"
+#include "anim.h"
+
+/* The largest k in [0, last] with time[off + k] <= t, given time[off] <= t. */
+static size_t find_key(const float *time, size_t off, size_t last, float t)
+{
+    size_t lo = 0, hi = last; /* invariant: time[lo] <= t (or t is NaN and lo stays 0) */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo + 1) / 2;
+        if (time[off + mid] <= t) lo = mid;
+        else hi = mid - 1;
+    }
+    return lo;
+}
+
+static void sample_ref(const qb_sample_job *j, size_t n)
+{
+    const qb_clip *c = j->clip;
+    for (size_t i = 0; i < n; i++) {
+        size_t ti = j->track_stride ? i : 0;
+        size_t off = (size_t)j->off[ti], last = (size_t)j->last[ti];
+        float t = qb_anim_wrap_time(j->time[j->time_stride ? i : 0], j->loop, j->duration,
+                                    j->t_lo[ti], j->t_hi[ti]);
+        size_t k0 = find_key(c->time, off, last, t);
+        size_t k1 = k0 < last ? k0 + 1 : k0;
+        if (j->cursor) j->cursor[i] = (float)k0;
+        float a = qb_anim_alpha(t, c->time[off + k0], c->time[off + k1]);
+        size_t a0 = off + k0, a1 = off + k1;
+        if (j->interp == QB_INTERP_SLERP) {
+            float q0[4], q1[4], out[4];
+            for (int k = 0; k < 4; k++) q0[k] = c->r[k][a0], q1[k] = c->r[k][a1];
+            qb_streams s = {{&q0[0], &q0[1], &q0[2], &q0[3], &q1[0], &q1[1], &q1[2], &q1[3], &a},
+                            {&out[0], &out[1], &out[2], &out[3]}};
+            if (j->accuracy == QB_ACCURACY_FAST) qb_ref_slerp_fast(&s, 1);
+            else qb_ref_slerp_high(&s, 1);
+            for (int k = 0; k < 4; k++) j->out_r[k][i] = out[k];
+        } else {
+            /* nlerp: keys are pre-flipped into one hemisphere, so no sign test here */
+            double r[4], nn = 0;
+            for (int k = 0; k < 4; k++) {
+                r[k] = c->r[k][a0] + (double)a * ((double)c->r[k][a1] - c->r[k][a0]);
+                nn += r[k] * r[k];
+            }
+            double inv = 1.0 / sqrt(nn);
+            for (int k = 0; k < 4; k++) j->out_r[k][i] = (float)(r[k] * inv);
+        }
+        if (j->out_t[0])
+            for (int k = 0; k < 3; k++)
+                j->out_t[k][i] = c->has_t ? (float)(c->t[k][a0] + (double)a * ((double)c->t[k][a1] - c->t[k][a0]))
+                                      : 0.0f;
+        if (j->out_s)
+            j->out_s[i] = c->has_s ? (float)(c->s[a0] + (double)a * ((double)c->s[a1] - c->s[a0])) : 1.0f;
+    }
+}
+
+void qb_anim_ref_sample(const qb_sample_job *j, size_t n) { sample_ref(j, n); }

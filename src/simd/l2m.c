@@ -1,0 +1,126 @@
+/*
+ * SIMD local-to-model, compiled per ISA. model[j] = model[parent] local[j] with
+ *   q = qp ql (Hamilton), t = tp + sp R(qp) tl, s = sp sl,
+ * R(q) v = v + w u + q_v x u, u = 2 q_v x v (docs/maths.md, as src/simd/rotate.c).
+ * Batched (a crowd, element (j, i) at j * stride + i): lanes are instances, so every load and
+ * store is contiguous and the joint loop carries the parent dependency. A single instance runs
+ * the same maths one element at a time in scalar code (with this ISA's FMAs).
+ */
+#include "../anim/anim.h"
+#include "vec.h"
+
+typedef struct {
+    vf r[4], t[3], s;
+} xf;
+
+QB_INLINE xf compose(xf p, xf l)
+{
+    xf o;
+    o.r[0] = v_add(v_fma(p.r[3], l.r[0], v_mul(p.r[0], l.r[3])), v_fms(p.r[1], l.r[2], v_mul(p.r[2], l.r[1])));
+    o.r[1] = v_add(v_fms(p.r[3], l.r[1], v_mul(p.r[0], l.r[2])), v_fma(p.r[1], l.r[3], v_mul(p.r[2], l.r[0])));
+    o.r[2] = v_add(v_fma(p.r[3], l.r[2], v_mul(p.r[0], l.r[1])), v_fms(p.r[2], l.r[3], v_mul(p.r[1], l.r[0])));
+    o.r[3] = v_sub(v_fms(p.r[3], l.r[3], v_mul(p.r[0], l.r[0])), v_fma(p.r[1], l.r[1], v_mul(p.r[2], l.r[2])));
+    vf x = p.r[0], y = p.r[1], z = p.r[2], w = p.r[3];
+    vf px = l.t[0], py = l.t[1], pz = l.t[2];
+    vf ux = v_fms(y, pz, v_mul(z, py)), uy = v_fms(z, px, v_mul(x, pz)), uz = v_fms(x, py, v_mul(y, px));
+    ux = v_add(ux, ux), uy = v_add(uy, uy), uz = v_add(uz, uz);
+    vf rx = v_add(v_fma(w, ux, px), v_fms(y, uz, v_mul(z, uy)));
+    vf ry = v_add(v_fma(w, uy, py), v_fms(z, ux, v_mul(x, uz)));
+    vf rz = v_add(v_fma(w, uz, pz), v_fms(x, uy, v_mul(y, ux)));
+    o.t[0] = v_fma(p.s, rx, p.t[0]);
+    o.t[1] = v_fma(p.s, ry, p.t[1]);
+    o.t[2] = v_fma(p.s, rz, p.t[2]);
+    o.s = v_mul(p.s, l.s);
+    return o;
+}
+
+QB_INLINE vf ldm(const float *p, size_t e, size_t m) { return m == QB_W ? v_load(p + e) : v_load_n(p + e, m); }
+QB_INLINE void stm(float *p, size_t e, size_t m, vf a)
+{
+    if (m == QB_W) v_store(p + e, a);
+    else v_store_n(p + e, a, m);
+}
+
+/* instances [i, i + m) of every joint, m <= QB_W */
+QB_INLINE void l2m_block(const qb_l2m_job *jb, size_t i, size_t m)
+{
+    vf one = v_set1(1.0f);
+    for (size_t j = 0; j < jb->joints; j++) {
+        size_t e = j * jb->stride + i;
+        int p = jb->parents[j];
+        xf l;
+        for (int k = 0; k < 4; k++) l.r[k] = ldm(jb->lr[k], e, m);
+        for (int k = 0; k < 3; k++) l.t[k] = ldm(jb->lt[k], e, m);
+        l.s = jb->ls ? ldm(jb->ls, e, m) : one;
+        xf o = l;
+        if (p >= 0) {
+            size_t pe = (size_t)p * jb->stride + i;
+            xf pa;
+            for (int k = 0; k < 4; k++) pa.r[k] = ldm(jb->mr[k], pe, m);
+            for (int k = 0; k < 3; k++) pa.t[k] = ldm(jb->mt[k], pe, m);
+            pa.s = jb->ms ? ldm(jb->ms, pe, m) : one;
+            o = compose(pa, l);
+        }
+        for (int k = 0; k < 4; k++) stm(jb->mr[k], e, m, o.r[k]);
+        for (int k = 0; k < 3; k++) stm(jb->mt[k], e, m, o.t[k]);
+        if (jb->ms) stm(jb->ms, e, m, o.s);
+    }
+}
+
+#if defined(QB_ISA_SSE41)
+#define FMA_(a, b, c) ((a) * (b) + (c)) /* no FMA: two roundings, as v_fma there */
+#else
+#define FMA_(a, b, c) __builtin_fmaf(a, b, c)
+#endif
+#define FMS_(a, b, c) FMA_(a, b, -(c))
+
+/* One instance, one joint at a time in scalar float (the parent chain is serial; the
+ * out-of-order core overlaps the independent branches). Same operation order as compose. */
+static void l2m_single(const qb_l2m_job *jb, size_t i)
+{
+    const size_t S = jb->stride;
+    for (size_t j = 0; j < jb->joints; j++) {
+        size_t e = j * S + i;
+        int p = jb->parents[j];
+        float lx = jb->lr[0][e], ly = jb->lr[1][e], lz = jb->lr[2][e], lw = jb->lr[3][e];
+        float tx = jb->lt[0][e], ty = jb->lt[1][e], tz = jb->lt[2][e];
+        float ls = jb->ls ? jb->ls[e] : 1.0f;
+        if (p < 0) {
+            jb->mr[0][e] = lx, jb->mr[1][e] = ly, jb->mr[2][e] = lz, jb->mr[3][e] = lw;
+            jb->mt[0][e] = tx, jb->mt[1][e] = ty, jb->mt[2][e] = tz;
+            if (jb->ms) jb->ms[e] = ls;
+            continue;
+        }
+        size_t pe = (size_t)p * S + i;
+        float x = jb->mr[0][pe], y = jb->mr[1][pe], z = jb->mr[2][pe], w = jb->mr[3][pe];
+        float ps = jb->ms ? jb->ms[pe] : 1.0f;
+        /* the same sums as compose(), with this ISA's fused multiply-adds */
+        float ox = FMA_(w, lx, x * lw) + FMS_(y, lz, z * ly);
+        float oy = FMS_(w, ly, x * lz) + FMA_(y, lw, z * lx);
+        float oz = FMA_(w, lz, x * ly) + FMS_(z, lw, y * lx);
+        float ow = FMS_(w, lw, x * lx) - FMA_(y, ly, z * lz);
+        float ux = FMS_(y, tz, z * ty), uy = FMS_(z, tx, x * tz), uz = FMS_(x, ty, y * tx);
+        ux += ux, uy += uy, uz += uz;
+        float rx = FMA_(w, ux, tx) + FMS_(y, uz, z * uy);
+        float ry = FMA_(w, uy, ty) + FMS_(z, ux, x * uz);
+        float rz = FMA_(w, uz, tz) + FMS_(x, uy, y * ux);
+        jb->mr[0][e] = ox, jb->mr[1][e] = oy, jb->mr[2][e] = oz, jb->mr[3][e] = ow;
+        jb->mt[0][e] = FMA_(ps, rx, jb->mt[0][pe]);
+        jb->mt[1][e] = FMA_(ps, ry, jb->mt[1][pe]);
+        jb->mt[2][e] = FMA_(ps, rz, jb->mt[2][pe]);
+        if (jb->ms) jb->ms[e] = ps * ls;
+    }
+}
+
+void QB_FN(anim_l2m)(const qb_l2m_job *jb, size_t i0, size_t i1)
+{
+    size_t i = i0;
+    /* one instance: scalar; a batch always runs in lanes (masked at its end), so that an
+     * instance's bits do not depend on how threads split the batch */
+    if (jb->stride == 1) {
+        for (; i < i1; i++) l2m_single(jb, i);
+        return;
+    }
+    for (; i + QB_W <= i1; i += QB_W) l2m_block(jb, i, QB_W);
+    if (i < i1) l2m_block(jb, i, i1 - i);
+}

@@ -1,0 +1,153 @@
+/*
+ * SIMD clip sampling, written once against vec.h and compiled per ISA. Lanes are tracks (a
+ * whole clip at one time) or times (one track at many times), see qb_sample_job.
+ *
+ * Per lane: the time is wrapped and clamped exactly as qb_anim_wrap_time does (same
+ * operations, each rounded once), the key segment is the largest k with time[k] <= t, found
+ *   - from the cursor when it is given: the cursor's segment, or the next one, verified
+ *     against the key times (forward playback at 60 Hz rarely moves more than one key);
+ *   - otherwise (or where the cursor misses) by a branchless binary search over the lanes:
+ *     pos += s where time[off + min(pos + s, last)] <= t, for s = P, P/2, ..., 1 with P the
+ *     largest power of two <= the clip's longest track; the min() makes steps past a track's
+ *     end land on its last key, which is the answer whenever they are taken.
+ * The fraction is (t - t0) / (t1 - t0) as in anim.h, the keys are gathered (key indices are
+ * exact floats), and the rotation is nlerp'd here or handed, through a small scratch buffer,
+ * to this ISA's slerp kernel (src/simd/slerp.c).
+ */
+#include "../anim/anim.h"
+#include "../ops.h"
+#include "vec.h"
+
+void QB_FN(slerp_high)(const qb_streams *s, size_t n);
+void QB_FN(slerp_fast)(const qb_streams *s, size_t n);
+
+#define QB_SAMPLE_CHUNK 256
+
+QB_INLINE vf ld_s(const float *p, int stride, size_t i, size_t m)
+{
+    if (!stride) return v_set1(p[0]);
+    return m == QB_W ? v_load(p + i) : v_load_n(p + i, m);
+}
+
+QB_INLINE void st_n(float *p, size_t i, size_t m, vf a)
+{
+    if (m == QB_W) v_store(p + i, a);
+    else v_store_n(p + i, a, m);
+}
+
+QB_INLINE vm v_le_(vf a, vf b) { return v_mor(v_lt(a, b), v_eq(a, b)); }
+
+/* the binary search of the header comment, all lanes */
+QB_INLINE vf bsearch_lanes(const float *time, vf off, vf last, vf t, float P, size_t m)
+{
+    vf pos = v_set1(0.0f);
+    for (float s = P; s >= 1.0f; s *= 0.5f) {
+        vf cand = v_min(v_add(pos, v_set1(s)), last);
+        vf tc = v_gather_n(time, v_add(off, cand), m);
+        pos = v_sel(v_le_(tc, t), cand, pos);
+    }
+    return pos;
+}
+
+QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P, float *const *scr,
+                            size_t si)
+{
+    const qb_clip *c = j->clip;
+    vf zero = v_set1(0.0f), one = v_set1(1.0f);
+    vf off = ld_s(j->off, j->track_stride, i, m), last = ld_s(j->last, j->track_stride, i, m);
+    vf lo = ld_s(j->t_lo, j->track_stride, i, m), hi = ld_s(j->t_hi, j->track_stride, i, m);
+    vf t = ld_s(j->time, j->time_stride, i, m);
+    if (j->loop) {
+        vf D = v_set1(j->duration);
+        vf u = v_sub(t, v_mul(v_floor(v_div(t, D)), D));
+        t = v_sel(v_le_(D, u), zero, u);
+    }
+    t = v_sel(v_lt(t, lo), lo, t);
+    t = v_sel(v_gt(t, hi), hi, t);
+    unsigned lanes = m >= 32 ? ~0u : (1u << m) - 1u;
+
+    vf pos, ct0 = zero, ct1 = zero;
+    int have_t = 0; /* the cursor path already holds the segment's key times */
+    if (j->cursor) {
+        pos = v_max(v_min(ld_s(j->cursor, 1, i, m), last), zero);
+        vf t0 = v_gather_n(c->time, v_add(off, pos), m);
+        vf n1 = v_min(v_add(pos, one), last);
+        vf t1 = v_gather_n(c->time, v_add(off, n1), m);
+        /* one step forward where the next key is already passed */
+        vm fwd = v_mand(v_le_(t1, t), v_lt(pos, last));
+        pos = v_sel(fwd, n1, pos);
+        t0 = v_sel(fwd, t1, t0);
+        n1 = v_min(v_add(pos, one), last);
+        t1 = v_gather_n(c->time, v_add(off, n1), m);
+        vm ok = v_mand(v_le_(t0, t), v_mor(v_eq(pos, last), v_gt(t1, t)));
+        if ((v_mask_bits(ok) & lanes) != lanes) pos = v_sel(ok, pos, bsearch_lanes(c->time, off, last, t, P, m));
+        else ct0 = t0, ct1 = t1, have_t = 1;
+    } else {
+        pos = bsearch_lanes(c->time, off, last, t, P, m);
+    }
+    if (j->cursor) st_n(j->cursor, i, m, pos);
+
+    vf i0 = v_add(off, pos), i1 = v_add(off, v_min(v_add(pos, one), last));
+    vf t0 = have_t ? ct0 : v_gather_n(c->time, i0, m), t1 = have_t ? ct1 : v_gather_n(c->time, i1, m);
+    vf a = v_sel(v_gt(t1, t0), v_div(v_sub(t, t0), v_sub(t1, t0)), zero);
+
+    vf q0[4], q1[4];
+    for (int k = 0; k < 4; k++) q0[k] = v_gather_n(c->r[k], i0, m), q1[k] = v_gather_n(c->r[k], i1, m);
+    if (scr) {
+        for (int k = 0; k < 4; k++) st_n(scr[k], si, m, q0[k]), st_n(scr[4 + k], si, m, q1[k]);
+        st_n(scr[8], si, m, a);
+    } else {
+        /* nlerp: keys are pre-flipped into one hemisphere at build time */
+        vf r[4];
+        for (int k = 0; k < 4; k++) r[k] = v_fma(a, v_sub(q1[k], q0[k]), q0[k]);
+        vf inv = v_rsqrt(v_dot4(r, r));
+        for (int k = 0; k < 4; k++) st_n(j->out_r[k], i, m, v_mul(r[k], inv));
+    }
+    if (j->out_t[0]) {
+        for (int k = 0; k < 3; k++) {
+            vf r = zero;
+            if (c->has_t) {
+                vf a0 = v_gather_n(c->t[k], i0, m), a1 = v_gather_n(c->t[k], i1, m);
+                r = v_fma(a, v_sub(a1, a0), a0);
+            }
+            st_n(j->out_t[k], i, m, r);
+        }
+    }
+    if (j->out_s) {
+        vf r = one;
+        if (c->has_s) {
+            vf a0 = v_gather_n(c->s, i0, m), a1 = v_gather_n(c->s, i1, m);
+            r = v_fma(a, v_sub(a1, a0), a0);
+        }
+        st_n(j->out_s, i, m, r);
+    }
+}
+
+void QB_FN(anim_sample)(const qb_sample_job *j, size_t n)
+{
+    float P = 0.0f;
+    if (j->clip->max_last >= 1.0f) {
+        P = 1.0f;
+        while (P * 2.0f <= j->clip->max_last) P *= 2.0f;
+    }
+    if (j->interp != QB_INTERP_SLERP) {
+        size_t i = 0;
+        for (; i + QB_W <= n; i += QB_W) sample_block(j, i, QB_W, P, NULL, 0);
+        if (i < n) sample_block(j, i, n - i, P, NULL, 0);
+        return;
+    }
+    /* slerp: keys and fractions through an L1-sized scratch into the slerp kernel */
+    float buf[9][QB_SAMPLE_CHUNK] __attribute__((aligned(64)));
+    float *scr[9];
+    for (int k = 0; k < 9; k++) scr[k] = buf[k];
+    for (size_t at = 0; at < n; at += QB_SAMPLE_CHUNK) {
+        size_t cn = n - at < QB_SAMPLE_CHUNK ? n - at : QB_SAMPLE_CHUNK, i = 0;
+        for (; i + QB_W <= cn; i += QB_W) sample_block(j, at + i, QB_W, P, scr, i);
+        if (i < cn) sample_block(j, at + i, cn - i, P, scr, i);
+        qb_streams s;
+        for (int k = 0; k < 9; k++) s.in[k] = scr[k];
+        for (int k = 0; k < 4; k++) s.out[k] = j->out_r[k] + at;
+        if (j->accuracy == QB_ACCURACY_FAST) QB_FN(slerp_fast)(&s, cn);
+        else QB_FN(slerp_high)(&s, cn);
+    }
+}

@@ -1,0 +1,160 @@
+/*
+ * SIMD skinning, written once against vec.h and compiled per ISA; lanes are vertices.
+ *
+ * A block of QB_W vertices blends its palette records lane by lane, straight from the index
+ * and weight streams (v_blend_records in the vec layer: each lane's record is summed in
+ * registers, indices clamped to the last joint so that no input makes it read outside the
+ * palette, then the block is transposed into lane order once), instead of gathering every
+ * matrix entry. 1, 2 and 4 influences are specialised (the influence loop is unrolled with a
+ * constant count); 3 and 5..8 run the generic loop. SoA attributes (stride 4) use plain
+ * vector loads and stores; strided (AoS) attributes use gathers and a scalar scatter.
+ *
+ * LBS: M = sum_k w_k P[j_k] (3x4 rows), p' = M (p, 1), n' = M (n, 0).
+ * DQS (Kavan, Collins, Zara, O'Sullivan 2007; 2008): b = sum_k s_k w_k D[j_k], s_k the sign of
+ * dot(real_k, real_best), best the largest-weight influence (first on ties); with
+ * c = b / |b_real| = (r, d), r = (v, w), d = (dv, dw):
+ *     p' = R(r) p + 2 (w dv - dw v + v x dv),   n' = R(r) n.
+ */
+#include <stdint.h>
+#include <string.h>
+
+#include "../anim/anim.h"
+#include "vec.h"
+
+#define AT(p, v, stride) ((const float *)((const char *)(p) + (v) * (stride)))
+
+static const float qb_iota[16] __attribute__((aligned(64))) = {0, 1, 2, 3, 4, 5, 6, 7,
+                                                               8, 9, 10, 11, 12, 13, 14, 15};
+
+QB_INLINE vf ld_attr(const float *p, size_t stride, size_t v, size_t m)
+{
+    if (stride == sizeof(float)) {
+        const float *q = p + v;
+        return m == QB_W ? v_load(q) : v_load_n(q, m);
+    }
+    return v_gather_n(AT(p, v, stride), v_mul(v_load(qb_iota), v_set1((float)(stride / sizeof(float)))), m);
+}
+
+QB_INLINE void st_attr(float *p, size_t stride, size_t v, size_t m, vf a)
+{
+    if (stride == sizeof(float)) {
+        if (m == QB_W) v_store(p + v, a);
+        else v_store_n(p + v, a, m);
+        return;
+    }
+    float b[QB_W] __attribute__((aligned(64)));
+    v_store(b, a);
+    for (size_t l = 0; l < m; l++) *(float *)((char *)p + (v + l) * stride) = b[l];
+}
+
+QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
+{
+    vf M[12];
+    if (K < 1 || K > 8) return; /* the API allows 1..8 */
+    /* indices and weights straight from the vertex streams (strides in elements) */
+    v_blend_records(j->palette, (const uint16_t *)((const char *)j->jidx + v * j->jstride),
+                    j->jstride / sizeof(uint16_t), AT(j->w, v, j->wstride), j->wstride / sizeof(float),
+                    (unsigned)(j->joints - 1), K, 12, j->pal_stride, m, M);
+    vf p[3];
+    for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
+    for (int r = 0; r < 3; r++) {
+        vf o = v_fma(M[4 * r], p[0], v_fma(M[4 * r + 1], p[1], v_fma(M[4 * r + 2], p[2], M[4 * r + 3])));
+        st_attr(j->op[r], j->opstride, v, m, o);
+    }
+    if (j->nrm[0]) {
+        vf n[3];
+        for (int c = 0; c < 3; c++) n[c] = ld_attr(j->nrm[c], j->nstride, v, m);
+        for (int r = 0; r < 3; r++) {
+            vf o = v_fma(M[4 * r], n[0], v_fma(M[4 * r + 1], n[1], v_mul(M[4 * r + 2], n[2])));
+            st_attr(j->on[r], j->onstride, v, m, o);
+        }
+    }
+}
+
+/* R(q) p = p + w u + q_v x u, u = 2 q_v x p */
+QB_INLINE void rotate3(const vf *q, const vf *p, vf *o)
+{
+    vf x = q[0], y = q[1], z = q[2], w = q[3];
+    vf ux = v_fms(y, p[2], v_mul(z, p[1])), uy = v_fms(z, p[0], v_mul(x, p[2]));
+    vf uz = v_fms(x, p[1], v_mul(y, p[0]));
+    ux = v_add(ux, ux), uy = v_add(uy, uy), uz = v_add(uz, uz);
+    o[0] = v_add(v_fma(w, ux, p[0]), v_fms(y, uz, v_mul(z, uy)));
+    o[1] = v_add(v_fma(w, uy, p[1]), v_fms(z, ux, v_mul(x, uz)));
+    o[2] = v_add(v_fma(w, uz, p[2]), v_fms(x, uy, v_mul(y, ux)));
+}
+
+QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
+{
+    static const float one = 1.0f;
+    vf D[8][8], w[8], b[8];
+    if (K < 1 || K > 8) return; /* the API allows 1..8 */
+    const uint16_t *ix = (const uint16_t *)((const char *)j->jidx + v * j->jstride);
+    const float *wt = AT(j->w, v, j->wstride);
+    const size_t is = j->jstride / sizeof(uint16_t), wsd = j->wstride / sizeof(float);
+    /* each influence's dual quaternion in lane order (a record blend with weight 1), and its
+     * weight */
+    for (int k = 0; k < K; k++) {
+        v_blend_records(j->palette, ix + k, is, &one, 0, (unsigned)(j->joints - 1), 1, 8, 8, m, D[k]);
+        w[k] = v_gather_n(wt + k, v_mul(v_load(qb_iota), v_set1((float)wsd)), m);
+    }
+    /* Antipodality (Kavan et al. 2007, section 4.2): w_k takes the sign of
+     * dot(real_k, real_best), best the largest-weight influence (strict >: the first wins
+     * ties, as in the reference) */
+    vf B[4], bw = w[0];
+    for (int e = 0; e < 4; e++) B[e] = D[0][e];
+    for (int k = 1; k < K; k++) {
+        vm gt = v_gt(w[k], bw);
+        bw = v_sel(gt, w[k], bw);
+        for (int e = 0; e < 4; e++) B[e] = v_sel(gt, D[k][e], B[e]);
+    }
+    for (int e = 0; e < 8; e++) b[e] = v_set1(0.0f);
+    for (int k = 0; k < K; k++) {
+        vf d = v_add(v_fma(D[k][0], B[0], v_mul(D[k][1], B[1])), v_fma(D[k][2], B[2], v_mul(D[k][3], B[3])));
+        vf sw = v_xor(w[k], v_sel(v_lt(d, v_set1(0.0f)), v_signmask(), v_set1(0.0f)));
+        for (int e = 0; e < 8; e++) b[e] = v_fma(sw, D[k][e], b[e]);
+    }
+    vf inv = v_rsqrt(v_dot4(b, b));
+    vf r[4], dq[4];
+    for (int e = 0; e < 4; e++) r[e] = v_mul(b[e], inv), dq[e] = v_mul(b[4 + e], inv);
+    vf two = v_set1(2.0f);
+    vf tr[3];
+    tr[0] = v_mul(two, v_add(v_fms(r[3], dq[0], v_mul(dq[3], r[0])), v_fms(r[1], dq[2], v_mul(r[2], dq[1]))));
+    tr[1] = v_mul(two, v_add(v_fms(r[3], dq[1], v_mul(dq[3], r[1])), v_fms(r[2], dq[0], v_mul(r[0], dq[2]))));
+    tr[2] = v_mul(two, v_add(v_fms(r[3], dq[2], v_mul(dq[3], r[2])), v_fms(r[0], dq[1], v_mul(r[1], dq[0]))));
+    vf p[3], o[3];
+    for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
+    rotate3(r, p, o);
+    for (int c = 0; c < 3; c++) st_attr(j->op[c], j->opstride, v, m, v_add(o[c], tr[c]));
+    if (j->nrm[0]) {
+        for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
+        rotate3(r, p, o);
+        for (int c = 0; c < 3; c++) st_attr(j->on[c], j->onstride, v, m, o[c]);
+    }
+}
+
+#define SKIN_LOOP(block, K)                                                                  \
+    do {                                                                                     \
+        size_t v = v0;                                                                       \
+        for (; v + QB_W <= v1; v += QB_W) block(j, v, QB_W, K);                              \
+        if (v < v1) block(j, v, v1 - v, K);                                                  \
+    } while (0)
+
+void QB_FN(anim_skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1)
+{
+    switch (j->k) {
+    case 1: SKIN_LOOP(lbs_block, 1); break;
+    case 2: SKIN_LOOP(lbs_block, 2); break;
+    case 4: SKIN_LOOP(lbs_block, 4); break;
+    default: SKIN_LOOP(lbs_block, j->k); break;
+    }
+}
+
+void QB_FN(anim_skin_dqs)(const qb_skin_job *j, size_t v0, size_t v1)
+{
+    switch (j->k) {
+    case 1: SKIN_LOOP(dqs_block, 1); break;
+    case 2: SKIN_LOOP(dqs_block, 2); break;
+    case 4: SKIN_LOOP(dqs_block, 4); break;
+    default: SKIN_LOOP(dqs_block, j->k); break;
+    }
+}

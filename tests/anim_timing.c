@@ -1,0 +1,275 @@
+/*
+ * anim_timing: the rows of issue 5's table on this machine, one thread, every CPU backend
+ * available: clip sampling (playback at 60 Hz with a cursor, random seeks without), local to
+ * model (single instance, and batched over 16 instances), LBS and DQS skinning of 100,000
+ * vertices with 4 influences (SoA and AoS). Prints the median and the minimum of repeated runs
+ * in ns per joint or per vertex. Not a test; docs/skinning.md has its table.
+ *
+ * usage: anim_timing [repeats]   (default 31)
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "qbatch/qbatch_anim.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static uint64_t rng = 88172645463325252ull;
+static double uni(void)
+{
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+static void rquat(float *q)
+{
+    double v[4], n = 0;
+    for (int k = 0; k < 4; k++) v[k] = uni() * 2 - 1, n += v[k] * v[k];
+    for (int k = 0; k < 4; k++) q[k] = (float)(v[k] / sqrt(n));
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+typedef void (*bench_fn)(void *arg);
+
+/* runs f `inner` times per sample, `reps` samples; median and min per unit */
+static void timeit(bench_fn f, void *arg, int inner, int reps, double units, double *med, double *mn)
+{
+    double *s = malloc(sizeof(double) * (size_t)reps);
+    f(arg); /* warm */
+    for (int r = 0; r < reps; r++) {
+        double t0 = now();
+        for (int i = 0; i < inner; i++) f(arg);
+        s[r] = (now() - t0) / inner / units * 1e9;
+    }
+    qsort(s, (size_t)reps, sizeof *s, cmp);
+    *med = s[reps / 2], *mn = s[0];
+    free(s);
+}
+
+/* ---- sampling ---- */
+typedef struct {
+    qb_context *ctx;
+    qb_clip *clip;
+    qb_sample_cursor *cur;
+    qb_pose_soa out;
+    float t, dt, *seeks;
+    int seek_i, playback;
+    size_t J;
+} sample_arg;
+
+static void run_sample(void *p)
+{
+    sample_arg *a = p;
+    float t;
+    if (a->playback) {
+        t = a->t;
+        a->t += a->dt;
+        if (a->t > 1.0f) a->t -= 1.0f;
+    } else {
+        t = a->seeks[a->seek_i++ & 1023];
+    }
+    qb_sample_clip(a->ctx, a->clip, t, (qb_sample_mode){QB_INTERP_NLERP, QB_WRAP_LOOP},
+                   a->playback ? a->cur : NULL, a->out);
+}
+
+static float *falloc(size_t n) { return qb_aligned_alloc((n ? n : 1) * sizeof(float)); }
+
+static qb_pose_soa pose(size_t n)
+{
+    qb_pose_soa p = {{falloc(n), falloc(n), falloc(n), falloc(n)}, {falloc(n), falloc(n), falloc(n)}, falloc(n)};
+    for (size_t i = 0; i < n; i++) {
+        float q[4];
+        rquat(q);
+        p.rotation.x[i] = q[0], p.rotation.y[i] = q[1], p.rotation.z[i] = q[2], p.rotation.w[i] = q[3];
+        p.translation.x[i] = (float)uni(), p.translation.y[i] = (float)uni(), p.translation.z[i] = (float)uni();
+        p.scale[i] = 1.0f;
+    }
+    return p;
+}
+
+static qb_const_pose_soa cpose(qb_pose_soa p)
+{
+    return (qb_const_pose_soa){{p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w},
+                               {p.translation.x, p.translation.y, p.translation.z}, p.scale};
+}
+
+/* ---- local to model ---- */
+typedef struct {
+    qb_context *ctx;
+    const int16_t *par;
+    size_t J, N;
+    qb_const_pose_soa l;
+    qb_pose_soa m;
+} l2m_arg;
+
+static void run_l2m(void *p)
+{
+    l2m_arg *a = p;
+    if (a->N == 1) qb_local_to_model(a->ctx, a->par, a->J, a->l, a->m);
+    else qb_local_to_model_batch(a->ctx, a->par, a->J, a->N, a->l, a->m);
+}
+
+/* ---- skinning ---- */
+typedef struct {
+    qb_context *ctx;
+    const float *pal;
+    size_t J;
+    qb_skin_desc d;
+    int dqs;
+} skin_arg;
+
+static void run_skin(void *p)
+{
+    skin_arg *a = p;
+    if (a->dqs) qb_skin_dqs(a->ctx, a->pal, a->J, &a->d);
+    else qb_skin_lbs(a->ctx, a->pal, a->J, &a->d);
+}
+
+typedef struct {
+    float pos[3], nrm[3];
+    uint16_t j[4];
+    float w[4];
+} vertex; /* 48 bytes */
+
+int main(int argc, char **argv)
+{
+    int reps = argc > 1 ? atoi(argv[1]) : 31;
+    if (reps < 1) reps = 1;
+    const qb_backend bes[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
+
+    /* clips: 64 and 128 tracks, 30 keys each over 1 s, rotations, translations, scales */
+    enum { KEYS = 30 };
+    const size_t Js[2] = {64, 128};
+    static float times[KEYS], rot[128][4 * KEYS], tr[128][3 * KEYS], sc[128][KEYS];
+    for (int k = 0; k < KEYS; k++) times[k] = (float)k / (KEYS - 1);
+    for (int j = 0; j < 128; j++)
+        for (int k = 0; k < KEYS; k++) {
+            rquat(&rot[j][4 * k]);
+            for (int e = 0; e < 3; e++) tr[j][3 * k + e] = (float)uni();
+            sc[j][k] = 1.0f + 0.1f * (float)uni();
+        }
+    float seeks[1024];
+    for (int i = 0; i < 1024; i++) seeks[i] = (float)uni();
+
+    /* skeleton of 128 joints: chains of 1..6 joints off earlier joints */
+    int16_t par[128];
+    for (int j = 0; j < 128; j++) par[j] = j == 0 ? -1 : (j % 5 ? (int16_t)(j - 1) : (int16_t)(uni() * j));
+
+    /* 100,000 vertices, 4 influences, palette of 128 joints */
+    const size_t NV = 100000, PJ = 128;
+    float *px = falloc(NV), *py = falloc(NV), *pz = falloc(NV), *nx = falloc(NV), *ny = falloc(NV), *nz = falloc(NV);
+    float *ox = falloc(NV), *oy = falloc(NV), *oz = falloc(NV), *onx = falloc(NV), *ony = falloc(NV), *onz = falloc(NV);
+    uint16_t *jx = qb_aligned_alloc(NV * 4 * sizeof(uint16_t));
+    float *wt = falloc(NV * 4);
+    vertex *va = qb_aligned_alloc(NV * sizeof(vertex)), *vo = qb_aligned_alloc(NV * sizeof(vertex));
+    for (size_t v = 0; v < NV; v++) {
+        px[v] = (float)uni(), py[v] = (float)uni(), pz[v] = (float)uni();
+        nx[v] = 0.6f, ny[v] = 0.8f, nz[v] = 0.0f;
+        size_t base = (size_t)(uni() * (PJ - 4)); /* nearby joints, as on a real mesh */
+        double w[4], s = 0;
+        for (int k = 0; k < 4; k++) w[k] = uni() + 0.01, s += w[k];
+        for (int k = 0; k < 4; k++) jx[4 * v + k] = (uint16_t)(base + (size_t)k), wt[4 * v + k] = (float)(w[k] / s);
+        memcpy(va[v].pos, (float[3]){px[v], py[v], pz[v]}, 12);
+        memcpy(va[v].nrm, (float[3]){nx[v], ny[v], nz[v]}, 12);
+        memcpy(va[v].j, jx + 4 * v, 8);
+        memcpy(va[v].w, wt + 4 * v, 16);
+    }
+    qb_pose_soa model = pose(PJ), bind = pose(PJ);
+    float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
+
+    printf("# anim_timing: one thread, %d repeats; median (min) ns per joint or per vertex\n", reps);
+    printf("%-44s", "row");
+    for (int b = 0; b < 4; b++) printf(" %18s", qb_backend_name(bes[b]));
+    printf("\n");
+
+    enum { ROWS = 12 };
+    const char *rows[ROWS] = {"sample playback 60 Hz, 64 joints (nlerp)", "sample playback 60 Hz, 128 joints (nlerp)",
+                              "sample random seeks, 64 joints (nlerp)", "sample random seeks, 128 joints (nlerp)",
+                              "local to model, 128 joints, 1 instance", "local to model, 128 joints, 16 instances",
+                              "LBS 4 infl, positions, SoA", "LBS 4 infl, positions + normals, SoA",
+                              "LBS 4 infl, positions + normals, AoS", "DQS 4 infl, positions + normals, SoA",
+                              "DQS 4 infl, positions + normals, AoS", "palette matrices + DQ, 128 joints"};
+    double med[ROWS][4], mn[ROWS][4];
+    for (int b = 0; b < 4; b++) {
+        for (int r = 0; r < ROWS; r++) med[r][b] = mn[r][b] = NAN;
+        if (!qb_backend_available(bes[b])) continue;
+        qb_options o = {.backend = bes[b]};
+        qb_context *ctx;
+        if (qb_context_create(&o, &ctx) != QB_OK) continue;
+        for (int ji = 0; ji < 2; ji++) {
+            size_t J = Js[ji];
+            qb_track_desc d[128];
+            for (size_t j = 0; j < J; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], tr[j], sc[j]};
+            qb_clip *clip;
+            qb_clip_create(ctx, d, J, 1.0f, &clip);
+            sample_arg a = {ctx, clip, NULL, pose(J), 0.0f, 1.0f / 60.0f, seeks, 0, 1, J};
+            qb_sample_cursor_create(clip, &a.cur);
+            timeit(run_sample, &a, 2000, reps, (double)J, &med[ji][b], &mn[ji][b]);
+            a.playback = 0;
+            timeit(run_sample, &a, 2000, reps, (double)J, &med[2 + ji][b], &mn[2 + ji][b]);
+            qb_sample_cursor_destroy(a.cur);
+            qb_clip_destroy(clip);
+        }
+        for (int bi = 0; bi < 2; bi++) {
+            size_t N = bi ? 16 : 1;
+            l2m_arg a = {ctx, par, 128, N, cpose(pose(128 * N)), pose(128 * N)};
+            timeit(run_l2m, &a, bi ? 200 : 2000, reps, 128.0 * (double)N, &med[4 + bi][b], &mn[4 + bi][b]);
+        }
+        qb_palette_matrices(ctx, cpose(model), cpose(bind), PJ, mat);
+        for (size_t j = 0; j < PJ; j++) bind.scale[j] = model.scale[j] = 1.0f;
+        qb_palette_dual_quats(ctx, cpose(model), cpose(bind), PJ, dq);
+        for (int r = 6; r <= 10; r++) {
+            int aos = r == 8 || r == 10, normals = r != 6, dqs = r >= 9;
+            skin_arg a = {ctx, dqs ? dq : mat, PJ, {.vertex_count = NV, .influences = 4}, dqs};
+            if (aos) {
+                a.d.joints = va->j, a.d.joint_stride = sizeof *va, a.d.weights = va->w, a.d.weight_stride = sizeof *va;
+                a.d.positions = (qb_attr3){&va->pos[0], &va->pos[1], &va->pos[2], sizeof *va};
+                a.d.normals = (qb_attr3){&va->nrm[0], &va->nrm[1], &va->nrm[2], sizeof *va};
+                a.d.out_positions = (qb_attr3_out){&vo->pos[0], &vo->pos[1], &vo->pos[2], sizeof *vo};
+                a.d.out_normals = (qb_attr3_out){&vo->nrm[0], &vo->nrm[1], &vo->nrm[2], sizeof *vo};
+            } else {
+                a.d.joints = jx, a.d.joint_stride = 8, a.d.weights = wt, a.d.weight_stride = 16;
+                a.d.positions = (qb_attr3){px, py, pz, 4};
+                if (normals) a.d.normals = (qb_attr3){nx, ny, nz, 4};
+                a.d.out_positions = (qb_attr3_out){ox, oy, oz, 4};
+                a.d.out_normals = (qb_attr3_out){onx, ony, onz, 4};
+            }
+            timeit(run_skin, &a, 3, reps, (double)NV, &med[r][b], &mn[r][b]);
+        }
+        {
+            double t0 = now();
+            int it = 20000;
+            for (int i = 0; i < it; i++) {
+                qb_palette_matrices(ctx, cpose(model), cpose(bind), PJ, mat);
+                qb_palette_dual_quats(ctx, cpose(model), cpose(bind), PJ, dq);
+            }
+            med[11][b] = mn[11][b] = (now() - t0) / it / PJ * 1e9;
+        }
+        qb_context_destroy(ctx);
+    }
+    for (int r = 0; r < ROWS; r++) {
+        printf("%-44s", rows[r]);
+        for (int b = 0; b < 4; b++) {
+            char cell[32];
+            if (isnan(med[r][b])) snprintf(cell, sizeof cell, "n/a");
+            else snprintf(cell, sizeof cell, "%.2f (%.2f)", med[r][b], mn[r][b]);
+            printf(" %18s", cell);
+        }
+        printf("\n");
+    }
+    return 0;
+}

@@ -1,0 +1,142 @@
+#!/bin/sh
+# qbatch-traj tests, TAP output (tests/count_results.py counts 'ok' / 'not ok' / '# SKIP').
+# usage: traj_test.sh QBATCH_TRAJ [sanitized]
+#   round trips, a closed-form constant-angular-velocity trajectory, every error class (message
+#   with file and line, exit status 2, no output file left), --clamp, and a million poses in
+#   under a second (skipped under sanitizers, which make it ~3x slower).
+TRAJ=$1
+SAN=${2:-none}
+D=$(mktemp -d "${TMPDIR:-/tmp}/qbtraj.XXXXXX")
+trap 'rm -rf "$D"' EXIT
+n=0
+fails=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+notok() { n=$((n + 1)); fails=$((fails + 1)); echo "not ok $n - $1"; }
+check() { if [ "$1" = 0 ]; then ok "$2"; else notok "$2"; fi; }
+
+# constant angular velocity w about a fixed unit axis, linear motion: exact poses at time t
+# q(t) = (sin(w t / 2) a, cos(w t / 2)), p(t) = p0 + v t
+gen() { # gen T0 DT COUNT > file
+    awk -v t0="$1" -v dt="$2" -v n="$3" 'BEGIN {
+        ax = 0.48; ay = -0.6; az = 0.64; w = 0.9;
+        print "# closed-form trajectory";
+        for (i = 0; i < n; i++) {
+            t = i * dt; h = w * t / 2; s = sin(h);
+            printf "%.6f %.7f %.7f %.7f %.9f %.9f %.9f %.9f\n", t0 + t, 1 + 0.5 * t, -2 + 0.25 * t, 0.1 * t,
+                   s * ax, s * ay, s * az, cos(h);
+        }
+    }'
+}
+# compare OUT against the closed form at its own timestamps; prints the max error
+maxerr() {
+    awk -v t0="$2" 'BEGIN { ax = 0.48; ay = -0.6; az = 0.64; w = 0.9; m = 0 }
+        /^#/ { next }
+        { t = $1 - t0; h = w * t / 2; s = sin(h);
+          e[1] = 1 + 0.5 * t; e[2] = -2 + 0.25 * t; e[3] = 0.1 * t;
+          e[4] = s * ax; e[5] = s * ay; e[6] = s * az; e[7] = cos(h);
+          sg = ($8 * e[7] + $5 * e[4] + $6 * e[5] + $7 * e[6]) < 0 ? -1 : 1;
+          for (k = 1; k <= 7; k++) { d = $(k + 1) - (k >= 4 ? sg * e[k] : e[k]); if (d < 0) d = -d; if (d > m) m = d } }
+        END { printf "%.3g\n", m }' "$1"
+}
+lt() { [ -n "$1" ] && awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }'; }
+
+"$TRAJ" --help > "$D/help" 2>&1
+check $? "--help exits 0"
+grep -q -- "--clamp" "$D/help"; check $? "--help documents --clamp"
+
+gen 1305031102.175304 0.05 400 > "$D/in.txt"
+# round trip: resampling at the original timestamps returns the input
+"$TRAJ" "$D/in.txt" --at "$D/in.txt" -o "$D/rt.txt" 2> "$D/err"
+check $? "round trip runs"
+e=$(paste -d' ' "$D/in.txt" "$D/rt.txt" | awk '/^#/ { next } { if ($1 != $9) bad = 1;
+        sg = ($5 * $13 + $6 * $14 + $7 * $15 + $8 * $16) < 0 ? -1 : 1;
+        for (k = 2; k <= 8; k++) { d = $k - (k >= 5 ? sg : 1) * $(k + 8); if (d < 0) d = -d; if (d > m) m = d } }
+        END { if (bad) print "stamp"; else printf "%.3g\n", m }')
+lt "$e" 2e-7 && check 0 "round trip returns the input (max error $e)" || check 1 "round trip returns the input (max error $e)"
+"$TRAJ" "$D/in.txt" --at "$D/in.txt" --interp nlerp -o "$D/rt2.txt" 2> /dev/null
+check $? "round trip with nlerp runs"
+
+# closed form: slerp of constant angular velocity is exact between keys
+"$TRAJ" "$D/in.txt" --rate 37 -o "$D/cf.txt" 2> /dev/null
+check $? "--rate 37 runs"
+e=$(maxerr "$D/cf.txt" 1305031102.175304)
+lt "$e" 2e-5 && check 0 "constant angular velocity at 37 Hz: max error $e" || check 1 "constant angular velocity at 37 Hz: max error $e"
+c=$(grep -vc '^#' "$D/cf.txt")
+[ "$c" = 739 ]; check $? "--rate 37 over 19.95 s gives 739 poses (got $c)"
+# queries in random order
+awk '!/^#/ { printf "%.6f\n", $1 + 0.013 }' "$D/in.txt" | sed '$d' | sort -r > "$D/q.txt"
+"$TRAJ" "$D/in.txt" --at "$D/q.txt" -o "$D/cq.txt" 2> /dev/null
+check $? "queries in decreasing order run"
+e=$(maxerr "$D/cq.txt" 1305031102.175304)
+lt "$e" 2e-5 && check 0 "decreasing queries: max error $e" || check 1 "decreasing queries: max error $e"
+
+# errors: message with file:line, status 2, no output left behind
+expect_fail() { # expect_fail NAME PATTERN ARGS...
+    name=$1; pat=$2; shift 2
+    rm -f "$D/o.txt"
+    "$TRAJ" "$@" -o "$D/o.txt" > /dev/null 2> "$D/err"
+    st=$?
+    if [ $st = 2 ] && grep -q -- "$pat" "$D/err" && [ ! -e "$D/o.txt" ] && ! ls "$D"/o.txt.tmp.* > /dev/null 2>&1; then
+        ok "$name"
+    else
+        notok "$name (status $st, stderr: $(head -c 200 "$D/err"))"
+    fi
+}
+printf '# x\n0 0 0 0 0 0 0 1\n1 0 0 oops 0 0 0 1\n' > "$D/bad1.txt"
+expect_fail "malformed line" "bad1.txt:3: malformed" "$D/bad1.txt" --rate 10
+printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n' > "$D/bad2.txt"
+expect_fail "duplicate timestamp" "bad2.txt:3: timestamp" "$D/bad2.txt" --rate 10
+printf '0 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n' > "$D/bad3.txt"
+expect_fail "decreasing timestamp" "bad3.txt:3: timestamp" "$D/bad3.txt" --rate 10
+printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 0\n' > "$D/bad4.txt"
+expect_fail "zero quaternion" "bad4.txt:2: zero quaternion" "$D/bad4.txt" --rate 10
+printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1.5\n' > "$D/bad5.txt"
+expect_fail "non-unit quaternion" "bad5.txt:2: quaternion norm 1.5" "$D/bad5.txt" --rate 10
+printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1 7\n' > "$D/bad6.txt"
+expect_fail "extra field" "bad6.txt:2: malformed" "$D/bad6.txt" --rate 10
+printf '0 0 0 0 0 0 0 1\n1 0 0 0 nan 0 0 1\n' > "$D/bad7.txt"
+expect_fail "NaN field" "bad7.txt:2: malformed" "$D/bad7.txt" --rate 10
+printf '# queries\n1305031102.2\n1305031200\n' > "$D/qout.txt"
+expect_fail "query outside the trajectory" "qout.txt:3: time" "$D/in.txt" --at "$D/qout.txt"
+expect_fail "missing input file" "nosuch" "$D/nosuch.txt" --rate 10
+expect_fail "unknown option" "unknown option" "$D/in.txt" --rate 10 --frobnicate
+expect_fail "spline not yet implemented" "not implemented" "$D/in.txt" --rate 10 --interp spline
+# an existing output file survives a failed run untouched
+echo keep > "$D/keep.txt"
+"$TRAJ" "$D/bad1.txt" --rate 10 -o "$D/keep.txt" 2> /dev/null
+[ $? = 2 ] && [ "$(cat "$D/keep.txt")" = keep ]; check $? "a failed run leaves an existing output untouched"
+
+"$TRAJ" "$D/in.txt" --at "$D/qout.txt" --clamp -o "$D/cl.txt" 2> /dev/null
+check $? "--clamp accepts times outside"
+last=$(tail -n 1 "$D/cl.txt" | cut -d' ' -f2-)
+want=$(tail -n 1 "$D/in.txt" | awk '{ printf "%.7g %.7g %.7g", $2, $3, $4 }')
+got=$(echo "$last" | awk '{ printf "%.7g %.7g %.7g", $1, $2, $3 }')
+[ "$got" = "$want" ]; check $? "--clamp after the end gives the last pose ($got)"
+
+printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1.0005\n' > "$D/warn.txt"
+"$TRAJ" "$D/warn.txt" --rate 2 -o "$D/w.txt" 2> "$D/err"
+[ $? = 0 ] && grep -q "warn.txt:2: warning: quaternion norm" "$D/err"; check $? "near-unit quaternion normalised with a warning"
+
+"$TRAJ" "$D/in.txt" --rate 50 --progress -o "$D/pg.txt" 2> "$D/err"
+[ $? = 0 ] && grep -q "resampling" "$D/err" && grep -q "100%" "$D/err"; check $? "--progress draws the bar on stderr"
+
+# a million poses in under a second
+if [ "$SAN" != none ] && [ -n "$SAN" ]; then
+    n=$((n + 1)); echo "ok $n - a million poses in under a second # SKIP under sanitizer $SAN"
+else
+    gen 1305031102.175304 0.001 1000000 > "$D/big.txt"
+    # CPU seconds (user + system): this machine is shared, so wall time also counts waiting
+    if [ -x /usr/bin/time ]; then
+        /usr/bin/time -f "%U %S %e" -o "$D/time" "$TRAJ" "$D/big.txt" --at "$D/big.txt" -o "$D/bigout.txt" --no-progress 2> /dev/null
+        st=$?
+        t=$(awk '{ printf "%.3f", $1 + $2 }' "$D/time"); w=$(awk '{ print $3 }' "$D/time")
+    else
+        s=$(date +%s.%N)
+        "$TRAJ" "$D/big.txt" --at "$D/big.txt" -o "$D/bigout.txt" --no-progress 2> /dev/null
+        st=$?
+        t=$(awk -v a="$s" -v b="$(date +%s.%N)" 'BEGIN { printf "%.3f", b - a }'); w=$t
+    fi
+    [ $st = 0 ] && lt "$t" 1.0; check $? "a million poses resampled in $t s of CPU (< 1 s; wall $w s)"
+fi
+echo "1..$n"
+[ $fails = 0 ]
