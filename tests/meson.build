@@ -19,6 +19,11 @@ foreach be : ['scalar', 'sse41', 'avx2', 'avx512']
   test('properties-' + be, test_properties, env : test_env + {'QBATCH_BACKEND' : be})
 endforeach
 
+# docs/accuracy.md's sweeps (run by hand: accuracy_sweep OP BACKEND N [fast])
+executable('accuracy_sweep', 'accuracy_sweep.c', dependencies : [qbt_dep])
+# the AoS entry points against converting to SoA and back (README's speed section)
+executable('aos_vs_soa', 'aos_vs_soa.c', dependencies : [qbatch_dep, m_dep])
+
 test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_dep, cmocka_dep])
 test('guard', test_guard, env : test_env, timeout : 300)
 
@@ -30,3 +35,63 @@ if add_languages('cpp', required : false, native : false)
   header_cxx = executable('header_cxx', 'header_cxx.cpp', dependencies : [qbatch_dep])
   test('header-cxx', header_cxx)
 endif
+
+# ---- OpenCL backend (src/opencl, docs/opencl.md) ----------------------------------------------
+# Failure behaviours, device choice, concurrent calls, cl_mem interop and stats; each failure
+# mode runs in its own process, with the environment that provokes it. PoCL keeps its kernel
+# cache in the build tree. The tests skip (not pass) where no OpenCL device exists.
+if have_opencl
+  cl_cache_dir = meson.current_build_dir() / 'pocl-cache'
+  cl_test_env = test_env + {'POCL_CACHE_DIR' : cl_cache_dir}
+  test_opencl = executable('test_opencl', 'test_opencl.c',
+    dependencies : [qbt_dep, cmocka_dep, opencl_dep, thread_dep],
+    c_args : ['-DCL_TARGET_OPENCL_VERSION=120'])
+  test('opencl', test_opencl, env : cl_test_env, timeout : 300)
+  test('opencl-no-device', test_opencl, args : ['nodevice'],
+    env : cl_test_env + {'OCL_ICD_VENDORS' : meson.current_build_dir() / 'no-icd-vendors'})
+  test('opencl-bad-cache', test_opencl, args : ['badcache'],
+    env : test_env + {'POCL_CACHE_DIR' : '/dev/null/pocl-cache'})
+  test('opencl-bad-home', test_opencl, args : ['badhome'], env : test_env)
+  # OpenCL against the CPU backends at n = 8e6 (docs/opencl.md's table); run by hand
+  opencl_timing = executable('opencl_timing', 'opencl_timing.c', dependencies : [qbt_dep, m_dep])
+  # every OpenCL object created is released (an LD_PRELOAD counter; valgrind cannot see these;
+  # not under the sanitizers, whose runtime must come first)
+  cl_leak_env = cl_test_env
+  cl_leak_deps = []
+  if get_option('b_sanitize') == 'none'
+    cl_leak_shim = shared_module('cl_leak_shim', 'cl_leak_shim.c',
+      dependencies : [opencl_dep, cc.find_library('dl', required : false)])
+    cl_leak_env = cl_test_env + {'LD_PRELOAD' : cl_leak_shim.full_path()}
+    cl_leak_deps = [cl_leak_shim]
+    test('opencl-leaks', test_opencl, env : cl_leak_env, depends : cl_leak_deps, timeout : 300)
+  endif
+  # checkasm's OpenCL rows again, on the discrete-device path (staged copies, not zero-copy)
+  test('opencl-copy-path', checkasm, args : ['--only=/opencl/'], depends : cl_leak_deps,
+    env : cl_leak_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 900)
+endif
+
+# ---- animation: clips, sampling, local to model, palettes, LBS and DQS skinning (issue 5) ----
+# every (operation, backend) against a long-double oracle, tails, misaligned and guarded arrays,
+# validation messages and the bent two-bone tube; backends missing here skip
+test_anim = executable('test_anim', 'test_anim.c', dependencies : [qbt_dep, cmocka_dep, m_dep])
+test('anim', test_anim, env : test_env, timeout : 120)
+# ns/joint and ns/vertex of the issue's rows (docs/skinning.md); run by hand, not a test
+anim_timing = executable('anim_timing', 'anim_timing.c', dependencies : [qbatch_dep, m_dep])
+
+# qbatch-bench's command line: options, formats (JSON against Google Benchmark's schema), the
+# --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).
+# bench/ is configured after tests/, so the binary is named by path (meson test builds first).
+bench_python = find_program('python3', required : false)
+if get_option('bench') and bench_python.found()
+  test('bench-cli', bench_python,
+    args : [files('test_bench.py'), meson.project_build_root() / 'bench' / 'qbatch-bench'],
+    protocol : 'tap', timeout : 300)
+endif
+
+# qbatch-traj (tools/): round trips, closed-form trajectory, errors and the million-pose timing
+test('traj', find_program('sh'), args : [files('traj_test.sh'), qbatch_traj.full_path(),
+  get_option('b_sanitize')], depends : qbatch_traj, timeout : 120)
+
+# docs/skinning.md's per-frame example compiles against the public headers alone and runs
+skinning_example = executable('skinning_example', '../docs/skinning_example.c', dependencies : [qbatch_dep])
+test('skinning-example', skinning_example)
