@@ -226,4 +226,7 @@ void progress_start(int enabled, int total);
 void progress_update(int index, const char *label, double est_left_s);
 void progress_end(void);
 
+/* suite_skinning.c: --suite skinning (its own rows and report) */
+int bench_skinning_suite(int reps);
+
 #endif

@@ -306,7 +306,7 @@ static void list_all(void)
     const bench_peer *p;
     int np = bench_peers(&p);
     for (int i = 0; i < np; i++) printf("  peer:%-15s %-8s %s\n", p[i].name, p[i].op, p[i].what);
-    printf("suites: quick, default, full, skinning (no operations in this build)\n");
+    printf("suites: quick, default, full, skinning (clip sampling, local to model, LBS and DQS skinning)\n");
     int nd = qb_opencl_device_count();
     printf("OpenCL devices: %d\n", nd);
     for (int i = 0; i < nd; i++) {
@@ -526,11 +526,7 @@ int main(int argc, char **argv)
         list_all();
         return 0;
     }
-    if (!strcmp(c->suite, "skinning")) {
-        printf("qbatch-bench: the skinning suite has no operations in this build (qbatch %s has no skinning "
-               "operations yet); nothing to run.\n", qb_version_string());
-        return 0;
-    }
+    if (!strcmp(c->suite, "skinning")) return bench_skinning_suite(c->repeat > 31 ? c->repeat : 31);
     machine_probe(&r.machine);
     timer_pin_setup(&r.machine, argv); /* may re-execute this program once (OpenMP pinning) */
     /* sizes too large for memory: refuse before allocating anything */

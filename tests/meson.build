@@ -75,8 +75,6 @@ endif
 # validation messages and the bent two-bone tube; backends missing here skip
 test_anim = executable('test_anim', 'test_anim.c', dependencies : [qbt_dep, cmocka_dep, m_dep])
 test('anim', test_anim, env : test_env, timeout : 120)
-# ns/joint and ns/vertex of the issue's rows (docs/skinning.md); run by hand, not a test
-anim_timing = executable('anim_timing', 'anim_timing.c', dependencies : [qbatch_dep, m_dep])
 
 # qbatch-bench's command line: options, formats (JSON against Google Benchmark's schema), the
 # --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).

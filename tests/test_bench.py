@@ -71,8 +71,9 @@ if not unavailable:
     check("unavailable backend # SKIP every backend is available here", True)
 
 # ---- skinning suite -------------------------------------------------------------------------
-rc, so, se = run(["--suite", "skinning"])
-check("skinning suite: exit 0, says it has no operations", rc == 0 and "no operations" in so, so + se)
+rc, so, se = run(["--suite", "skinning", "--repeat", "1"])
+check("skinning suite: exit 0, every row reported", rc == 0 and "LBS 4 infl, positions + normals, SoA" in so
+      and "local to model, 128 joints, 16 instances" in so, so + se)
 
 # ---- formats ----------------------------------------------------------------------------------
 sel = ["--op", "slerp,rotate", "--backend", "scalar,avx2,peer:lie", "--n", "256,1000", "--threads", "1"]

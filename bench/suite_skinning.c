@@ -1,11 +1,10 @@
 /*
- * anim_timing: the rows of issue 5's table on this machine, one thread, every CPU backend
- * available: clip sampling (playback at 60 Hz with a cursor, random seeks without), local to
- * model (single instance, and batched over 16 instances), LBS and DQS skinning of 100,000
- * vertices with 4 influences (SoA and AoS). Prints the median and the minimum of repeated runs
- * in ns per joint or per vertex. Not a test; docs/skinning.md has its table.
- *
- * usage: anim_timing [repeats]   (default 31)
+ * `qbatch-bench --suite skinning`: the engine-backend rows on this machine, one thread, every
+ * CPU backend available: clip sampling (playback at 60 Hz with a cursor, random seeks
+ * without), local to model (single instance, and batched over 16 instances), LBS and DQS
+ * skinning of 100,000 vertices with 4 influences (SoA and AoS), palettes. Prints the median
+ * and the minimum of repeated runs in ns per joint or per vertex, beside ozz-animation 0.16's
+ * figures and the floors from the issue that specified the suite (docs/skinning.md).
  */
 #include <math.h>
 #include <stdint.h>
@@ -14,6 +13,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench.h"
 #include "qbatch/qbatch_anim.h"
 
 static double now(void)
@@ -145,9 +145,8 @@ typedef struct {
     float w[4];
 } vertex; /* 48 bytes */
 
-int main(int argc, char **argv)
+int bench_skinning_suite(int reps)
 {
-    int reps = argc > 1 ? atoi(argv[1]) : 31;
     if (reps < 1) reps = 1;
     const qb_backend bes[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
 
@@ -191,10 +190,12 @@ int main(int argc, char **argv)
     qb_pose_soa model = pose(PJ), bind = pose(PJ);
     float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
 
-    printf("# anim_timing: one thread, %d repeats; median (min) ns per joint or per vertex\n", reps);
+    printf("qbatch-bench --suite skinning: one thread, %d samples a row; median (min) ns per joint or "
+           "per vertex\n(ozz: ozz-animation 0.16's best build as measured by the issue that specified this "
+           "suite, on its machine; floor: that issue's target)\n\n", reps);
     printf("%-44s", "row");
     for (int b = 0; b < 4; b++) printf(" %18s", qb_backend_name(bes[b]));
-    printf("\n");
+    printf(" %6s %8s\n", "ozz", "floor");
 
     enum { ROWS = 12 };
     const char *rows[ROWS] = {"sample playback 60 Hz, 64 joints (nlerp)", "sample playback 60 Hz, 128 joints (nlerp)",
@@ -261,6 +262,9 @@ int main(int argc, char **argv)
         }
         qb_context_destroy(ctx);
     }
+    static const char *const ozz[ROWS] = {"7.2", "7.2", "66", "66", "5.8", "-", "3.4", "4.4", "-", "-", "-", "-"};
+    static const char *const floor_[ROWS] = {"<=4.8", "<=4.8", "<=16", "<=16", "<=5.8", "<=1.45", "<=2.1",
+                                             "<=2.75", "-", "<=3.0", "-", "-"};
     for (int r = 0; r < ROWS; r++) {
         printf("%-44s", rows[r]);
         for (int b = 0; b < 4; b++) {
@@ -269,7 +273,7 @@ int main(int argc, char **argv)
             else snprintf(cell, sizeof cell, "%.2f (%.2f)", med[r][b], mn[r][b]);
             printf(" %18s", cell);
         }
-        printf("\n");
+        printf(" %6s %8s\n", ozz[r], floor_[r]);
     }
     return 0;
 }
