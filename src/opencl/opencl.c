@@ -89,10 +89,10 @@ static int env_int(const char *name, int lo, int hi, int dflt)
 static int is_width(int w) { return w == 1 || w == 2 || w == 4 || w == 8 || w == 16; }
 
 /* Work-group size by device type, from measurements (docs/opencl.md): PoCL's CPU device is
- * fastest with small groups of float16 work-items; GPUs want a few warps. */
+ * fastest with groups of 16 to 32 float16 work-items; GPUs want a few warps. */
 static size_t default_local(const qb_cl_dev *d, int width)
 {
-    if (d->type & CL_DEVICE_TYPE_CPU) return 8;
+    if (d->type & CL_DEVICE_TYPE_CPU) return 32;
     return width >= 4 ? 64 : 128;
 }
 
