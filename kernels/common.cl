@@ -118,31 +118,59 @@ QB_INLINE vf v_div(vf a, vf b)
 /* m ? a : b, lane by lane */
 #define v_sel(m, a, b) select((b), (a), (m))
 
-/* Horner evaluation c0 + z (c1 + z (c2 + ...)), highest coefficient first */
+QB_INLINE vf v_rcp(vf a) { return v_div(v_set1(1.0f), a); }
+
+/* Polynomials c0 + c1 z + ..., highest coefficient first, in Estrin's scheme (as in
+ * src/simd/vec.h: the same operations, so the same roundings as the CPU kernels) */
 QB_INLINE vf v_poly3(vf z, float c3, float c2, float c1, float c0)
 {
-    return v_fma(v_fma(v_fma(v_set1(c3), z, v_set1(c2)), z, v_set1(c1)), z, v_set1(c0));
+    vf z2 = v_mul(z, z);
+    return v_fma(v_fma(v_set1(c3), z, v_set1(c2)), z2, v_fma(v_set1(c1), z, v_set1(c0)));
 }
 QB_INLINE vf v_poly4(vf z, float c4, float c3, float c2, float c1, float c0)
 {
-    return v_fma(v_poly3(z, c4, c3, c2, c1), z, v_set1(c0));
+    vf z2 = v_mul(z, z);
+    vf hi = v_fma(v_set1(c4), z2, v_fma(v_set1(c3), z, v_set1(c2)));
+    return v_fma(hi, z2, v_fma(v_set1(c1), z, v_set1(c0)));
 }
 QB_INLINE vf v_poly5(vf z, float c5, float c4, float c3, float c2, float c1, float c0)
 {
-    return v_fma(v_poly4(z, c5, c4, c3, c2, c1), z, v_set1(c0));
+    vf z2 = v_mul(z, z);
+    vf hi = v_fma(v_fma(v_set1(c5), z, v_set1(c4)), z2, v_fma(v_set1(c3), z, v_set1(c2)));
+    return v_fma(hi, z2, v_fma(v_set1(c1), z, v_set1(c0)));
 }
+/* a . b as a tree: (a0 b0 + a1 b1) + (a2 b2 + a3 b3) */
 QB_INLINE vf v_dot4(const vf *a, const vf *b)
 {
-    return v_fma(a[0], b[0], v_fma(a[1], b[1], v_fma(a[2], b[2], v_mul(a[3], b[3]))));
+    return v_add(v_fma(a[0], b[0], v_mul(a[1], b[1])), v_fma(a[2], b[2], v_mul(a[3], b[3])));
+}
+/* a . b within ~0.5 ulp: Dot2 (Ogita-Rump-Oishi), FMA-exact products, TwoSum sums */
+QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
+{
+    vf h[4], l = v_set1(0.0f);
+    #pragma unroll
+    for (int k = 0; k < 4; k++) {
+        h[k] = v_mul(a[k], b[k]);
+        l = v_add(l, v_fms(a[k], b[k], h[k]));
+    }
+    vf s = h[0];
+    #pragma unroll
+    for (int k = 1; k < 4; k++) {
+        vf t = v_add(s, h[k]), bv = v_sub(t, s);
+        l = v_add(l, v_add(v_sub(s, v_sub(t, bv)), v_sub(h[k], bv)));
+        s = t;
+    }
+    return v_add(s, l);
 }
 
 /* ---- trigonometry (src/simd/trig.h) ------------------------------------------------------ */
 
 QB_INLINE vf v_sinc_r(vf z) { return v_poly3(z, QB_SIN_C3, QB_SIN_C2, QB_SIN_C1, 1.0f); }
 QB_INLINE vf v_cos_r(vf z) { return v_poly4(z, QB_COS_C4, QB_COS_C3, QB_COS_C2, QB_COS_C1, 1.0f); }
-QB_INLINE vf v_atanc_r(vf z)
+/* Q(z) with atan(x)/x = 1 + z Q(z), |x| <= tan(pi/8) (src/simd/trig.h) */
+QB_INLINE vf v_atan_tail_r(vf z)
 {
-    return v_poly5(z, QB_ATAN_C5, QB_ATAN_C4, QB_ATAN_C3, QB_ATAN_C2, QB_ATAN_C1, 1.0f);
+    return v_poly4(z, QB_ATAN_C5, QB_ATAN_C4, QB_ATAN_C3, QB_ATAN_C2, QB_ATAN_C1);
 }
 
 /* (c, s) = (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, integer-valued k */

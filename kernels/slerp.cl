@@ -24,44 +24,74 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
         a[k] = v_add(q0[k], p[k]);
         b[k] = v_sub(p[k], q0[k]);
     }
-    vf one = v_set1(1.0f);
+    vf one = v_set1(1.0f), zero = v_set1(0.0f);
     vf aa = v_dot4(a, a);
-    vf bb = v_max(v_dot4(b, b), v_set1(1e-30f)); /* no 0 * inf, no subnormal x^2 */
-    vf ra = v_rsqrt(aa), rb = v_rsqrt(bb);
-    vf na = v_mul(aa, ra), nb = v_mul(bb, rb);
+    /* floor: |b| = 0 must not give 0 * inf, and 1e-30 keeps x^2 clear of subnormals (their
+     * microcode assists cost ~100 cycles a lane); below it only the sinc path uses |b| */
+    vf bb = v_max(v_dot4(b, b), v_set1(1e-30f));
+    vf ab = v_mul(aa, bb);
+    vf ra = v_rsqrt(aa), rab = v_rsqrt(ab); /* 1/|a| (|a| >= sqrt 2) and 1/(|a||b|) */
 
-    /* A = c pi/4 + atan(x), c in {0, 1} */
-    vm big = v_gt(nb, v_mul(v_set1(QB_TAN_PI_8), na));
-    vf sin_theta = v_mul(v_mul(na, nb), v_set1(0.5f));
-    vf x = v_div(v_sel(big, v_xor(d, v_signmask()), nb), v_sel(big, v_add(one, sin_theta), na));
-    vf pa = v_atanc_r(v_mul(x, x));
-    vf atn = v_mul(x, pa);
-    vf c = v_sel(big, one, v_set1(0.0f));
+    /* A = c pi/4 + atan(x), c in {0, 1}:
+     *   A <= pi/8:  x = tan A = |b|/|a| = bb / (|a||b|)
+     *   A >  pi/8:  x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)), from the dot alone:
+     *               cos(theta) = d, sin(theta) = sqrt(1 - d^2) (d <= cos(pi/4) here), and
+     *               the quotient refined by its FMA residual. Taking sin(theta) from |a||b|
+     *               instead doubles x's error, which t = -1 or 2 triples in phi. */
+    vm big = v_gt(bb, v_mul(v_set1(QB_TAN_PI_8 * QB_TAN_PI_8), aa));
+    /* here the dot's own rounding (a few 1e-8 from the float products and sums) would be
+     * tripled by t = 2: recompute it to within half an ulp */
+    vf da = v_dot4_accurate(q0, p);
+    d = v_xor(da, v_and(da, v_signmask()));
+    vf m = v_fnma(d, d, one);
+    vf den = v_add(one, v_mul(m, v_rsqrt(m)));
+    vf y = v_rcp(den), nd = v_xor(d, v_signmask());
+    vf xb = v_mul(nd, y);
+    xb = v_fma(v_fnma(den, xb, nd), y, xb);
+    vf x = v_sel(big, xb, v_mul(bb, rab));
+    vf c = v_sel(big, one, zero);
+    vf z = v_mul(x, x);
 
-    /* u = 2t - 1 and its rounding error */
+    /* u = 2t - 1 and its rounding error (exact sums: u + 1 is exact where u is not) */
     vf u = v_fms(v_set1(2.0f), t, one);
-    vf eu = v_sel(v_lt(t, v_set1(0.25f)), v_fms(v_set1(2.0f), t, v_add(u, one)), v_set1(0.0f));
+    vf eu = v_sel(v_lt(t, v_set1(0.25f)), v_fms(v_set1(2.0f), t, v_add(u, one)), zero);
 
-    /* psi = phi - k pi/2 = w pi/4 + u atan(x) + (eu A), w = c u - 2k exact */
-    vf A = v_fma(c, v_set1(QB_PI_4_HI), atn);
-    vf k = v_round(v_mul(v_mul(u, A), v_set1(QB_2_PI)));
-    vf w = v_fms(c, u, v_add(k, k));
+    /* The quadrant k of phi = u A needs A only roughly: atan x ~ x (1 - x^2/3) is within
+     * 0.003 of it, so psi may exceed pi/4 by 0.01 where the polynomials still hold; this
+     * keeps k off the critical path of the atan polynomial. */
+    vf A1 = v_fma(c, v_set1(QB_PI_4_HI), v_mul(x, v_fnma(z, v_set1(1.0f / 3.0f), one)));
+    vf k = v_round(v_mul(v_mul(u, A1), v_set1(QB_2_PI)));
+    vf w = v_fms(c, u, v_add(k, k));                /* exact */
     vf wp = v_mul(w, v_set1(QB_PI_4_HI));
-    vf wpe = v_fms(w, v_set1(QB_PI_4_HI), wp);
-    vf lo = v_fma(eu, A, v_fma(w, v_set1(QB_PI_4_LO), wpe));
-    vf psi = v_add(v_fma(u, atn, wp), lo);
+    vf lo = v_fma(eu, A1, v_fma(w, v_set1(QB_PI_4_LO), v_fms(w, v_set1(QB_PI_4_HI), wp)));
 
-    vf z = v_mul(psi, psi);
-    vf sinc = v_sinc_r(z);
-    vf sp = v_mul(psi, sinc), cp = v_cos_r(z);
+    /* psi = phi - k pi/2 = w pi/4 + u atan(x) + (eu A), with atan(x) = x + x z Q(z) kept as
+     * that unevaluated sum: u x goes into one FMA with w pi/4, so only the small x z Q term
+     * and the final sum are rounded (rounding atan(x) first would cost 3 ulp of it at t = 2) */
+    vf g = v_mul(v_mul(x, z), v_atan_tail_r(z)); /* atan(x) - x */
+    vf pa = v_fma(z, v_atan_tail_r(z), one);      /* atan(x) / x */
+    vf psi = v_add(v_fma(u, g, v_fma(u, x, wp)), lo);
+
+    vf z2 = v_mul(psi, psi);
+    vf sinc = v_sinc_r(z2);
+    vf sp = v_mul(psi, sinc), cp = v_cos_r(z2);
     v_quadrant(k, &cp, &sp);
 
-    /* coefficient of b: sin(phi)/|b|, in sinc form where b may vanish */
-    vm near = v_mand(v_eq(k, v_set1(0.0f)), v_mnot(big));
+    /* coefficient of b: sin(phi)/|b|, in sinc form where b may vanish:
+     * sin(phi)/|b| = sinc(phi) u atan(x)/x / |a| for A <= pi/8, k = 0 */
+    vm near = v_mand(v_eq(k, zero), v_mnot(big));
+    vf rb = v_mul(v_mul(aa, ra), rab); /* 1/|b| = |a| / (|a||b|) */
     vf cb = v_sel(near, v_mul(v_mul(sinc, v_mul(u, pa)), ra), v_mul(sp, rb));
-    vf ca = v_mul(cp, ra);
+    vf ca = v_mul(cp, ra), r[4];
     #pragma unroll
-    for (int j = 0; j < 4; j++) out[j] = v_fma(ca, a[j], v_mul(cb, b[j]));
+    for (int j = 0; j < 4; j++) r[j] = v_fma(ca, a[j], v_mul(cb, b[j]));
+    /* renormalised: the radial part of the rounding errors above goes away (the norm error
+     * drops from ~2.9e-7 to ~1.3e-7, the component error by ~10 %) */
+    vf rn = v_rsqrt(v_dot4(r, r));
+    /* t = 0 and t = 1 are the keyframes themselves: exactly q0 and q1' (on q0's side) */
+    vm t0 = v_eq(t, zero), t1 = v_eq(t, one);
+    #pragma unroll
+    for (int j = 0; j < 4; j++) out[j] = v_sel(t0, q0[j], v_sel(t1, p[j], v_mul(r[j], rn)));
 }
 
 /* f(s, x) = sin(s A) / sin A from x - 1 = cos A - 1, Eberly's nested series (src/poly.h) */
