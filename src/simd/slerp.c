@@ -39,8 +39,7 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     }
     vf one = v_set1(1.0f), zero = v_set1(0.0f);
     vf aa = v_dot4(a, a);
-    /* floor: |b| = 0 must not give 0 * inf, and 1e-30 keeps x^2 clear of subnormals (their
-     * microcode assists cost ~100 cycles a lane); below it only the sinc path uses |b| */
+    /* floor: |b| = 0 must not give 0 * inf; below it only the sinc path uses |b| */
     vf bb = v_max(v_dot4(b, b), v_set1(1e-30f));
     vf ab = v_mul(aa, bb);
     vf ra = v_rsqrt(aa), rab = v_rsqrt(ab); /* 1/|a| (|a| >= sqrt 2) and 1/(|a||b|) */
@@ -63,7 +62,10 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     xb = v_fma(v_fnma(den, xb, nd), y, xb);
     vf x = v_sel(big, xb, v_mul(bb, rab));
     vf c = v_sel(big, one, zero);
-    vf z = v_mul(x, x);
+    /* squares are floored at 1e-16 (invisible next to 1 in float) so that the polynomials'
+     * z^2 never goes subnormal: microcode assists, ~100 cycles a lane, made identical pairs
+     * 4x slower than random ones */
+    vf z = v_max(v_mul(x, x), v_set1(1e-16f));
 
     /* u = 2t - 1 and its rounding error (exact sums: u + 1 is exact where u is not) */
     vf u = v_fms(v_set1(2.0f), t, one);
@@ -85,7 +87,7 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     vf pa = v_fma(z, v_atan_tail_r(z), one);      /* atan(x) / x */
     vf psi = v_add(v_fma(u, g, v_fma(u, x, wp)), lo);
 
-    vf z2 = v_mul(psi, psi);
+    vf z2 = v_max(v_mul(psi, psi), v_set1(1e-16f));
     vf sinc = v_sinc_r(z2);
     vf sp = v_mul(psi, sinc), cp = v_cos_r(z2);
     v_quadrant(k, &cp, &sp);
