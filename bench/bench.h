@@ -226,6 +226,9 @@ void progress_start(int enabled, int total);
 void progress_update(int index, const char *label, double est_left_s);
 void progress_end(void);
 
+/* timer.c: initialise OpenCL (PoCL's threads) before any pinning applies */
+void timer_init_opencl_unpinned(void);
+
 /* suite_skinning.c: --suite skinning (its own rows and report) */
 int bench_skinning_suite(int reps);
 

@@ -519,6 +519,7 @@ static int run_rows(bench_report *r)
 int main(int argc, char **argv)
 {
     static bench_report r;
+    timer_init_opencl_unpinned();
     int rc = parse_args(argc, argv, &r.cfg);
     if (rc) return rc;
     bench_config *c = &r.cfg;

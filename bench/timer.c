@@ -66,6 +66,27 @@ void timer_pin_setup(bench_machine *m, char **argv)
                  "(sched_setaffinity)", bind ? bind : "(unset)", g_first_cpu);
 }
 
+/*
+ * With OMP_PROC_BIND set, libgomp binds the initial thread to one core when it loads, and
+ * every thread created later inherits that mask: PoCL's worker threads (created when the
+ * OpenCL platform is first probed) would all share the one core. So the OpenCL platform is
+ * initialised here, first thing, from a thread briefly widened to every online CPU.
+ */
+void timer_init_opencl_unpinned(void)
+{
+    cpu_set_t bound, all;
+    if (sched_getaffinity(0, sizeof bound, &bound) != 0) {
+        (void)qb_opencl_device_count();
+        return;
+    }
+    CPU_ZERO(&all);
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    for (long c = 0; c < n && c < CPU_SETSIZE; c++) CPU_SET((int)c, &all);
+    int widened = sched_setaffinity(0, sizeof all, &all) == 0;
+    (void)qb_opencl_device_count();
+    if (widened) sched_setaffinity(0, sizeof bound, &bound);
+}
+
 void timer_pin(int threads)
 {
     if (!g_have_mask || g_first_cpu < 0) return;
