@@ -9,8 +9,8 @@ set title 'slerp-high: throughput against batch size (Intel(R) Xeon(R) Processor
 set key outside right top noenhanced
 set grid
 set xrange [42.6667:1.2e+07]
-roof0 = 308.215
-roof1 = 433.873
+roof0 = 246.308
+roof1 = 500.299
 set terminal pngcairo size 1200,700 noenhanced
 set output 'slerp-high.png'
 plot 'slerp-high.dat' using 1:2 with linespoints lw 2 dt 1 title 'scalar, 1 thr', \
