@@ -60,6 +60,8 @@ typedef union {
 } vf_lanes;
 
 #define QB_INLINE static inline
+/* loops over components: unrolled, or PoCL keeps the arrays of vectors on the stack */
+#define QB_UNROLL _Pragma("unroll")
 
 /* A whole-vector store; with nt (a call whose outputs cannot stay in cache) a streaming store
  * where the address is vector-aligned. Only how the bytes travel differs, never their value. */
@@ -120,30 +122,6 @@ QB_INLINE vf v_div(vf a, vf b)
 
 QB_INLINE vf v_rcp(vf a) { return v_div(v_set1(1.0f), a); }
 
-/* Polynomials c0 + c1 z + ..., highest coefficient first, in Estrin's scheme (as in
- * src/simd/vec.h: the same operations, so the same roundings as the CPU kernels) */
-QB_INLINE vf v_poly3(vf z, float c3, float c2, float c1, float c0)
-{
-    vf z2 = v_mul(z, z);
-    return v_fma(v_fma(v_set1(c3), z, v_set1(c2)), z2, v_fma(v_set1(c1), z, v_set1(c0)));
-}
-QB_INLINE vf v_poly4(vf z, float c4, float c3, float c2, float c1, float c0)
-{
-    vf z2 = v_mul(z, z);
-    vf hi = v_fma(v_set1(c4), z2, v_fma(v_set1(c3), z, v_set1(c2)));
-    return v_fma(hi, z2, v_fma(v_set1(c1), z, v_set1(c0)));
-}
-QB_INLINE vf v_poly5(vf z, float c5, float c4, float c3, float c2, float c1, float c0)
-{
-    vf z2 = v_mul(z, z);
-    vf hi = v_fma(v_fma(v_set1(c5), z, v_set1(c4)), z2, v_fma(v_set1(c3), z, v_set1(c2)));
-    return v_fma(hi, z2, v_fma(v_set1(c1), z, v_set1(c0)));
-}
-/* a . b as a tree: (a0 b0 + a1 b1) + (a2 b2 + a3 b3) */
-QB_INLINE vf v_dot4(const vf *a, const vf *b)
-{
-    return v_add(v_fma(a[0], b[0], v_mul(a[1], b[1])), v_fma(a[2], b[2], v_mul(a[3], b[3])));
-}
 /* a . b within ~0.5 ulp: Dot2 (Ogita-Rump-Oishi), FMA-exact products, TwoSum sums */
 QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
 {
@@ -163,15 +141,7 @@ QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
     return v_add(s, l);
 }
 
-/* ---- trigonometry (src/simd/trig.h) ------------------------------------------------------ */
-
-QB_INLINE vf v_sinc_r(vf z) { return v_poly3(z, QB_SIN_C3, QB_SIN_C2, QB_SIN_C1, 1.0f); }
-QB_INLINE vf v_cos_r(vf z) { return v_poly4(z, QB_COS_C4, QB_COS_C3, QB_COS_C2, QB_COS_C1, 1.0f); }
-/* Q(z) with atan(x)/x = 1 + z Q(z), |x| <= tan(pi/8) (src/simd/trig.h) */
-QB_INLINE vf v_atan_tail_r(vf z)
-{
-    return v_poly4(z, QB_ATAN_C5, QB_ATAN_C4, QB_ATAN_C3, QB_ATAN_C2, QB_ATAN_C1);
-}
+/* ---- turns by quarter turns (trig.h's helpers come from src/simd/trig.h itself) ---- */
 
 /* (c, s) = (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, integer-valued k */
 QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
@@ -188,22 +158,6 @@ QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
     *s = v_xor(s1, flip);
 }
 
-#define QB_PI_2_A 1.5703125f
-#define QB_PI_2_B 4.837512969970703125e-4f
-#define QB_PI_2_C 7.5497901e-08f
-
-/* (sin x, cos x) for |x| < 12867: x = k pi/2 + psi, |psi| <= pi/4 */
-QB_INLINE void v_sincos(vf x, vf *s, vf *c)
-{
-    vf k = v_round(v_mul(x, v_set1(QB_2_PI)));
-    vf p = v_fnma(k, v_set1(QB_PI_2_A), x);
-    p = v_fnma(k, v_set1(QB_PI_2_B), p);
-    p = v_fnma(k, v_set1(QB_PI_2_C), p);
-    vf z = v_mul(p, p);
-    *s = v_mul(p, v_sinc_r(z));
-    *c = v_cos_r(z);
-    v_quadrant(k, c, s);
-}
 
 /* ---- loads and stores ---------------------------------------------------------------------- */
 

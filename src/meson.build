@@ -39,8 +39,10 @@ if have_opencl
   # kernels/*.cl, with src/poly.h's constants first, embedded into the library as one string
   # (src/opencl/embed_kernels.py; python3 only), so an installed library needs no .cl file.
   python3 = find_program('python3')
-  cl_kernel_files = files('poly.h', '../kernels/common.cl', '../kernels/slerp.cl',
-                          '../kernels/rotate.cl', '../kernels/convert.cl')
+  cl_kernel_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/trig.h',
+                          'simd/slerp.h', 'simd/nlerp.h', 'simd/rotate.h', 'simd/quat_mul.h',
+                          'simd/convert.h', '../kernels/slerp.cl', '../kernels/rotate.cl',
+                          '../kernels/convert.cl')
   cl_kernels_c = custom_target('qbatch_cl_kernels', input : cl_kernel_files,
     output : 'qbatch_cl_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '@OUTPUT@', '@INPUT@'])

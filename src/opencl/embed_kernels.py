@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Embeds the OpenCL C sources into a C file: embed_kernels.py OUT.c IN...
 
-The inputs (src/poly.h first, then kernels/*.cl) are concatenated, each preceded by a #line
+The inputs (src/poly.h, kernels/common.cl, the shared maths headers of src/simd/, then the
+kernels/*.cl that instantiate them) are concatenated, #include lines blanked,, each preceded by a #line
 directive naming it, so a device build log points at the right file and line. The result is
 one C string, qb_opencl_kernel_source, with its length (no NUL inside). Needs python3 only.
 """
@@ -37,7 +38,8 @@ def main():
         with open(path, encoding='utf-8') as f:
             text = f.read()
         lines.append('#line 1 "%s"' % os.path.basename(path))
-        lines.extend(text.splitlines())
+        # the shared C headers' #include lines name files the concatenation already holds
+        lines.extend('' if l.startswith('#include') else l for l in text.splitlines())
     body = '\n'.join(c_literal(l) for l in lines)
     size = sum(len((l + '\n').encode('utf-8')) for l in lines)
     with open(out_path, 'w', encoding='utf-8') as f:

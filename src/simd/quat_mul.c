@@ -1,14 +1,5 @@
-/* SIMD Hamilton product (v0, w0)(v1, w1) = (w0 v1 + w1 v0 + v0 x v1, w0 w1 - v0 . v1). */
+/* The quat_mul kernels of one ISA: the maths of quat_mul.h through the loop drivers of map.h. */
 #include "map.h"
-
-QB_INLINE void quat_mul_body(const vf *in, vf *out)
-{
-    vf ax = in[0], ay = in[1], az = in[2], aw = in[3];
-    vf bx = in[4], by = in[5], bz = in[6], bw = in[7];
-    out[0] = v_fma(aw, bx, v_fma(bw, ax, v_fms(ay, bz, v_mul(az, by))));
-    out[1] = v_fma(aw, by, v_fma(bw, ay, v_fms(az, bx, v_mul(ax, bz))));
-    out[2] = v_fma(aw, bz, v_fma(bw, az, v_fms(ax, by, v_mul(ay, bx))));
-    out[3] = v_fnma(ax, bx, v_fnma(ay, by, v_fnma(az, bz, v_mul(aw, bw))));
-}
+#include "quat_mul.h"
 
 QB_SOA_KERNEL(quat_mul, 8, 4, quat_mul_body)

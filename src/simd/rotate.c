@@ -1,17 +1,6 @@
-/* SIMD point rotation p' = q p q̄ = p + w t + v x t with t = 2 v x p (q = (v, w) unit). */
+/* The rotate kernels of one ISA: the maths of rotate.h through the loop drivers of map.h. */
 #include "map.h"
-
-QB_INLINE void rotate_body(const vf *in, vf *out)
-{
-    vf x = in[0], y = in[1], z = in[2], w = in[3];
-    vf px = in[4], py = in[5], pz = in[6];
-    vf tx = v_fms(y, pz, v_mul(z, py)), ty = v_fms(z, px, v_mul(x, pz));
-    vf tz = v_fms(x, py, v_mul(y, px));
-    tx = v_add(tx, tx), ty = v_add(ty, ty), tz = v_add(tz, tz);
-    out[0] = v_add(v_fma(w, tx, px), v_fms(y, tz, v_mul(z, ty)));
-    out[1] = v_add(v_fma(w, ty, py), v_fms(z, tx, v_mul(x, tz)));
-    out[2] = v_add(v_fma(w, tz, pz), v_fms(x, ty, v_mul(y, tx)));
-}
+#include "rotate.h"
 
 QB_SOA_KERNEL(rotate, 7, 3, rotate_body)
 QB_AOS_QP_KERNEL(rotate_aos, rotate_body)

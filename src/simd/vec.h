@@ -34,30 +34,9 @@
 #error "compile src/simd/ with one of QB_ISA_AVX512, QB_ISA_AVX2, QB_ISA_SSE41"
 #endif
 
-/* Polynomials c0 + c1 z + ..., highest coefficient first in the call, in Estrin's scheme:
- * pairs (c0 + c1 z) in parallel, joined by powers of z, so the dependency chain is log-deep
- * rather than one FMA per degree (the kernels are latency-bound, not port-bound). */
-QB_INLINE vf v_poly3(vf z, float c3, float c2, float c1, float c0)
-{
-    vf z2 = v_mul(z, z);
-    return v_fma(v_fma(v_set1(c3), z, v_set1(c2)), z2, v_fma(v_set1(c1), z, v_set1(c0)));
-}
-QB_INLINE vf v_poly4(vf z, float c4, float c3, float c2, float c1, float c0)
-{
-    vf z2 = v_mul(z, z);
-    vf hi = v_fma(v_set1(c4), z2, v_fma(v_set1(c3), z, v_set1(c2)));
-    return v_fma(hi, z2, v_fma(v_set1(c1), z, v_set1(c0)));
-}
-QB_INLINE vf v_poly5(vf z, float c5, float c4, float c3, float c2, float c1, float c0)
-{
-    vf z2 = v_mul(z, z);
-    vf hi = v_fma(v_fma(v_set1(c5), z, v_set1(c4)), z2, v_fma(v_set1(c3), z, v_set1(c2)));
-    return v_fma(hi, z2, v_fma(v_set1(c1), z, v_set1(c0)));
-}
-/* a . b over four components, as a tree: (a0 b0 + a1 b1) + (a2 b2 + a3 b3) */
-QB_INLINE vf v_dot4(const vf *a, const vf *b)
-{
-    return v_add(v_fma(a[0], b[0], v_mul(a[1], b[1])), v_fma(a[2], b[2], v_mul(a[3], b[3])));
-}
+/* loops over components: unrolled, so arrays of vectors stay in registers */
+#define QB_UNROLL _Pragma("GCC unroll 16")
+
+#include "vec_common.h"
 
 #endif /* QBATCH_VEC_H */
