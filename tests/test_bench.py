@@ -154,6 +154,22 @@ if doc:
     check("json: qbatch's own fields", all(k in x for k in ["qb_operation", "qb_backend", "qb_n", "qb_ns_per_elem",
                                                               "qb_speedup_vs_scalar", "qb_bytes_per_elem"]))
 
+# Google Benchmark's own compare.py (Debian's libbenchmark-tools, with its numpy and scipy)
+# reads two of these reports: where it is installed, it must accept them
+COMPARE_PY = "/usr/share/benchmark/compare.py"
+SYS_PY = "/usr/bin/python3"
+if doc and os.path.exists(COMPARE_PY) and os.path.exists(SYS_PY):
+    jpath2 = os.path.join(tmp, "run2.json")
+    rc2, _, _ = run(FAST + sel + ["--out", jpath2])
+    p = subprocess.run([SYS_PY, COMPARE_PY, "benchmarks", jpath, jpath2], capture_output=True, text=True,
+                       timeout=120)
+    check("json: Google Benchmark's compare.py reads two reports", rc2 == 0 and p.returncode == 0 and
+          doc["benchmarks"][0]["name"] in p.stdout and "OVERALL_GEOMEAN" in p.stdout,
+          "rc=%d %s %s" % (p.returncode, p.stdout[-300:], p.stderr[-300:]))
+else:
+    results.append(("json: Google Benchmark's compare.py reads two reports # SKIP compare.py not installed",
+                    True, ""))
+
 # roof and compact compare present in a full-featured JSON (small roof: min-time only)
 rc, so, se = run(["--min-time", "0.002", "--repeat", "2", "--no-progress", "--op", "rotate", "--backend", "scalar",
                   "--n", "128", "--threads", "1", "--format", "json"])
