@@ -122,24 +122,6 @@ QB_INLINE vf v_div(vf a, vf b)
 
 QB_INLINE vf v_rcp(vf a) { return v_div(v_set1(1.0f), a); }
 
-/* a . b within ~0.5 ulp: Dot2 (Ogita-Rump-Oishi), FMA-exact products, TwoSum sums */
-QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
-{
-    vf h[4], l = v_set1(0.0f);
-    #pragma unroll
-    for (int k = 0; k < 4; k++) {
-        h[k] = v_mul(a[k], b[k]);
-        l = v_add(l, v_fms(a[k], b[k], h[k]));
-    }
-    vf s = h[0];
-    #pragma unroll
-    for (int k = 1; k < 4; k++) {
-        vf t = v_add(s, h[k]), bv = v_sub(t, s);
-        l = v_add(l, v_add(v_sub(s, v_sub(t, bv)), v_sub(h[k], bv)));
-        s = t;
-    }
-    return v_add(s, l);
-}
 
 /* ---- turns by quarter turns (trig.h's helpers come from src/simd/trig.h itself) ---- */
 

@@ -71,24 +71,6 @@ QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
     *s = _mm256_xor_ps(s1, _mm256_and_ps(negs, v_signmask()));
 }
 
-/* a . b over four components to within ~0.5 ulp of the exact value: Ogita-Rump-Oishi Dot2,
- * products split exactly by FMA and the sums by TwoSum (Knuth), errors added at the end. */
-QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
-{
-    vf h[4], l = v_set1(0.0f);
-    for (int k = 0; k < 4; k++) {
-        h[k] = v_mul(a[k], b[k]);
-        l = v_add(l, v_fms(a[k], b[k], h[k]));
-    }
-    vf s = h[0];
-    for (int k = 1; k < 4; k++) {
-        vf t = v_add(s, h[k]), bv = v_sub(t, s);
-        l = v_add(l, v_add(v_sub(s, v_sub(t, bv)), v_sub(h[k], bv)));
-        s = t;
-    }
-    return v_add(s, l);
-}
-
 QB_INLINE vm v_lt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
 QB_INLINE vm v_gt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
 QB_INLINE vm v_eq(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }

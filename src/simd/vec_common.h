@@ -31,4 +31,25 @@ QB_INLINE vf v_dot4(const vf *a, const vf *b)
     return v_add(v_fma(a[0], b[0], v_mul(a[1], b[1])), v_fma(a[2], b[2], v_mul(a[3], b[3])));
 }
 
+#ifndef QB_LAYER_DOT4_ACCURATE
+/* a . b over four components to within ~0.5 ulp of the exact value: Ogita-Rump-Oishi Dot2,
+ * products split exactly by FMA and the sums by TwoSum (Knuth), errors added at the end.
+ * (A layer without FMA defines its own and QB_LAYER_DOT4_ACCURATE.) */
+QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
+{
+    vf h[4], l = v_set1(0.0f);
+    QB_UNROLL for (int k = 0; k < 4; k++) {
+        h[k] = v_mul(a[k], b[k]);
+        l = v_add(l, v_fms(a[k], b[k], h[k]));
+    }
+    vf s = h[0];
+    QB_UNROLL for (int k = 1; k < 4; k++) {
+        vf t = v_add(s, h[k]), bv = v_sub(t, s);
+        l = v_add(l, v_add(v_sub(s, v_sub(t, bv)), v_sub(h[k], bv)));
+        s = t;
+    }
+    return v_add(s, l);
+}
+#endif
+
 #endif /* QBATCH_VEC_COMMON_H */

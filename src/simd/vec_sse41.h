@@ -80,6 +80,7 @@ QB_INLINE void v_quadrant(vf k, vf *c, vf *s)
 /* a . b over four components to within ~0.5 ulp of the exact value: float products are exact
  * in double (24 + 24 < 53 bits), so the sum is formed in double and rounded once. (No FMA
  * here for the error-free products of vec_avx2.h.) */
+#define QB_LAYER_DOT4_ACCURATE /* vec_common.h's FMA version does not apply here */
 QB_INLINE vf v_dot4_accurate(const vf *a, const vf *b)
 {
     __m128d lo = _mm_setzero_pd(), hi = _mm_setzero_pd();
