@@ -13,6 +13,18 @@
 #include "qbatch/qbatch.h"
 #include "qbatch/qbatch_anim.h"
 
+/* The references' rotation R(q) v for unit q, in double: v + w u + v_q x u with
+ * u = 2 v_q x v (docs/maths.md, point 3). */
+static inline void qb_anim_ref_rot(const double *q, const double *v, double *o)
+{
+    double ux = 2.0 * (q[1] * v[2] - q[2] * v[1]);
+    double uy = 2.0 * (q[2] * v[0] - q[0] * v[2]);
+    double uz = 2.0 * (q[0] * v[1] - q[1] * v[0]);
+    o[0] = v[0] + q[3] * ux + (q[1] * uz - q[2] * uy);
+    o[1] = v[1] + q[3] * uy + (q[2] * ux - q[0] * uz);
+    o[2] = v[2] + q[3] * uz + (q[0] * uy - q[1] * ux);
+}
+
 /* Key indices travel as floats in the kernels (exact below 2^24), so the SIMD search and
  * gathers need no integer vectors. */
 #define QB_ANIM_MAX_KEYS ((1u << 24) - 1u)

@@ -6,17 +6,6 @@
  */
 #include "anim.h"
 
-/* R(q) v for unit q: v + w u + v_q x u with u = 2 v_q x v (docs/maths.md) */
-static void rot(const double *q, const double *v, double *o)
-{
-    double ux = 2.0 * (q[1] * v[2] - q[2] * v[1]);
-    double uy = 2.0 * (q[2] * v[0] - q[0] * v[2]);
-    double uz = 2.0 * (q[0] * v[1] - q[1] * v[0]);
-    o[0] = v[0] + q[3] * ux + (q[1] * uz - q[2] * uy);
-    o[1] = v[1] + q[3] * uy + (q[2] * ux - q[0] * uz);
-    o[2] = v[2] + q[3] * uz + (q[0] * uy - q[1] * ux);
-}
-
 void qb_anim_ref_l2m(const qb_l2m_job *jb, size_t i0, size_t i1)
 {
     for (size_t j = 0; j < jb->joints; j++) {
@@ -40,7 +29,7 @@ void qb_anim_ref_l2m(const qb_l2m_job *jb, size_t i0, size_t i1)
             double y = q[3] * l[1] - q[0] * l[2] + q[1] * l[3] + q[2] * l[0];
             double z = q[3] * l[2] + q[0] * l[1] - q[1] * l[0] + q[2] * l[3];
             double w = q[3] * l[3] - q[0] * l[0] - q[1] * l[1] - q[2] * l[2];
-            rot(q, lt, r);
+            qb_anim_ref_rot(q, lt, r);
             jb->mr[0][e] = (float)x, jb->mr[1][e] = (float)y, jb->mr[2][e] = (float)z;
             jb->mr[3][e] = (float)w;
             for (int k = 0; k < 3; k++) jb->mt[k][e] = (float)(pt[k] + ps * r[k]);

@@ -49,16 +49,6 @@ void qb_anim_ref_skin_lbs(const qb_skin_job *j, size_t v0, size_t v1)
     }
 }
 
-static void rot(const double *q, const double *v, double *o)
-{
-    double ux = 2.0 * (q[1] * v[2] - q[2] * v[1]);
-    double uy = 2.0 * (q[2] * v[0] - q[0] * v[2]);
-    double uz = 2.0 * (q[0] * v[1] - q[1] * v[0]);
-    o[0] = v[0] + q[3] * ux + (q[1] * uz - q[2] * uy);
-    o[1] = v[1] + q[3] * uy + (q[2] * ux - q[0] * uz);
-    o[2] = v[2] + q[3] * uz + (q[0] * uy - q[1] * ux);
-}
-
 void qb_anim_ref_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1)
 {
     for (size_t v = v0; v < v1; v++) {
@@ -82,12 +72,12 @@ void qb_anim_ref_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1)
                         2.0 * (r[3] * dq[1] - dq[3] * r[1] + (r[2] * dq[0] - r[0] * dq[2])),
                         2.0 * (r[3] * dq[2] - dq[3] * r[2] + (r[0] * dq[1] - r[1] * dq[0]))};
         double p[3] = {AT(j->p[0], v, j->pstride), AT(j->p[1], v, j->pstride), AT(j->p[2], v, j->pstride)}, o[3];
-        rot(r, p, o);
+        qb_anim_ref_rot(r, p, o);
         for (int c = 0; c < 3; c++) OUT(j->op[c], v, j->opstride) = (float)(o[c] + tr[c]);
         if (j->nrm[0]) {
             double n[3] = {AT(j->nrm[0], v, j->nstride), AT(j->nrm[1], v, j->nstride),
                            AT(j->nrm[2], v, j->nstride)};
-            rot(r, n, o);
+            qb_anim_ref_rot(r, n, o);
             for (int c = 0; c < 3; c++) OUT(j->on[c], v, j->onstride) = (float)o[c];
         }
     }
