@@ -11,7 +11,8 @@
  * Accuracy does not lean on the device's ULP allowances: no native_* functions, no relaxed
  * maths, contraction off (every FMA is written out, as in the CPU kernels), fma() is correctly
  * rounded by the OpenCL spec, rsqrt() (<= 2 ulp) is refined by a Newton step, and division is
- * either correctly rounded (-cl-fp32-correctly-rounded-divide-sqrt, QB_CR_DIV) or refined.
+ * either correctly rounded (-cl-fp32-correctly-rounded-divide-sqrt, QB_CR_DIV) or refined, and so
+ * is sqrt().
  */
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -107,6 +108,19 @@ QB_INLINE vf v_div(vf a, vf b)
     vf q = a / b;
     vf r = v_fnma(q, b, a);
     return v_add(q, r / b);
+}
+#endif
+
+#ifdef QB_CR_DIV
+QB_INLINE vf v_sqrt(vf a) { return sqrt(a); } /* correctly rounded, as division */
+#else
+/* sqrt() <= 3 ulp by the spec: one Heron step on its FMA residual, s + (a - s^2) / (2s),
+ * brings it to about half an ulp (a = 0 stays 0) */
+QB_INLINE vf v_sqrt(vf a)
+{
+    vf s = sqrt(a);
+    vf r = v_fnma(s, s, a);
+    return select(s, v_add(s, v_div(r, v_add(s, s))), s > v_set1(0.0f));
 }
 #endif
 

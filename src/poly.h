@@ -35,21 +35,20 @@
  * FAST slerp (Eberly, "A Fast and Accurate Algorithm for Computing SLERP", 2011), taken from
  * the midpoint: with A = theta / 2 and x = cos A = |q0 + q1| / 2,
  *     sin(t theta) / sin(theta) = f(2t, x) / (2x),   f(s, x) = sin(s A) / sin(A),
- * and f has the series f(s, x) = s (1 + b1 (1 + b2 (1 + ... (1 + mu b5)))),
- *     b_k = (s^2 - k^2) / (k (2k + 1)) (x - 1) = (u_k s^2 - v_k)(x - 1).
- * x - 1 lies in [cos(pi/4) - 1, 0], so five terms converge to 7.9e-8 once the last term is
- * scaled by mu (fitted over s in [0, 2], x in [cos(pi/4), 1]: docs/fits/fit_eberly.c).
+ * and f has the nested series f(s, x) = s (1 + b1 (1 + b2 (1 + b3 (1 + b4)))),
+ *     b_k = (u_k s^2 - v_k)(x - 1).
+ * Eberly's u_k = 1 / (k (2k + 1)), v_k = k / (2k + 1) are the Taylor series (with a fitted
+ * scale on the last term, five terms reach 7.9e-8 here). All eight are refitted instead, over
+ * s in [0, 2] and x in [cos(pi/4), 1], for the weight f / (2x) (minimax by reweighted least
+ * squares, docs/fits/fit_eberly.py): four terms reach 5.9e-8, one term and 6 flops a weight less.
  */
-#define QB_EB_U1 (1.0f / 3.0f)
-#define QB_EB_V1 (1.0f / 3.0f)
-#define QB_EB_U2 (1.0f / 10.0f)
-#define QB_EB_V2 (2.0f / 5.0f)
-#define QB_EB_U3 (1.0f / 21.0f)
-#define QB_EB_V3 (3.0f / 7.0f)
-#define QB_EB_U4 (1.0f / 36.0f)
-#define QB_EB_V4 (4.0f / 9.0f)
-#define QB_EB_MU 1.1420f
-#define QB_EB_U5 (QB_EB_MU / 55.0f)
-#define QB_EB_V5 (QB_EB_MU * 5.0f / 11.0f)
+#define QB_EB_U1 3.333330940e-01f
+#define QB_EB_V1 3.333329980e-01f
+#define QB_EB_U2 1.000661635e-01f
+#define QB_EB_V2 4.002667362e-01f
+#define QB_EB_U3 4.637498420e-02f
+#define QB_EB_V3 4.160084251e-01f
+#define QB_EB_U4 3.648974474e-02f
+#define QB_EB_V4 6.102632123e-01f
 
 #endif /* QBATCH_POLY_H */

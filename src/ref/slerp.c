@@ -40,8 +40,7 @@ static void slerp_high_1(const float *in, float *out)
 static float eberly(float s, float xm1)
 {
     float s2 = s * s;
-    float acc = 1.0f + (QB_EB_U5 * s2 - QB_EB_V5) * xm1;
-    acc = 1.0f + (QB_EB_U4 * s2 - QB_EB_V4) * xm1 * acc;
+    float acc = 1.0f + (QB_EB_U4 * s2 - QB_EB_V4) * xm1;
     acc = 1.0f + (QB_EB_U3 * s2 - QB_EB_V3) * xm1 * acc;
     acc = 1.0f + (QB_EB_U2 * s2 - QB_EB_V2) * xm1 * acc;
     acc = 1.0f + (QB_EB_U1 * s2 - QB_EB_V1) * xm1 * acc;

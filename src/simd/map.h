@@ -33,6 +33,22 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     return ((vb - a) % vb) / sizeof(float);
 }
 
+/* The loop over n: streaming stores past QB_STREAM_MIN_BYTES, two vectors an iteration, then
+ * one, then the masked tail. */
+#define QB_SOA_LOOP(name, NOUT)                                                                \
+    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
+    {                                                                                          \
+        size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
+        if (peel != (size_t)-1) {                                                              \
+            if (peel) name##_one(s, 0, peel);                                                  \
+            for (i = peel; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 1);              \
+            v_sfence();                                                                        \
+        }                                                                                      \
+        for (; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 0);                          \
+        for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
+        if (i < n) name##_one(s, i, n - i);                                                    \
+    }
+
 /* All streams SoA (stride 1). */
 #define QB_SOA_KERNEL(name, NIN, NOUT, body)                                                   \
     /* m <= QB_W elements at i: whole vector or masked tail */                               \
@@ -61,15 +77,83 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
             else v_store(s->out[k] + i, out[k]), v_store(s->out[k] + i + QB_W, out2[k]);       \
         }                                                                                      \
     }                                                                                          \
+    QB_SOA_LOOP(name, NOUT)
+
+/*
+ * The same for a body split in two phases, coef(in, c) -> NC vectors, then apply(in, c, out),
+ * with the inputs loaded again between them. The second phase needs the inputs again (the
+ * slerps' q0 and q1), and holding 8 of them per vector across the first phase's long
+ * polynomial chains, for two vectors, overflows the register file: the compiler then spills
+ * and reloads them from the stack anyway. An L1 load is cheaper than a spill and its reload;
+ * the empty asm with a memory clobber keeps the compiler from merging the loads.
+ */
+#define QB_SOA_KERNEL_2PHASE(name, NIN, NOUT, NC, coef, apply)                                  \
+    QB_INLINE void name##_both(const vf *in, vf *out)                                          \
+    {                                                                                          \
+        vf c[NC];                                                                              \
+        coef(in, c);                                                                           \
+        apply(in, c, out);                                                                     \
+    }                                                                                          \
+    QB_INLINE void name##_one(const qb_streams *s, size_t i, size_t m)                         \
+    {                                                                                          \
+        vf in[NIN], out[NOUT];                                                                 \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++)                                 \
+            in[k] = m == QB_W ? v_load(s->in[k] + i) : v_load_n(s->in[k] + i, m);              \
+        name##_both(in, out);                                                                  \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                              \
+            if (m == QB_W) v_store(s->out[k] + i, out[k]);                                     \
+            else v_store_n(s->out[k] + i, out[k], m);                                          \
+        }                                                                                      \
+    }                                                                                          \
+    /* phase one for the two vectors at i, into c */                                          \
+    QB_INLINE void name##_coef2(const qb_streams *s, size_t i, vf *c)                          \
+    {                                                                                          \
+        vf in[NIN], in2[NIN];                                                                  \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        coef(in, c);                                                                           \
+        coef(in2, c + NC);                                                                     \
+    }                                                                                          \
+    /* phase two for the two vectors at i, from c, inputs loaded again */                     \
+    QB_INLINE void name##_apply2(const qb_streams *s, size_t i, const vf *c, int nt)           \
+    {                                                                                          \
+        vf in[NIN], in2[NIN], out[NOUT], out2[NOUT];                                           \
+        __asm__ volatile("" ::: "memory");                                                     \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        apply(in, c, out);                                                                     \
+        apply(in2, c + NC, out2);                                                              \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                              \
+            if (nt) v_stream(s->out[k] + i, out[k]), v_stream(s->out[k] + i + QB_W, out2[k]);  \
+            else v_store(s->out[k] + i, out[k]), v_store(s->out[k] + i + QB_W, out2[k]);       \
+        }                                                                                      \
+    }                                                                                          \
+    /* Software-pipelined: phase one of the next pair runs beside phase two of the previous  \
+     * one, so that the out-of-order core finds independent work next to each long chain.    \
+     * Covers [i, i + 2 QB_W m) for the m pairs it is given. */                               \
+    QB_INLINE void name##_pairs(const qb_streams *s, size_t i, size_t m, int nt)               \
+    {                                                                                          \
+        vf c[2 * NC], c2[2 * NC];                                                              \
+        name##_coef2(s, i, c);                                                                 \
+        for (size_t j = 1; j < m; j++) {                                                       \
+            name##_coef2(s, i + 2 * QB_W * j, c2);                                             \
+            name##_apply2(s, i + 2 * QB_W * (j - 1), c, nt);                                   \
+            _Pragma("GCC unroll 16") for (int k = 0; k < 2 * NC; k++) c[k] = c2[k];            \
+        }                                                                                      \
+        name##_apply2(s, i + 2 * QB_W * (m - 1), c, nt);                                       \
+    }                                                                                          \
     void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
         size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
         if (peel != (size_t)-1) {                                                              \
             if (peel) name##_one(s, 0, peel);                                                  \
-            for (i = peel; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 1);              \
+            i = peel;                                                                          \
+            if ((n - i) / (2 * QB_W)) name##_pairs(s, i, (n - i) / (2 * QB_W), 1);             \
+            i += (n - i) / (2 * QB_W) * (2 * QB_W);                                            \
             v_sfence();                                                                        \
         }                                                                                      \
-        for (; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 0);                          \
+        if ((n - i) / (2 * QB_W)) name##_pairs(s, i, (n - i) / (2 * QB_W), 0);                 \
+        i += (n - i) / (2 * QB_W) * (2 * QB_W);                                                \
         for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
         if (i < n) name##_one(s, i, n - i);                                                    \
     }

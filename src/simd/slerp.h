@@ -26,50 +26,38 @@
 #include "vec.h"
 #include "trig.h"
 
-/* Flips q1 onto q0's hemisphere: returns |dot| and writes sign(dot) q1 to p. */
-QB_INLINE vf hemisphere(const vf *q0, const vf *q1, vf *p)
+/*
+ * HIGH, phase one: from q0, q1 and t, the coefficients (c[0], c[1]) of a = q0 + q1' and
+ * b = q1' - q0 (q1' = q1 with the sign c[2]) in the unnormalised result
+ *     r = cos(phi) a + (sin(phi) |a| / |b|) b,   |r| = |a|,
+ * which phase two renormalises: only the ratio of the two coefficients matters, so neither
+ * 1/|a| nor 1/|b| is ever formed.
+ */
+QB_INLINE void slerp_high_coef(const vf *in, vf *c)
 {
-    vf d = v_dot4(q0, q1);
+    const vf *q0 = in, *q1 = in + 4;
+    vf t = in[8], one = v_set1(1.0f), zero = v_set1(0.0f);
+    /* the dot to within half an ulp: its rounding would be tripled by t = 2 where the angle
+     * comes from it (below); it also picks the hemisphere */
+    vf d = v_dot4_accurate(q0, q1);
     vf sg = v_and(d, v_signmask());
-    QB_UNROLL for (int k = 0; k < 4; k++) p[k] = v_xor(q1[k], sg);
-    return v_xor(d, sg);
-}
-
-QB_INLINE void slerp_high_body(const vf *in, vf *out)
-{
-    const vf *q0 = in;
-    vf p[4], a[4], b[4];
-    vf d = hemisphere(q0, in + 4, p);
-    vf t = in[8];
-    QB_UNROLL for (int k = 0; k < 4; k++) {
-        a[k] = v_add(q0[k], p[k]);
-        b[k] = v_sub(p[k], q0[k]);
-    }
-    vf one = v_set1(1.0f), zero = v_set1(0.0f);
-    vf aa = v_dot4(a, a);
-    /* floor: |b| = 0 must not give 0 * inf; below it only the sinc path uses |b| */
+    d = v_xor(d, sg);
+    vf b[4];
+    QB_UNROLL for (int k = 0; k < 4; k++) b[k] = v_sub(v_xor(q1[k], sg), q0[k]);
+    /* |b|^2 from b itself (exact differences where the angle is small); |a|^2 = 2 + 2d, which
+     * carries no cancellation. The floor keeps 0 * inf out where b = 0. */
     vf bb = v_max(v_dot4(b, b), v_set1(1e-30f));
-    vf ab = v_mul(aa, bb);
-    vf ra = v_rsqrt(aa), rab = v_rsqrt(ab); /* 1/|a| (|a| >= sqrt 2) and 1/(|a||b|) */
+    vf aa = v_fma(d, v_set1(2.0f), v_set1(2.0f));
+    vf ab = v_sqrt(v_mul(aa, bb)); /* |a||b| = 2 sin(theta) */
 
-    /* A = c pi/4 + atan(x), c in {0, 1}:
-     *   A <= pi/8:  x = tan A = |b|/|a| = bb / (|a||b|)
-     *   A >  pi/8:  x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)), from the dot alone:
-     *               cos(theta) = d, sin(theta) = sqrt(1 - d^2) (d <= cos(pi/4) here), and
-     *               the quotient refined by its FMA residual. Taking sin(theta) from |a||b|
-     *               instead doubles x's error, which t = -1 or 2 triples in phi. */
+    /* A = theta / 2 = c pi/4 + atan(x), c in {0, 1}:
+     *   A <= pi/8:  x = tan A = |a||b| / |a|^2
+     *   A >  pi/8:  x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)), from the dot alone,
+     *               which avoids the cancellation of |b| - |a| (sin(theta) from |a||b| instead
+     *               doubles x's error there). Correctly rounded sqrt and divide. */
     vm big = v_gt(bb, v_mul(v_set1(QB_TAN_PI_8 * QB_TAN_PI_8), aa));
-    /* here the dot's own rounding (a few 1e-8 from the float products and sums) would be
-     * tripled by t = 2: recompute it to within half an ulp */
-    vf da = v_dot4_accurate(q0, p);
-    d = v_xor(da, v_and(da, v_signmask()));
-    vf m = v_fnma(d, d, one);
-    vf den = v_add(one, v_mul(m, v_rsqrt(m)));
-    vf y = v_rcp(den), nd = v_xor(d, v_signmask());
-    vf xb = v_mul(nd, y);
-    xb = v_fma(v_fnma(den, xb, nd), y, xb);
-    vf x = v_sel(big, xb, v_mul(bb, rab));
-    vf c = v_sel(big, one, zero);
+    vf st = v_sqrt(v_fnma(d, d, one));
+    vf x = v_div(v_sel(big, v_xor(d, v_signmask()), ab), v_sel(big, v_add(one, st), aa));
     /* squares are floored at 1e-16 (invisible next to 1 in float) so that the polynomials'
      * z^2 never goes subnormal: microcode assists, ~100 cycles a lane, made identical pairs
      * 4x slower than random ones */
@@ -82,17 +70,18 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     /* The quadrant k of phi = u A needs A only roughly: atan x ~ x (1 - x^2/3) is within
      * 0.003 of it, so psi may exceed pi/4 by 0.01 where the polynomials still hold; this
      * keeps k off the critical path of the atan polynomial. */
-    vf A1 = v_fma(c, v_set1(QB_PI_4_HI), v_mul(x, v_fnma(z, v_set1(1.0f / 3.0f), one)));
+    vf A1 = v_add(v_sel(big, v_set1(QB_PI_4_HI), zero), v_mul(x, v_fnma(z, v_set1(1.0f / 3.0f), one)));
     vf k = v_round(v_mul(v_mul(u, A1), v_set1(QB_2_PI)));
-    vf w = v_fms(c, u, v_add(k, k));                /* exact */
+    vf w = v_sub(v_sel(big, u, zero), v_add(k, k)); /* exact */
     vf wp = v_mul(w, v_set1(QB_PI_4_HI));
     vf lo = v_fma(eu, A1, v_fma(w, v_set1(QB_PI_4_LO), v_fms(w, v_set1(QB_PI_4_HI), wp)));
 
     /* psi = phi - k pi/2 = w pi/4 + u atan(x) + (eu A), with atan(x) = x + x z Q(z) kept as
      * that unevaluated sum: u x goes into one FMA with w pi/4, so only the small x z Q term
      * and the final sum are rounded (rounding atan(x) first would cost 3 ulp of it at t = 2) */
-    vf g = v_mul(v_mul(x, z), v_atan_tail_r(z)); /* atan(x) - x */
-    vf pa = v_fma(z, v_atan_tail_r(z), one);      /* atan(x) / x */
+    vf q = v_atan_tail_r(z);
+    vf g = v_mul(v_mul(x, z), q);  /* atan(x) - x */
+    vf pa = v_fma(z, q, one);      /* atan(x) / x */
     vf psi = v_add(v_fma(u, g, v_fma(u, x, wp)), lo);
 
     vf z2 = v_max(v_mul(psi, psi), v_set1(1e-16f));
@@ -100,47 +89,78 @@ QB_INLINE void slerp_high_body(const vf *in, vf *out)
     vf sp = v_mul(psi, sinc), cp = v_cos_r(z2);
     v_quadrant(k, &cp, &sp);
 
-    /* coefficient of b: sin(phi)/|b|, in sinc form where b may vanish:
-     * sin(phi)/|b| = sinc(phi) u atan(x)/x / |a| for A <= pi/8, k = 0 */
+    /* coefficient of b: sin(phi) |a|/|b| = sin(phi) |a|^2 / (|a||b|), or, where b may vanish
+     * (A <= pi/8 and k = 0), in sinc form: sin(phi) / tan(A) = sinc(phi) u atan(x)/x */
     vm near = v_mand(v_eq(k, zero), v_mnot(big));
-    vf rb = v_mul(v_mul(aa, ra), rab); /* 1/|b| = |a| / (|a||b|) */
-    vf cb = v_sel(near, v_mul(v_mul(sinc, v_mul(u, pa)), ra), v_mul(sp, rb));
-    vf ca = v_mul(cp, ra), r[4];
-    QB_UNROLL for (int j = 0; j < 4; j++) r[j] = v_fma(ca, a[j], v_mul(cb, b[j]));
-    /* renormalised: the radial part of the rounding errors above goes away (the norm error
-     * drops from ~2.9e-7 to ~1.3e-7, the component error by ~10 %) */
-    vf rn = v_rsqrt(v_dot4(r, r));
-    /* t = 0 and t = 1 are the keyframes themselves: exactly q0 and q1' (on q0's side) */
-    vm t0 = v_eq(t, zero), t1 = v_eq(t, one);
+    c[0] = cp;
+    c[1] = v_sel(near, v_mul(sinc, v_mul(u, pa)), v_mul(sp, v_div(aa, ab)));
+    c[2] = sg;
+}
+
+/* HIGH, phase two: r = c0 a + c1 b, renormalised (the radial part of every rounding error
+ * above goes away); t = 0 and t = 1 return the keyframes themselves, q0 and q1'. */
+QB_INLINE void slerp_high_apply(const vf *in, const vf *c, vf *out)
+{
+    const vf *q0 = in;
+    vf p[4], r[4], t = in[8];
+    QB_UNROLL for (int j = 0; j < 4; j++) {
+        p[j] = v_xor(in[4 + j], c[2]);
+        r[j] = v_fma(c[0], v_add(q0[j], p[j]), v_mul(c[1], v_sub(p[j], q0[j])));
+    }
+    vf rn = v_div(v_set1(1.0f), v_sqrt(v_dot4(r, r))); /* sqrt and divide run beside the FMAs */
+    vm t0 = v_eq(t, v_set1(0.0f)), t1 = v_eq(t, v_set1(1.0f));
     QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_sel(t0, q0[j], v_sel(t1, p[j], v_mul(r[j], rn)));
 }
 
-/* f(s, x) = sin(s A) / sin A from x - 1 = cos A - 1, Eberly's nested series (src/poly.h). */
-QB_INLINE vf eberly(vf s, vf xm1)
+QB_INLINE void slerp_high_body(const vf *in, vf *out)
 {
-    vf s2 = v_mul(s, s), one = v_set1(1.0f);
-    vf acc = v_fma(v_fms(v_set1(QB_EB_U5), s2, v_set1(QB_EB_V5)), xm1, one);
-    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U4), s2, v_set1(QB_EB_V4)), xm1), acc, one);
-    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U3), s2, v_set1(QB_EB_V3)), xm1), acc, one);
-    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U2), s2, v_set1(QB_EB_V2)), xm1), acc, one);
-    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U1), s2, v_set1(QB_EB_V1)), xm1), acc, one);
-    return v_mul(s, acc);
+    vf c[3];
+    slerp_high_coef(in, c);
+    slerp_high_apply(in, c, out);
 }
 
-/* slerp = (f(2 - 2t, cos A) q0 + f(2t, cos A) q1) / |q0 + q1| */
+/* f(s, x) / s = sin(s A) / (s sin A) from x - 1 = cos A - 1: the refitted nested series of
+ * src/poly.h (the factor s is folded into the caller's scale) */
+QB_INLINE vf eberly_over_s(vf s, vf xm1)
+{
+    vf s2 = v_mul(s, s), one = v_set1(1.0f);
+    vf acc = v_fma(v_fms(v_set1(QB_EB_U4), s2, v_set1(QB_EB_V4)), xm1, one);
+    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U3), s2, v_set1(QB_EB_V3)), xm1), acc, one);
+    acc = v_fma(v_mul(v_fms(v_set1(QB_EB_U2), s2, v_set1(QB_EB_V2)), xm1), acc, one);
+    return v_fma(v_mul(v_fms(v_set1(QB_EB_U1), s2, v_set1(QB_EB_V1)), xm1), acc, one);
+}
+
+/*
+ * slerp = (f(2 - 2t, cos A) q0 + f(2t, cos A) q1') / (2 cos A), with cos A = sqrt((1 + d) / 2)
+ * from the dot alone (|q0 + q1'|^2 = 2 + 2d for unit inputs; their rounding-level departures
+ * from unit length move the result by as much, far inside FAST's 1e-6). A correctly rounded
+ * sqrt and divide cost less than the 1/sqrt estimate with its Newton step: on AVX-512 they run
+ * beside the FMA pipes, which bound this kernel. The sign that takes q1 to q1' goes on its
+ * coefficient, and s / (2 cos A) is shared: (2 - 2t) r = 2r - 2t r.
+ */
+QB_INLINE void slerp_fast_coef(const vf *in, vf *c)
+{
+    const vf *q0 = in, *q1 = in + 4;
+    vf d = v_dot4(q0, q1);
+    vf sg = v_and(d, v_signmask());
+    d = v_xor(d, sg);
+    vf x = v_sqrt(v_fma(d, v_set1(0.5f), v_set1(0.5f)));
+    vf r = v_div(v_set1(1.0f), x);                 /* 2 / |q0 + q1'| */
+    vf xm1 = v_sub(x, v_set1(1.0f));
+    vf s1 = v_add(in[8], in[8]), s0 = v_sub(v_set1(2.0f), s1);
+    vf r1 = v_mul(in[8], r), r0 = v_sub(r, r1);    /* s1 / (2 cos A), s0 / (2 cos A) */
+    c[0] = v_mul(eberly_over_s(s0, xm1), r0);
+    c[1] = v_xor(v_mul(eberly_over_s(s1, xm1), r1), sg);
+}
+QB_INLINE void slerp_fast_apply(const vf *in, const vf *c, vf *out)
+{
+    QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_fma(c[0], in[j], v_mul(c[1], in[4 + j]));
+}
 QB_INLINE void slerp_fast_body(const vf *in, vf *out)
 {
-    const vf *q0 = in;
-    vf p[4], a[4];
-    hemisphere(q0, in + 4, p);
-    QB_UNROLL for (int k = 0; k < 4; k++) a[k] = v_add(q0[k], p[k]);
-    vf aa = v_dot4(a, a);
-    vf ra = v_rsqrt(aa);
-    vf xm1 = v_fms(v_mul(aa, ra), v_set1(0.5f), v_set1(1.0f));
-    vf s1 = v_add(in[8], in[8]);
-    vf c0 = v_mul(eberly(v_sub(v_set1(2.0f), s1), xm1), ra);
-    vf c1 = v_mul(eberly(s1, xm1), ra);
-    QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_fma(c0, q0[j], v_mul(c1, p[j]));
+    vf c[2];
+    slerp_fast_coef(in, c);
+    slerp_fast_apply(in, c, out);
 }
 
 #endif /* QBATCH_SIMD_SLERP_H */
