@@ -28,6 +28,7 @@ static inline void qb_anim_ref_rot(const double *q, const double *v, double *o)
 /* Key indices travel as floats in the kernels (exact below 2^24), so the SIMD search and
  * gathers need no integer vectors. */
 #define QB_ANIM_MAX_KEYS ((1u << 24) - 1u)
+#define QB_KEY_RECORD 8 /* floats a key record */
 
 /*
  * A clip: the keys of all tracks concatenated, one array per component (SoA over keys), with
@@ -43,6 +44,9 @@ struct qb_clip {
     float *r[4];                /* [keys] rotation keys, unit, hemisphere-consistent */
     float *t[3];                /* [keys] or NULL */
     float *s;                   /* [keys] or NULL */
+    float *rec;                 /* [keys][QB_KEY_RECORD]: the same keys as records, qx qy qz qw
+                                 * tx ty tz s (0 0 0 1 where absent), for the SIMD kernels: a
+                                 * key is one load, not eight gathers */
     float *off, *last, *t_lo, *t_hi; /* [tracks] */
     void *block;                /* the one allocation behind all arrays */
 };

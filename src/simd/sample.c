@@ -10,8 +10,8 @@
  *     pos += s where time[off + min(pos + s, last)] <= t, for s = P, P/2, ..., 1 with P the
  *     largest power of two <= the clip's longest track; the min() makes steps past a track's
  *     end land on its last key, which is the answer whenever they are taken.
- * The fraction is (t - t0) / (t1 - t0) as in anim.h, the keys are gathered (key indices are
- * exact floats), and the rotation is nlerp'd here or handed, through a small scratch buffer,
+ * The fraction is (t - t0) / (t1 - t0) as in anim.h, the two keys are read as records (one
+ * load a key and lane, then a transpose; key indices are exact floats), and the rotation is nlerp'd here or handed, through a small scratch buffer,
  * to this ISA's slerp kernel (src/simd/slerp.c).
  */
 #include "../anim/anim.h"
@@ -91,8 +91,19 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
     vf t0 = have_t ? ct0 : v_gather_n(c->time, i0, m), t1 = have_t ? ct1 : v_gather_n(c->time, i1, m);
     vf a = v_sel(v_gt(t1, t0), v_div(v_sub(t, t0), v_sub(t1, t0)), zero);
 
-    vf q0[4], q1[4];
-    for (int k = 0; k < 4; k++) q0[k] = v_gather_n(c->r[k], i0, m), q1[k] = v_gather_n(c->r[k], i1, m);
+    /* the two keys, each one record load a lane, transposed into lane order (v_blend_records
+     * with one weight of 1: exact), instead of gathering each component: a 16-lane gather
+     * costs about 14 cycles on Zen 5, and a key has 8 components */
+    float f0[QB_W] __attribute__((aligned(64))), f1[QB_W] __attribute__((aligned(64)));
+    uint32_t ix[2 * QB_W];
+    v_store(f0, i0), v_store(f1, i1);
+    for (size_t l = 0; l < m; l++) ix[2 * l] = (uint32_t)f0[l], ix[2 * l + 1] = (uint32_t)f1[l];
+    static const float unit = 1.0f;
+    unsigned maxk = (unsigned)(c->keys - 1);
+    vf k0[QB_KEY_RECORD], k1[QB_KEY_RECORD];
+    v_blend_records(c->rec, ix, 2, 1, &unit, 0, maxk, 1, QB_KEY_RECORD, QB_KEY_RECORD, m, k0);
+    v_blend_records(c->rec, ix + 1, 2, 1, &unit, 0, maxk, 1, QB_KEY_RECORD, QB_KEY_RECORD, m, k1);
+    const vf *q0 = k0, *q1 = k1;
     if (scr) {
         for (int k = 0; k < 4; k++) st_n(scr[k], si, m, q0[k]), st_n(scr[4 + k], si, m, q1[k]);
         st_n(scr[8], si, m, a);
@@ -103,24 +114,10 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
         vf inv = v_rsqrt(v_dot4(r, r));
         for (int k = 0; k < 4; k++) st_n(j->out_r[k], i, m, v_mul(r[k], inv));
     }
-    if (j->out_t[0]) {
-        for (int k = 0; k < 3; k++) {
-            vf r = zero;
-            if (c->has_t) {
-                vf a0 = v_gather_n(c->t[k], i0, m), a1 = v_gather_n(c->t[k], i1, m);
-                r = v_fma(a, v_sub(a1, a0), a0);
-            }
-            st_n(j->out_t[k], i, m, r);
-        }
-    }
-    if (j->out_s) {
-        vf r = one;
-        if (c->has_s) {
-            vf a0 = v_gather_n(c->s, i0, m), a1 = v_gather_n(c->s, i1, m);
-            r = v_fma(a, v_sub(a1, a0), a0);
-        }
-        st_n(j->out_s, i, m, r);
-    }
+    /* translations and scale: records hold 0 0 0 1 where a clip has none */
+    if (j->out_t[0])
+        for (int k = 0; k < 3; k++) st_n(j->out_t[k], i, m, c->has_t ? v_fma(a, v_sub(k1[4 + k], k0[4 + k]), k0[4 + k]) : zero);
+    if (j->out_s) st_n(j->out_s, i, m, c->has_s ? v_fma(a, v_sub(k1[7], k0[7]), k0[7]) : one);
 }
 
 void QB_FN(anim_sample)(const qb_sample_job *j, size_t n)

@@ -53,7 +53,7 @@ QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
     /* indices and weights straight from the vertex streams (strides in elements) */
     v_blend_records(j->palette, (const uint16_t *)((const char *)j->jidx + v * j->jstride),
-                    j->jstride / sizeof(uint16_t), AT(j->w, v, j->wstride), j->wstride / sizeof(float),
+                    j->jstride / sizeof(uint16_t), 0, AT(j->w, v, j->wstride), j->wstride / sizeof(float),
                     (unsigned)(j->joints - 1), K, 12, j->pal_stride, m, M);
     vf p[3];
     for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
@@ -94,7 +94,7 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
     /* each influence's dual quaternion in lane order (a record blend with weight 1), and its
      * weight */
     for (int k = 0; k < K; k++) {
-        v_blend_records(j->palette, ix + k, is, &one, 0, (unsigned)(j->joints - 1), 1, 8, 8, m, D[k]);
+        v_blend_records(j->palette, ix + k, is, 0, &one, 0, (unsigned)(j->joints - 1), 1, 8, 8, m, D[k]);
         w[k] = v_gather_n(wt + k, v_mul(v_load(qb_iota), v_set1((float)wsd)), m);
     }
     /* Antipodality (Kavan et al. 2007, section 4.2): w_k takes the sign of

@@ -155,13 +155,20 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, i, _mm256_castsi256_ps(v_lanes_(n)), 4);
 }
 
+/* index i of a uint16 (skinning streams) or, with idx32, uint32 (clip keys) index array */
+QB_INLINE unsigned qb_rec_index(const void *idx, int idx32, size_t i)
+{
+    return idx32 ? ((const uint32_t *)idx)[i] : ((const uint16_t *)idx)[i];
+}
+
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
  *     out[e][l] = sum_{k < K} w[l wstride + k] base[rstride min(idx[l istride + k], maxj) + e],
- *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements),
+ *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements;
+ *                 indices uint16, or uint32 with idx32),
  * lanes >= m are 0. Each lane's record is blended in registers first (floats 0..7 in a ymm,
  * 8..11 in an xmm), then transposed into lane order once (8x8 and 4x8), instead of gathering
  * every entry. Reads base[off + e], e < R, only. */
-QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t istride,
+QB_INLINE void v_blend_records(const float *base, const void *idx, size_t istride, int idx32,
                                const float *w, size_t wstride, unsigned maxj, int K, int R,
                                size_t rstride, size_t m, vf *out)
 {
@@ -171,7 +178,7 @@ QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t is
         lo[l] = _mm256_setzero_ps(), hi[l] = _mm_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
-            unsigned jx = idx[l * istride + (size_t)k];
+            unsigned jx = qb_rec_index(idx, idx32, l * istride + (size_t)k);
             const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
             lo[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(&w[l * wstride + (size_t)k]), _mm256_loadu_ps(p), lo[l]);
             if (R > 8) hi[l] = _mm_fmadd_ps(_mm_broadcast_ss(&w[l * wstride + (size_t)k]), _mm_loadu_ps(p + 8), hi[l]);

@@ -184,13 +184,20 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), (__mmask16)((1u << n) - 1u), i, base, 4);
 }
 
+/* index i of a uint16 (skinning streams) or, with idx32, uint32 (clip keys) index array */
+QB_INLINE unsigned qb_rec_index(const void *idx, int idx32, size_t i)
+{
+    return idx32 ? ((const uint32_t *)idx)[i] : ((const uint16_t *)idx)[i];
+}
+
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
  *     out[e][l] = sum_{k < K} w[l wstride + k] base[rstride min(idx[l istride + k], maxj) + e],
- *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements),
+ *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements;
+ *                 indices uint16, or uint32 with idx32),
  * lanes >= m are 0. Each lane's record is blended in one zmm first (a masked load of R
  * floats: nothing past the record is read), then the 16 records are transposed into lane
  * order once (a 16x16 transpose, 4 shuffles a lane), instead of gathering every entry. */
-QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t istride,
+QB_INLINE void v_blend_records(const float *base, const void *idx, size_t istride, int idx32,
                                const float *w, size_t wstride, unsigned maxj, int K, int R,
                                size_t rstride, size_t m, vf *out)
 {
@@ -206,7 +213,7 @@ QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t is
                 if (L >= m) continue;
                 __m256 acc = _mm256_setzero_ps();
                 for (int k = 0; k < K; k++) {
-                    unsigned jx = idx[L * istride + (size_t)k];
+                    unsigned jx = qb_rec_index(idx, idx32, L * istride + (size_t)k);
                     const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
                     acc = _mm256_fmadd_ps(_mm256_set1_ps(w[L * wstride + (size_t)k]), _mm256_loadu_ps(p), acc);
                 }
@@ -235,7 +242,7 @@ QB_INLINE void v_blend_records(const float *base, const uint16_t *idx, size_t is
         r[l] = _mm512_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
-            unsigned jx = idx[l * istride + (size_t)k];
+            unsigned jx = qb_rec_index(idx, idx32, l * istride + (size_t)k);
             const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
             r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[l * wstride + (size_t)k]), _mm512_maskz_loadu_ps(rm, p), r[l]);
         }
