@@ -85,7 +85,16 @@ QB_INLINE vf v_fma(vf a, vf b, vf c) { return fma(a, b, c); }  /* a b + c */
 QB_INLINE vf v_fms(vf a, vf b, vf c) { return fma(a, b, -c); } /* a b - c */
 QB_INLINE vf v_fnma(vf a, vf b, vf c) { return fma(-a, b, c); } /* c - a b */
 QB_INLINE vf v_max(vf a, vf b) { return fmax(a, b); }
-QB_INLINE vf v_round(vf a) { return rint(a); } /* nearest, ties to even */
+/* Nearest integer, ties to even. rint() is a software sequence in some OpenCL libraries (PoCL's
+ * is ~15 instructions, and the slerp kernel rounds three times): adding and subtracting
+ * 1.5 * 2^23 rounds in the addition itself for |a| < 2^22 (FP_CONTRACT is off, so the two
+ * stay two roundings), and larger floats are integers already. */
+QB_INLINE vf v_round(vf a)
+{
+    const vf magic = v_set1(12582912.0f);
+    vf r = (a + magic) - magic;
+    return select(a, r, fabs(a) < v_set1(4194304.0f));
+}
 QB_INLINE vf v_and(vf a, vf b) { return AS_VF(AS_VI(a) & AS_VI(b)); }
 QB_INLINE vf v_xor(vf a, vf b) { return AS_VF(AS_VI(a) ^ AS_VI(b)); }
 QB_INLINE vf v_signmask(void) { return AS_VF((vm)((int)0x80000000)); }
