@@ -69,6 +69,7 @@ typedef struct {
     float t, dt, *seeks;
     int seek_i, playback;
     size_t J;
+    qb_interp interp;
 } sample_arg;
 
 static void run_sample(void *p)
@@ -82,7 +83,7 @@ static void run_sample(void *p)
     } else {
         t = a->seeks[a->seek_i++ & 1023];
     }
-    qb_sample_clip(a->ctx, a->clip, t, (qb_sample_mode){QB_INTERP_NLERP, QB_WRAP_LOOP},
+    qb_sample_clip(a->ctx, a->clip, t, (qb_sample_mode){a->interp, QB_WRAP_LOOP},
                    a->playback ? a->cur : NULL, a->out);
 }
 
@@ -197,13 +198,14 @@ int bench_skinning_suite(int reps)
     for (int b = 0; b < 4; b++) printf(" %18s", qb_backend_name(bes[b]));
     printf(" %6s %8s\n", "ozz", "floor");
 
-    enum { ROWS = 12 };
+    enum { ROWS = 13 };
     const char *rows[ROWS] = {"sample playback 60 Hz, 64 joints (nlerp)", "sample playback 60 Hz, 128 joints (nlerp)",
                               "sample random seeks, 64 joints (nlerp)", "sample random seeks, 128 joints (nlerp)",
                               "local to model, 128 joints, 1 instance", "local to model, 128 joints, 16 instances",
                               "LBS 4 infl, positions, SoA", "LBS 4 infl, positions + normals, SoA",
                               "LBS 4 infl, positions + normals, AoS", "DQS 4 infl, positions + normals, SoA",
-                              "DQS 4 infl, positions + normals, AoS", "palette matrices + DQ, 128 joints"};
+                              "DQS 4 infl, positions + normals, AoS", "palette matrices + DQ, 128 joints",
+                              "sample playback 60 Hz, 128 joints (spline)"};
     double med[ROWS][4], mn[ROWS][4];
     for (int b = 0; b < 4; b++) {
         for (int r = 0; r < ROWS; r++) med[r][b] = mn[r][b] = NAN;
@@ -217,9 +219,14 @@ int bench_skinning_suite(int reps)
             for (size_t j = 0; j < J; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], tr[j], sc[j]};
             qb_clip *clip;
             qb_clip_create(ctx, d, J, 1.0f, &clip);
-            sample_arg a = {ctx, clip, NULL, pose(J), 0.0f, 1.0f / 60.0f, seeks, 0, 1, J};
+            sample_arg a = {ctx, clip, NULL, pose(J), 0.0f, 1.0f / 60.0f, seeks, 0, 1, J, QB_INTERP_NLERP};
             qb_sample_cursor_create(clip, &a.cur);
             timeit(run_sample, &a, 2000, reps, (double)J, &med[ji][b], &mn[ji][b]);
+            if (ji == 1) { /* the C1 spline at the same playback */
+                a.interp = QB_INTERP_SPLINE, a.t = 0.0f;
+                timeit(run_sample, &a, 2000, reps, (double)J, &med[12][b], &mn[12][b]);
+                a.interp = QB_INTERP_NLERP;
+            }
             a.playback = 0;
             timeit(run_sample, &a, 2000, reps, (double)J, &med[2 + ji][b], &mn[2 + ji][b]);
             qb_sample_cursor_destroy(a.cur);
@@ -262,9 +269,9 @@ int bench_skinning_suite(int reps)
         }
         qb_context_destroy(ctx);
     }
-    static const char *const ozz[ROWS] = {"7.2", "7.2", "66", "66", "5.8", "-", "3.4", "4.4", "-", "-", "-", "-"};
+    static const char *const ozz[ROWS] = {"7.2", "7.2", "66", "66", "5.8", "-", "3.4", "4.4", "-", "-", "-", "-", "-"};
     static const char *const floor_[ROWS] = {"<=4.8", "<=4.8", "<=16", "<=16", "<=5.8", "<=1.45", "<=2.1",
-                                             "<=2.75", "-", "<=3.0", "-", "-"};
+                                             "<=2.75", "-", "<=3.0", "-", "-", "-"};
     for (int r = 0; r < ROWS; r++) {
         printf("%-44s", rows[r]);
         for (int b = 0; b < 4; b++) {

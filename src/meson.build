@@ -5,7 +5,7 @@ core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'ops.c',
 ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c',
                 'ref/slerp.c', 'ref/table.c',
                 'anim/ref_sample.c', 'anim/ref_l2m.c', 'anim/ref_skin.c', 'anim/ref_palette.c',
-                'anim/ref_table.c')
+                'anim/ref_table.c', 'anim/spline.c')
 simd_src = files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
                  'simd/slerp.c', 'simd/table.c',
                  'simd/sample.c', 'simd/l2m.c', 'simd/skin.c', 'simd/anim_table.c')

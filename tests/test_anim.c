@@ -105,6 +105,102 @@ static float oracle_time(const test_clip *c, int j, float t, int loop)
     return t < lo ? lo : t > hi ? hi : t;
 }
 
+/* ---- QB_INTERP_SPLINE's oracle, in long double from the keys (not from the library's
+ * records): the cumulative Bezier on SO(3) of qbatch_anim.h, written out again ---- */
+typedef struct {
+    long double v[3], w;
+} lq;
+static lq lq_mul(lq a, lq b)
+{
+    lq r = {{a.w * b.v[0] + b.w * a.v[0] + a.v[1] * b.v[2] - a.v[2] * b.v[1],
+             a.w * b.v[1] + b.w * a.v[1] + a.v[2] * b.v[0] - a.v[0] * b.v[2],
+             a.w * b.v[2] + b.w * a.v[2] + a.v[0] * b.v[1] - a.v[1] * b.v[0]},
+            a.w * b.w - a.v[0] * b.v[0] - a.v[1] * b.v[1] - a.v[2] * b.v[2]};
+    return r;
+}
+static lq lq_inv(lq a) { return (lq){{-a.v[0], -a.v[1], -a.v[2]}, a.w}; }
+static lq lq_exp(const long double *r)
+{
+    long double th = sqrtl(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), k = th > 0 ? sinl(th / 2) / th : 0.5L;
+    return (lq){{k * r[0], k * r[1], k * r[2]}, cosl(th / 2)};
+}
+static void lq_log(lq q, long double *r)
+{
+    if (q.w < 0) q = (lq){{-q.v[0], -q.v[1], -q.v[2]}, -q.w};
+    long double n = sqrtl(q.v[0] * q.v[0] + q.v[1] * q.v[1] + q.v[2] * q.v[2]);
+    long double k = n > 0 ? 2 * atan2l(n, q.w) / n : 2 / q.w;
+    for (int e = 0; e < 3; e++) r[e] = k * q.v[e];
+}
+static lq key_lq(const test_clip *c, int j, size_t k)
+{
+    const long double *u = c->unit[j][k];
+    return (lq){{u[0], u[1], u[2]}, u[3]};
+}
+/* the value of component e (0..2 translation, 3 scale) of key k, or the rotation (e < 0) */
+static long double comp(const test_clip *c, int j, size_t k, int e)
+{
+    return e < 3 ? c->tr[j][3 * k + (size_t)e] : c->sc[j][k];
+}
+/* the tangent at key k: duration-weighted mean of the neighbouring slopes (one-sided at ends) */
+static void spline_tangent(const test_clip *c, int j, size_t k, int e, long double *m)
+{
+    long double wl = 0, wr = 0, sl[3] = {0}, sr[3] = {0};
+    size_t K = c->keys[j];
+    if (k > 0) {
+        wl = (long double)c->times[j][k] - c->times[j][k - 1];
+        if (e < 0) lq_log(lq_mul(lq_inv(key_lq(c, j, k - 1)), key_lq(c, j, k)), sl);
+        else sl[0] = comp(c, j, k, e) - comp(c, j, k - 1, e);
+        for (int i = 0; i < 3; i++) sl[i] /= wl;
+    }
+    if (k + 1 < K) {
+        wr = (long double)c->times[j][k + 1] - c->times[j][k];
+        if (e < 0) lq_log(lq_mul(lq_inv(key_lq(c, j, k)), key_lq(c, j, k + 1)), sr);
+        else sr[0] = comp(c, j, k + 1, e) - comp(c, j, k, e);
+        for (int i = 0; i < 3; i++) sr[i] /= wr;
+    }
+    for (int i = 0; i < 3; i++) m[i] = wl + wr > 0 ? (wl * sl[i] + wr * sr[i]) / (wl + wr) : 0;
+}
+static void oracle_spline(const test_clip *c, int j, size_t k0, size_t k1, long double u, long double *o)
+{
+    long double v = 1 - u, b[3] = {1 - v * v * v, u * u * (3 - 2 * u), u * u * u};
+    lq q = key_lq(c, j, k0);
+    if (k1 != k0) {
+        long double dt = (long double)c->times[j][k1] - c->times[j][k0], m0[3], m1[3], w[3][3];
+        spline_tangent(c, j, k0, -1, m0);
+        spline_tangent(c, j, k1, -1, m1);
+        long double a1[3], a2[3];
+        for (int i = 0; i < 3; i++) w[0][i] = dt * m0[i] / 3, w[2][i] = dt * m1[i] / 3, a1[i] = w[0][i], a2[i] = -w[2][i];
+        lq c1 = lq_mul(key_lq(c, j, k0), lq_exp(a1)), c2 = lq_mul(key_lq(c, j, k1), lq_exp(a2));
+        lq_log(lq_mul(lq_inv(c1), c2), w[1]);
+        for (int s = 0; s < 3; s++) {
+            long double r[3];
+            for (int i = 0; i < 3; i++) r[i] = b[s] * w[s][i];
+            q = lq_mul(q, lq_exp(r));
+        }
+    }
+    long double n = sqrtl(q.v[0] * q.v[0] + q.v[1] * q.v[1] + q.v[2] * q.v[2] + q.w * q.w);
+    for (int e = 0; e < 3; e++) o[e] = q.v[e] / n;
+    o[3] = q.w / n;
+    int ht = j % 3 != 0, hs = j % 4 == 1;
+    for (int e = 0; e < 4; e++) {
+        int have = e < 3 ? ht : hs;
+        long double r = e < 3 ? 0 : 1;
+        if (have) {
+            long double p0 = comp(c, j, k0, e), p1 = comp(c, j, k1, e);
+            if (k1 == k0) {
+                r = p0;
+            } else {
+                long double dt = (long double)c->times[j][k1] - c->times[j][k0], m0[3], m1[3];
+                spline_tangent(c, j, k0, e, m0);
+                spline_tangent(c, j, k1, e, m1);
+                long double P1 = p0 + dt * m0[0] / 3, P2 = p1 - dt * m1[0] / 3;
+                r = v * v * v * p0 + 3 * u * v * v * P1 + 3 * u * u * v * P2 + u * u * u * p1;
+            }
+        }
+        o[4 + e] = r;
+    }
+}
+
 /* rotation (4), translation (3), scale (1) of track j at time t */
 static void oracle_sample(const test_clip *c, int j, float time, qb_sample_mode m, long double *o)
 {
@@ -115,6 +211,10 @@ static void oracle_sample(const test_clip *c, int j, float time, qb_sample_mode 
     float t0 = c->times[j][k0], t1 = c->times[j][k1];
     float a = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0f;
     const long double *q0 = c->unit[j][k0], *q1 = c->unit[j][k1];
+    if (m.interp == QB_INTERP_SPLINE) {
+        oracle_spline(c, j, k0, k1, a, o);
+        return;
+    }
     if (m.interp == QB_INTERP_NLERP) {
         long double r[4], n = 0;
         for (int e = 0; e < 4; e++) r[e] = q0[e] + a * (q1[e] - q0[e]), n += r[e] * r[e];
@@ -185,7 +285,8 @@ static void check_elem(const char *what, int j, float time, const pose_buf *p, s
 
 static const qb_sample_mode modes[] = {
     {QB_INTERP_NLERP, QB_WRAP_CLAMP}, {QB_INTERP_NLERP, QB_WRAP_LOOP},
-    {QB_INTERP_SLERP, QB_WRAP_CLAMP}, {QB_INTERP_SLERP, QB_WRAP_LOOP}};
+    {QB_INTERP_SLERP, QB_WRAP_CLAMP}, {QB_INTERP_SLERP, QB_WRAP_LOOP},
+    {QB_INTERP_SPLINE, QB_WRAP_CLAMP}, {QB_INTERP_SPLINE, QB_WRAP_LOOP}};
 
 static int same_bits(const float *a, const float *b, size_t n) { return memcmp(a, b, n * sizeof(float)) == 0; }
 
@@ -936,6 +1037,111 @@ static void test_validation(void **state)
         {name "/avx2", fn, NULL, NULL, (void *)(intptr_t)QB_BACKEND_AVX2},                     \
         {name "/avx512", fn, NULL, NULL, (void *)(intptr_t)QB_BACKEND_AVX512}
 
+/* QB_INTERP_SPLINE on a closed form: keys of a constant angular velocity and a constant
+ * linear velocity at uneven times; the spline must be that motion itself between the keys
+ * (its control rotations then lie on the one geodesic), not just at them */
+static void test_spline_closed_form(void **state)
+{
+    qb_backend b = (qb_backend)(intptr_t)*state;
+    if (!qb_backend_available(b)) skip();
+    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 1);
+    enum { K = 9, N = 1000 };
+    const double axis[3] = {0.48, -0.6, 0.64}, rate = 2.3, q0[4] = {0.1, 0.7, -0.1, 0.7}; /* rad/s */
+    float times[K], rot[4 * K], tr[3 * K];
+    double t = 0.1;
+    for (int k = 0; k < K; k++) {
+        times[k] = (float)t;
+        double h = 0.5 * rate * (double)times[k], s = sin(h) / 1.0;
+        double e[4] = {s * axis[0], s * axis[1], s * axis[2], cos(h)}, n = 0;
+        double q[4] = {q0[3] * e[0] + e[3] * q0[0] + q0[1] * e[2] - q0[2] * e[1],
+                       q0[3] * e[1] + e[3] * q0[1] + q0[2] * e[0] - q0[0] * e[2],
+                       q0[3] * e[2] + e[3] * q0[2] + q0[0] * e[1] - q0[1] * e[0],
+                       q0[3] * e[3] - q0[0] * e[0] - q0[1] * e[1] - q0[2] * e[2]};
+        for (int i = 0; i < 4; i++) n += q[i] * q[i];
+        for (int i = 0; i < 4; i++) rot[4 * k + i] = (float)(q[i] / sqrt(n));
+        for (int i = 0; i < 3; i++) tr[3 * k + i] = (float)(1.5 * (i + 1) * (double)times[k] - i);
+        t += 0.05 + 0.3 * (k % 3); /* uneven spacing */
+    }
+    qb_track_desc d = {K, times, rot, tr, NULL};
+    qb_clip *clip;
+    assert_int_equal(qb_clip_create(ctx, &d, 1, 0, &clip), QB_OK);
+    static float qt[N], r[4][N], p[3][N];
+    for (int i = 0; i < N; i++) qt[i] = times[0] + (times[K - 1] - times[0]) * (float)i / (N - 1);
+    qb_pose_soa out = {{r[0], r[1], r[2], r[3]}, {p[0], p[1], p[2]}, NULL};
+    assert_int_equal(qb_track_sample(ctx, clip, 0, qt, N, (qb_sample_mode){QB_INTERP_SPLINE, QB_WRAP_CLAMP}, out), QB_OK);
+    double worst = 0, worst_t = 0;
+    for (int i = 0; i < N; i++) {
+        /* the exact pose at the float time, from the float keys' own start (key 0) */
+        double dt = (double)qt[i] - times[0], h = 0.5 * rate * dt, s = sin(h);
+        double e[4] = {s * axis[0], s * axis[1], s * axis[2], cos(h)}, k0[4];
+        for (int j = 0; j < 4; j++) k0[j] = rot[j];
+        double q[4] = {k0[3] * e[0] + e[3] * k0[0] + k0[1] * e[2] - k0[2] * e[1],
+                       k0[3] * e[1] + e[3] * k0[1] + k0[2] * e[0] - k0[0] * e[2],
+                       k0[3] * e[2] + e[3] * k0[2] + k0[0] * e[1] - k0[1] * e[0],
+                       k0[3] * e[3] - k0[0] * e[0] - k0[1] * e[1] - k0[2] * e[2]};
+        double sg = q[0] * r[0][i] + q[1] * r[1][i] + q[2] * r[2][i] + q[3] * r[3][i] < 0 ? -1 : 1;
+        for (int j = 0; j < 4; j++) {
+            double err = fabs(sg * q[j] - r[j][i]);
+            if (err > worst) worst = err, worst_t = qt[i];
+        }
+        for (int j = 0; j < 3; j++) {
+            double err = fabs(1.5 * (j + 1) * (double)qt[i] - j - p[j][i]) / 10.0;
+            if (err > worst) worst = err, worst_t = qt[i];
+        }
+    }
+    /* the float keys carry 6e-8 of rounding each; the spline between them adds its own */
+    if (!(worst <= 2e-6)) fail_msg("spline vs constant angular velocity: %.3g at t = %.9g", worst, worst_t);
+    qb_clip_destroy(clip);
+    qb_context_destroy(ctx);
+}
+
+/* QB_INTERP_SPLINE is C1: at every interior key of the random clip, the angular velocity
+ * just before and just after the key agree (second-order one-sided differences over steps of
+ * 1/200 of the shorter neighbouring segment). nlerp's jump there is of the order of the
+ * velocities themselves, which this test also checks, so that it can fail. */
+static void test_spline_c1(void **state)
+{
+    qb_backend b = (qb_backend)(intptr_t)*state;
+    if (!qb_backend_available(b)) skip();
+    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
+    test_clip *c = calloc(1, sizeof *c);
+    make_clip(ctx, c, 123);
+    double worst[2] = {0, 0}; /* spline, nlerp: largest jump relative to the velocity */
+    for (int mode = 0; mode < 2; mode++) {
+        qb_sample_mode m = {mode ? QB_INTERP_NLERP : QB_INTERP_SPLINE, QB_WRAP_CLAMP};
+        for (int j = 0; j < CLIP_TRACKS; j++)
+            for (size_t k = 1; k + 1 < c->keys[j]; k++) {
+                float tk = c->times[j][k], gl = tk - c->times[j][k - 1], gr = c->times[j][k + 1] - tk;
+                float h = (gl < gr ? gl : gr) / 200.0f;
+                float ts[5] = {tk - 2 * h, tk - h, tk, tk + h, tk + 2 * h}, r[4][5];
+                qb_pose_soa out = {{r[0], r[1], r[2], r[3]}, {NULL, NULL, NULL}, NULL};
+                assert_int_equal(qb_track_sample(ctx, c->clip, (size_t)j, ts, 5, m, out), QB_OK);
+                long double d[4][3]; /* rotation vectors between consecutive samples, per second */
+                for (int i = 0; i < 4; i++) {
+                    lq a = {{r[0][i], r[1][i], r[2][i]}, r[3][i]};
+                    lq bq = {{r[0][i + 1], r[1][i + 1], r[2][i + 1]}, r[3][i + 1]};
+                    lq_log(lq_mul(lq_inv(a), bq), d[i]);
+                    for (int e = 0; e < 3; e++) d[i][e] /= (long double)ts[i + 1] - ts[i];
+                }
+                long double jump = 0, vel = 0;
+                for (int e = 0; e < 3; e++) {
+                    long double left = (3 * d[1][e] - d[0][e]) / 2, right = (3 * d[2][e] - d[3][e]) / 2;
+                    jump += (right - left) * (right - left);
+                    vel += left * left;
+                }
+                double rel = (double)(sqrtl(jump) / (sqrtl(vel) + 0.1L));
+                if (rel > worst[mode]) worst[mode] = rel;
+            }
+    }
+    /* measured: 1.5e-3 here, falling as h^2 down to the floats' floor (5.6e-3 at gap/100,
+     * 2.3e-2 at gap/50), while nlerp's jump stays 11 */
+    if (!(worst[0] <= 0.01)) fail_msg("spline angular velocity jumps by %.3g (relative) at a key", worst[0]);
+    if (!(worst[1] >= 0.2)) fail_msg("nlerp's jump at the keys is only %.3g: the test cannot tell", worst[1]);
+    qb_clip_destroy(c->clip);
+    free(c);
+    qb_context_destroy(ctx);
+}
+
 int main(void)
 {
     (void)backends;
@@ -943,6 +1149,8 @@ int main(void)
         PER_BACKEND("sample_clip", test_sample_clip),
         PER_BACKEND("track_sample", test_track_sample),
         PER_BACKEND("sample_instances", test_sample_instances),
+        PER_BACKEND("spline_closed_form", test_spline_closed_form),
+        PER_BACKEND("spline_c1", test_spline_c1),
         PER_BACKEND("local_to_model", test_l2m),
         PER_BACKEND("skin", test_skin),
         PER_BACKEND("threads", test_threads),

@@ -63,6 +63,20 @@ e=$(maxerr "$D/cf.txt" 1305031102.175304)
 lt "$e" 2e-5 && check 0 "constant angular velocity at 37 Hz: max error $e" || check 1 "constant angular velocity at 37 Hz: max error $e"
 c=$(grep -vc '^#' "$D/cf.txt")
 [ "$c" = 739 ]; check $? "--rate 37 over 19.95 s gives 739 poses (got $c)"
+# the spline (QB_INTERP_SPLINE): through the poses, and exact for constant angular velocity
+# and linear motion (its control rotations then lie on the one geodesic)
+"$TRAJ" "$D/in.txt" --at "$D/in.txt" --interp spline -o "$D/rts.txt" 2> "$D/err"
+check $? "round trip with the spline runs"
+e=$(paste -d' ' "$D/in.txt" "$D/rts.txt" | awk '/^#/ { next } { if ($1 != $9) bad = 1;
+        sg = ($5 * $13 + $6 * $14 + $7 * $15 + $8 * $16) < 0 ? -1 : 1;
+        for (k = 2; k <= 8; k++) { d = $k - (k >= 5 ? sg : 1) * $(k + 8); if (d < 0) d = -d; if (d > m) m = d } }
+        END { if (bad) print "stamp"; else printf "%.3g\n", m }')
+lt "$e" 2e-6 && check 0 "spline round trip returns the input (max error $e)" || check 1 "spline round trip returns the input (max error $e)"
+"$TRAJ" "$D/in.txt" --rate 37 --interp spline -o "$D/cfs.txt" 2> /dev/null
+check $? "--rate 37 --interp spline runs"
+e=$(maxerr "$D/cfs.txt" 1305031102.175304)
+lt "$e" 2e-5 && check 0 "spline, constant angular velocity at 37 Hz: max error $e" || check 1 "spline, constant angular velocity at 37 Hz: max error $e"
+grep -q "spline of" "$D/cfs.txt"; check $? "the spline's output header says spline"
 # queries in random order
 awk '!/^#/ { printf "%.6f\n", $1 + 0.013 }' "$D/in.txt" | sed '$d' | sort -r > "$D/q.txt"
 "$TRAJ" "$D/in.txt" --at "$D/q.txt" -o "$D/cq.txt" 2> /dev/null
@@ -100,7 +114,8 @@ printf '# queries\n1305031102.2\n1305031200\n' > "$D/qout.txt"
 expect_fail "query outside the trajectory" "qout.txt:3: time" "$D/in.txt" --at "$D/qout.txt"
 expect_fail "missing input file" "nosuch" "$D/nosuch.txt" --rate 10
 expect_fail "unknown option" "unknown option" "$D/in.txt" --rate 10 --frobnicate
-expect_fail "spline not yet implemented" "not implemented" "$D/in.txt" --rate 10 --interp spline
+printf '0 0 0 0 0 0 0 1\n1000 0 0 0 0 0 0 1\n1000.00001 0 0 0 0 0 0 1\n' > "$D/close.txt"
+expect_fail "spline: poses too close for float times" "close.txt:3: --interp spline" "$D/close.txt" --rate 10 --interp spline
 # an existing output file survives a failed run untouched
 echo keep > "$D/keep.txt"
 "$TRAJ" "$D/bad1.txt" --rate 10 -o "$D/keep.txt" 2> /dev/null

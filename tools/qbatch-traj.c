@@ -21,6 +21,8 @@
 #include <string.h>
 #include <time.h>
 #include <sys/stat.h>
+
+#include "qbatch/qbatch_anim.h"
 #include <unistd.h>
 
 #include "qbatch/qbatch.h"
@@ -37,7 +39,10 @@ static const char *usage_text =
     "                   trajectory or a list of times; any order)\n"
     "  --rate HZ        sample from the first pose at HZ poses per second, up to the last\n"
     "  -o, --output F   output file ('-': standard output)\n"
-    "  --interp MODE    slerp (default) or nlerp for the rotations; positions are linear\n"
+    "  --interp MODE    slerp (default) or nlerp for the rotations, positions linear; or\n"
+    "                   spline: qbatch's C1 cubic through the poses (QB_INTERP_SPLINE) for\n"
+    "                   both, with times taken relative to the first pose in float (a\n"
+    "                   resolution of 2^-24 of the span: 6 us over 100 s)\n"
     "  --clamp          query times outside the trajectory take its first or last pose\n"
     "                   (without it they are an error)\n"
     "  --backend NAME   qbatch backend (auto, scalar, sse41, avx2, avx512)\n"
@@ -343,9 +348,8 @@ int main(int argc, char **argv)
             const char *v = ARG();
             if (!strcmp(v, "slerp")) nlerp = 0;
             else if (!strcmp(v, "nlerp")) nlerp = 1;
-            else if (!strcmp(v, "spline"))
-                die("--interp spline: the cumulative B-spline mode is not implemented yet (use slerp)");
-            else die("--interp %s: expected slerp or nlerp", v);
+            else if (!strcmp(v, "spline")) nlerp = 2;
+            else die("--interp %s: expected slerp, nlerp or spline", v);
         } else if (!strcmp(a, "--clamp")) clamp = 1;
         else if (!strcmp(a, "--backend")) backend = ARG();
         else if (!strcmp(a, "--progress")) force_progress = 1;
@@ -437,7 +441,39 @@ int main(int argc, char **argv)
     qb_quat_soa oq = {out, out + nq, out + 2 * nq, out + 3 * nq};
     (void)oq.w;
     qb_const_quat_soa a0 = {q0[0], q0[1], q0[2], q0[3]}, a1 = {q1[0], q1[1], q1[2], q1[3]};
-    qb_status st = nlerp ? qb_nlerp(ctx, a0, a1, alpha, oq, nq) : qb_slerp(ctx, a0, a1, alpha, oq, nq);
+    qb_status st;
+    if (nlerp == 2) {
+        /* the spline: the trajectory as a one-track clip (times and positions relative to the
+         * first pose, float), sampled at the clamped query times; positions from its cubic */
+        float *kt = malloc(tr.n * 8 * sizeof(float) + 64), *qt = malloc(nq * 4 * sizeof(float) + 16);
+        if (!kt || !qt) die("out of memory");
+        float *kr = kt + tr.n, *kp = kt + 5 * tr.n, *px = qt + nq;
+        for (size_t i = 0; i < tr.n; i++) {
+            kt[i] = (float)(tr.t[i] - t_first);
+            if (i && !(kt[i] > kt[i - 1]))
+                die("%s:%zu: --interp spline: time %.9f is too close to the previous pose's for float "
+                    "times relative to the first pose (use slerp)", in, tr.line[i], tr.t[i]);
+            for (int c = 0; c < 4; c++) kr[4 * i + (size_t)c] = tr.q[c][i];
+            for (int c = 0; c < 3; c++) kp[3 * i + (size_t)c] = (float)(tr.pos[3 * i + (size_t)c] - tr.pos[c]);
+        }
+        for (size_t i = 0; i < nq; i++) {
+            double t = qs.t[i] < t_first ? t_first : qs.t[i] > t_last ? t_last : qs.t[i];
+            qt[i] = (float)(t - t_first);
+        }
+        qb_track_desc d = {tr.n, kt, kr, kp, NULL};
+        qb_clip *clip;
+        st = qb_clip_create(ctx, &d, 1, 0, &clip);
+        if (st == QB_OK) {
+            qb_pose_soa po = {oq, {px, px + nq, px + 2 * nq}, NULL};
+            st = qb_track_sample(ctx, clip, 0, qt, nq, (qb_sample_mode){QB_INTERP_SPLINE, QB_WRAP_CLAMP}, po);
+            qb_clip_destroy(clip);
+            for (size_t i = 0; i < nq && st == QB_OK; i++)
+                for (int c = 0; c < 3; c++) pos[3 * i + (size_t)c] = tr.pos[c] + px[(size_t)c * nq + i];
+        }
+        free(kt), free(qt);
+    } else {
+        st = nlerp ? qb_nlerp(ctx, a0, a1, alpha, oq, nq) : qb_slerp(ctx, a0, a1, alpha, oq, nq);
+    }
     if (st != QB_OK) die("qbatch: %s: %s", qb_status_string(st), qb_context_last_error(ctx));
     qb_context_destroy(ctx);
 
@@ -450,7 +486,7 @@ int main(int argc, char **argv)
         g_have_tmp = 1;
     }
     fprintf(f, "# timestamp tx ty tz qx qy qz qw (qbatch-traj %s, %s of %s)\n", qb_version_string(),
-            nlerp ? "nlerp" : "slerp", in);
+            nlerp == 2 ? "spline" : nlerp ? "nlerp" : "slerp", in);
     char *line = malloc(1 << 16);
     size_t used = 0;
     for (size_t i = 0; i < nq; i++) {

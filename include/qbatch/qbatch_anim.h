@@ -92,7 +92,17 @@ QB_API int qb_clip_has_scales(const qb_clip *clip);
 
 typedef enum {
     QB_INTERP_NLERP = 0, /* normalised lerp of the two keys around t (ozz's choice) */
-    QB_INTERP_SLERP      /* slerp, HIGH or FAST after the context's accuracy */
+    QB_INTERP_SLERP,     /* slerp, HIGH or FAST after the context's accuracy */
+    /* A C1 cubic through the keys. Rotations: the cumulative form (Kim, Kim and Shin 1995) of
+     * the cubic Bezier curve on SO(3) whose inner control rotations follow the keys' angular
+     * velocities, each the duration-weighted mean of its two neighbouring segments' (one-sided
+     * at a track's ends; Catmull-Rom tangents for uneven key times):
+     *     q(u) = q_k exp(b1(u) w1) exp(b2(u) w2) exp(b3(u) w3),  u = fraction in the segment,
+     *     b1 = 1 - (1 - u)^3, b2 = 3u^2 - 2u^3, b3 = u^3,
+     * w1 = dt v_k / 3, w3 = dt v_k+1 / 3, w2 joining them (exp of a rotation vector r being
+     * the turn by |r| about r). Continuous angular velocity across keys, exact for a constant
+     * one. Translations and scales: the matching cubic Hermite (the same tangents). */
+    QB_INTERP_SPLINE
 } qb_interp;
 
 typedef enum {
@@ -117,9 +127,10 @@ QB_API void qb_sample_cursor_destroy(qb_sample_cursor *cursor);
 
 /*
  * Samples every track of the clip at one time into out (track_count elements). Translations
- * and scales: linear. out.translation.x == NULL skips translations, out.scale == NULL skips
+ * and scales: linear (cubic with QB_INTERP_SPLINE). out.translation.x == NULL skips translations, out.scale == NULL skips
  * scales. cursor may be NULL (every track is then found by binary search). Accuracy: nlerp
- * <= 3e-7 per component against the exact nlerp of the keys; slerp as qb_slerp.
+ * <= 3e-7 per component against the exact nlerp of the keys; slerp as qb_slerp; the spline
+ * <= 1e-6 against the same curve in long double (the clip stores its segments in float).
  * With check_inputs, a non-finite time is refused.
  */
 QB_API qb_status qb_sample_clip(qb_context *ctx, const qb_clip *clip, float time,

@@ -28,7 +28,8 @@ static inline void qb_anim_ref_rot(const double *q, const double *v, double *o)
 /* Key indices travel as floats in the kernels (exact below 2^24), so the SIMD search and
  * gathers need no integer vectors. */
 #define QB_ANIM_MAX_KEYS ((1u << 24) - 1u)
-#define QB_KEY_RECORD 8 /* floats a key record */
+#define QB_KEY_RECORD 8     /* floats a key record */
+#define QB_SPLINE_RECORD 24 /* floats a spline segment record (src/anim/spline.c) */
 
 /*
  * A clip: the keys of all tracks concatenated, one array per component (SoA over keys), with
@@ -47,6 +48,9 @@ struct qb_clip {
     float *rec;                 /* [keys][QB_KEY_RECORD]: the same keys as records, qx qy qz qw
                                  * tx ty tz s (0 0 0 1 where absent), for the SIMD kernels: a
                                  * key is one load, not eight gathers */
+    float *spl;                 /* [keys][QB_SPLINE_RECORD]: QB_INTERP_SPLINE's segment from
+                                 * each key: w1 w2 w3 (rotation vectors), the translation's
+                                 * inner control points P1 P2, the scale's S1 S2, zeros */
     float *off, *last, *t_lo, *t_hi; /* [tracks] */
     void *block;                /* the one allocation behind all arrays */
 };
@@ -116,6 +120,13 @@ extern const qb_anim_table qb_anim_table_scalar;
 extern const qb_anim_table qb_anim_table_sse41;
 extern const qb_anim_table qb_anim_table_avx2;
 extern const qb_anim_table qb_anim_table_avx512;
+
+/* QB_INTERP_SPLINE (src/anim/spline.c): fills the spline records of the track whose keys are
+ * [o, o + last] (rotations, times, translations and scales already in place); evaluates one
+ * segment in double for the reference. */
+void qb_spline_build(qb_clip *c, size_t o, size_t last);
+void qb_spline_eval_ref(const qb_clip *c, size_t a0, size_t a1, double u, double *out_r, double *out_t,
+                        double *out_s);
 
 /*
  * The time a lane samples at, shared by every backend so that all pick the same key segment:

@@ -106,7 +106,7 @@ qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t tr
 
     /* one block: key arrays (padded to 16 floats each), the key records, then track arrays */
     size_t kp = (keys + 15) / 16 * 16, tp = (track_count + 15) / 16 * 16;
-    size_t nkey_arrays = 5 + (has_t ? 3 : 0) + (has_s ? 1 : 0) + QB_KEY_RECORD;
+    size_t nkey_arrays = 5 + (has_t ? 3 : 0) + (has_s ? 1 : 0) + QB_KEY_RECORD + QB_SPLINE_RECORD;
     qb_clip *c = calloc(1, sizeof *c);
     float *blk = qb_aligned_alloc((nkey_arrays * kp + 4 * tp) * sizeof(float));
     if (!c || !blk) {
@@ -124,6 +124,7 @@ qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t tr
         for (int k = 0; k < 3; k++) c->t[k] = p, p += kp;
     if (has_s) c->s = p, p += kp;
     c->rec = p, p += QB_KEY_RECORD * kp;
+    c->spl = p, p += QB_SPLINE_RECORD * kp;
     c->off = p, p += tp;
     c->last = p, p += tp;
     c->t_lo = p, p += tp;
@@ -156,6 +157,7 @@ qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t tr
             for (int e = 0; e < 3; e++) r[4 + e] = has_t ? c->t[e][o] : 0.0f;
             r[7] = has_s ? c->s[o] : 1.0f;
         }
+        qb_spline_build(c, o - d->key_count, d->key_count - 1);
     }
     *out = c;
     return QB_OK;
@@ -213,7 +215,7 @@ static qb_status check_pose_out(qb_context *ctx, const char *fn, const qb_pose_s
 
 static qb_status check_mode(qb_context *ctx, const char *fn, qb_sample_mode m)
 {
-    if ((unsigned)m.interp > QB_INTERP_SLERP)
+    if ((unsigned)m.interp > QB_INTERP_SPLINE)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: unknown interpolation %d", fn, (int)m.interp);
     if ((unsigned)m.wrap > QB_WRAP_LOOP)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: unknown wrap mode %d", fn, (int)m.wrap);

@@ -2,7 +2,8 @@
  * Reference clip sampling: per lane, the key segment by binary search (the largest key k
  * with time[k] <= t, t wrapped and clamped as in anim.h), the fraction in float (shared with
  * the SIMD kernels, so that every backend interpolates the same two keys by the same
- * fraction), and the interpolation in double, rounded once.
+ * fraction), and the interpolation in double, rounded once (the spline's from its float
+ * segment records, src/anim/spline.c).
  */
 #include <math.h>
 
@@ -34,6 +35,15 @@ static void sample_ref(const qb_sample_job *j, size_t n)
         if (j->cursor) j->cursor[i] = (float)k0;
         float a = qb_anim_alpha(t, c->time[off + k0], c->time[off + k1]);
         size_t a0 = off + k0, a1 = off + k1;
+        if (j->interp == QB_INTERP_SPLINE) {
+            double r[4], tr[3], sc;
+            qb_spline_eval_ref(c, a0, a1, a, r, tr, &sc);
+            for (int k = 0; k < 4; k++) j->out_r[k][i] = (float)r[k];
+            if (j->out_t[0])
+                for (int k = 0; k < 3; k++) j->out_t[k][i] = (float)tr[k];
+            if (j->out_s) j->out_s[i] = (float)sc;
+            continue;
+        }
         if (j->interp == QB_INTERP_SLERP) {
             float q0[4], q1[4], out[4];
             for (int k = 0; k < 4; k++) q0[k] = c->r[k][a0], q1[k] = c->r[k][a1];

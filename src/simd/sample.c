@@ -16,6 +16,8 @@
  */
 #include "../anim/anim.h"
 #include "../ops.h"
+#include "quat_mul.h"
+#include "trig.h"
 #include "vec.h"
 
 void QB_FN(slerp_high)(const qb_streams *s, size_t n);
@@ -47,6 +49,52 @@ QB_INLINE vf bsearch_lanes(const float *time, vf off, vf last, vf t, float P, si
         pos = v_sel(v_le_(tc, t), cand, pos);
     }
     return pos;
+}
+
+/* exp(r), the turn by |r| about r, for |r| <= pi (a little beyond is fine): the half turn
+ * exp(r/2) = (sinc(|r|/4) r/4, cos(|r|/4)) from the polynomials of trig.h, squared,
+ * (v, w)^2 = (2 w v, w^2 - |v|^2): no square root, no division, no branch */
+QB_INLINE void v_exp_rotvec(const vf *r, vf *q)
+{
+    vf h[3], quarter = v_set1(0.25f);
+    for (int e = 0; e < 3; e++) h[e] = v_mul(r[e], quarter);
+    vf z = v_max(v_fma(h[0], h[0], v_fma(h[1], h[1], v_mul(h[2], h[2]))), v_set1(1e-16f));
+    vf sc = v_sinc_r(z), w = v_cos_r(z), w2 = v_add(w, w);
+    vf vv = v_mul(v_mul(sc, sc), z); /* |v|^2 of the half turn */
+    for (int e = 0; e < 3; e++) q[e] = v_mul(w2, v_mul(sc, h[e]));
+    q[3] = v_sub(v_mul(w, w), vv);
+}
+
+/* QB_INTERP_SPLINE at fraction u of the segment whose records are A (w1 w2 w3 P1) and B (P2
+ * S1 S2), from key records k0, k1 (src/anim/spline.c has the maths) */
+QB_INLINE void spline_block(const qb_sample_job *j, size_t i, size_t m, vf u, const vf *k0, const vf *k1,
+                            const vf *A, const vf *B)
+{
+    const qb_clip *c = j->clip;
+    vf one = v_set1(1.0f), v = v_sub(one, u), u2 = v_mul(u, u), v2 = v_mul(v, v);
+    vf b[3] = {v_fnma(v2, v, one), v_mul(u2, v_fnma(v_set1(2.0f), u, v_set1(3.0f))), v_mul(u2, u)};
+    vf q[8];
+    for (int e = 0; e < 4; e++) q[e] = k0[e];
+    for (int s = 0; s < 3; s++) {
+        vf r[3];
+        for (int e = 0; e < 3; e++) r[e] = v_mul(b[s], A[3 * s + e]);
+        v_exp_rotvec(r, q + 4);
+        vf t[4];
+        quat_mul_body(q, t);
+        for (int e = 0; e < 4; e++) q[e] = t[e];
+    }
+    vf inv = v_rsqrt(v_dot4(q, q));
+    for (int e = 0; e < 4; e++) st_n(j->out_r[e], i, m, v_mul(q[e], inv));
+    /* Bernstein weights of the translation and scale cubics */
+    vf three = v_set1(3.0f);
+    vf B0 = v_mul(v2, v), B1 = v_mul(three, v_mul(u, v2)), B2 = v_mul(three, v_mul(u2, v)), B3 = v_mul(u2, u);
+    if (j->out_t[0])
+        for (int e = 0; e < 3; e++) {
+            vf r = c->has_t ? v_fma(B0, k0[4 + e], v_fma(B1, A[9 + e], v_fma(B2, B[e], v_mul(B3, k1[4 + e])))) : v_set1(0.0f);
+            st_n(j->out_t[e], i, m, r);
+        }
+    if (j->out_s)
+        st_n(j->out_s, i, m, c->has_s ? v_fma(B0, k0[7], v_fma(B1, B[3], v_fma(B2, B[4], v_mul(B3, k1[7])))) : one);
 }
 
 QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P, float *const *scr,
@@ -104,6 +152,13 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
     v_blend_records(c->rec, ix, 2, 1, &unit, 0, maxk, 1, QB_KEY_RECORD, QB_KEY_RECORD, m, k0);
     v_blend_records(c->rec, ix + 1, 2, 1, &unit, 0, maxk, 1, QB_KEY_RECORD, QB_KEY_RECORD, m, k1);
     const vf *q0 = k0, *q1 = k1;
+    if (j->interp == QB_INTERP_SPLINE) {
+        vf A[12], B[12];
+        v_blend_records(c->spl, ix, 2, 1, &unit, 0, maxk, 1, 12, QB_SPLINE_RECORD, m, A);
+        v_blend_records(c->spl + 12, ix, 2, 1, &unit, 0, maxk, 1, 12, QB_SPLINE_RECORD, m, B);
+        spline_block(j, i, m, a, k0, k1, A, B);
+        return;
+    }
     if (scr) {
         for (int k = 0; k < 4; k++) st_n(scr[k], si, m, q0[k]), st_n(scr[4 + k], si, m, q1[k]);
         st_n(scr[8], si, m, a);
