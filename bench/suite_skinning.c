@@ -140,6 +140,72 @@ static void run_skin(void *p)
     else qb_skin_lbs(a->ctx, a->pal, a->J, &a->d);
 }
 
+/* DRAM-sized batches on all cores with the best CPU backend, against the STREAM roof measured
+ * just before: LBS and DQS with 4 influences, positions and normals, SoA. Bytes per vertex as
+ * STREAM counts them: 12 + 12 (position, normal) + 8 (indices) + 16 (weights) read, 24 written. */
+static void skin_dram(int reps)
+{
+    const size_t NV = 4000000, PJ = 128;
+    const qb_backend order[] = {QB_BACKEND_AVX512, QB_BACKEND_AVX2, QB_BACKEND_SSE41, QB_BACKEND_SCALAR};
+    qb_backend be = QB_BACKEND_SCALAR;
+    for (int i = 0; i < 4; i++)
+        if (qb_backend_available(order[i])) {
+            be = order[i];
+            break;
+        }
+    qb_options o = {.backend = be, .threads = QB_THREADS_ALL};
+    qb_context *ctx;
+    if (qb_context_create(&o, &ctx) != QB_OK) return;
+    float *in = falloc(NV * 14), *out = falloc(NV * 6);
+    uint16_t *jx = qb_aligned_alloc(NV * 4 * sizeof(uint16_t));
+    float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
+    if (!in || !out || !jx || !mat || !dq) {
+        printf("\nDRAM row: out of memory\n");
+        goto done;
+    }
+    for (size_t v = 0; v < NV; v++) {
+        size_t base = (size_t)(uni() * (PJ - 4));
+        for (int c = 0; c < 3; c++) in[c * NV + v] = (float)uni(), in[(3 + c) * NV + v] = c == 2 ? 1.0f : 0.0f;
+        for (int k = 0; k < 4; k++) jx[4 * v + k] = (uint16_t)(base + (size_t)k), in[6 * NV + 4 * v + k] = 0.25f;
+    }
+    for (size_t j = 0; j < PJ; j++) {
+        float q[4];
+        rquat(q);
+        /* rotation matrix rows and a translation; the unit dual quaternion of the same */
+        float x = q[0], y = q[1], z = q[2], w = q[3], *m = mat + 12 * j;
+        float r[12] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), 0.1f,
+                       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), 0.2f,
+                       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), 0.3f};
+        memcpy(m, r, sizeof r);
+        memcpy(dq + 8 * j, q, sizeof q);
+        memset(dq + 8 * j + 4, 0, 4 * sizeof(float));
+    }
+    bench_roof roof = {0};
+    roof_measure(&roof, 512u << 20, 0.3);
+    int th = qb_context_threads(ctx);
+    double gb = roof_gbps(&roof, th);
+    printf("\nDRAM-sized batches, all cores (%d threads, %s), %zu vertices, 4 influences, positions +\n"
+           "normals, SoA, 72 bytes a vertex; STREAM roof in the same run %.1f GB/s:\n", th,
+           qb_backend_name(be), NV, gb);
+    for (int dqs = 0; dqs < 2; dqs++) {
+        skin_arg a = {ctx, dqs ? dq : mat, PJ, {.vertex_count = NV, .influences = 4}, dqs};
+        a.d.joints = jx, a.d.joint_stride = 8, a.d.weights = in + 6 * NV, a.d.weight_stride = 16;
+        a.d.positions = (qb_attr3){in, in + NV, in + 2 * NV, 4};
+        a.d.normals = (qb_attr3){in + 3 * NV, in + 4 * NV, in + 5 * NV, 4};
+        a.d.out_positions = (qb_attr3_out){out, out + NV, out + 2 * NV, 4};
+        a.d.out_normals = (qb_attr3_out){out + 3 * NV, out + 4 * NV, out + 5 * NV, 4};
+        double med, mn;
+        timeit(run_skin, &a, 1, reps < 5 ? reps : 5, (double)NV, &med, &mn);
+        double gbps = 72.0 / med;
+        printf("  %s  %6.2f ns a vertex (min %.2f)  %6.1f GB/s  %3.0f %% of the roof\n", dqs ? "DQS" : "LBS", med,
+               mn, gbps, gb > 0 ? 100.0 * gbps / gb : 0.0);
+    }
+done:
+    qb_aligned_free(in), qb_aligned_free(out), qb_aligned_free(jx), qb_aligned_free(mat), qb_aligned_free(dq);
+    qb_context_destroy(ctx);
+}
+
+
 typedef struct {
     float pos[3], nrm[3];
     uint16_t j[4];
@@ -282,5 +348,6 @@ int bench_skinning_suite(int reps)
         }
         printf(" %6s %8s\n", ozz[r], floor_[r]);
     }
+    skin_dram(reps);
     return 0;
 }
