@@ -392,7 +392,7 @@ static void test_sample_instances(void **state)
         float times[40];
         for (size_t i = 0; i < N; i++) times[i] = (float)urand(&s, -1, 4);
         pose_buf crowd = pose_alloc(CLIP_TRACKS * N, 1);
-        for (int mi = 0; mi < 4; mi++) {
+        for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
             assert_int_equal(qb_sample_clip_instances(ctx, c->clip, times, N, modes[mi], pose_out(&crowd)), QB_OK);
             for (size_t i = 0; i < N; i++) {
                 assert_int_equal(qb_sample_clip(ctx, c->clip, times[i], modes[mi], NULL, pose_out(&one)), QB_OK);
@@ -409,6 +409,59 @@ static void test_sample_instances(void **state)
     }
     free(one.block);
     qb_clip_destroy(c->clip);
+    free(c);
+    qb_context_destroy(ctx);
+}
+
+/* a crowd of three clips of one skeleton, in runs and interleaved: bit-identical to
+ * qb_sample_clip of each instance's own clip; mismatched or NULL clips refused */
+static void test_sample_clips_instances(void **state)
+{
+    qb_backend b = (qb_backend)(intptr_t)*state;
+    if (!qb_backend_available(b)) skip();
+    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
+    test_clip *c = calloc(3, sizeof *c);
+    for (int k = 0; k < 3; k++) make_clip(ctx, &c[k], 700 + (uint64_t)k);
+    uint64_t s = 9;
+    pose_buf one = pose_alloc(CLIP_TRACKS, 0);
+    for (size_t N = 0; N <= 40; N += N < 18 ? 1 : 11) {
+        float times[40];
+        const qb_clip *clips[40];
+        for (size_t i = 0; i < N; i++) {
+            times[i] = (float)urand(&s, -1, 4);
+            /* runs of a few instances, then a random clip each */
+            clips[i] = c[i < N / 2 ? (i / 5) % 3 : qbt_next(&s) % 3].clip;
+        }
+        pose_buf crowd = pose_alloc(CLIP_TRACKS * N, 1);
+        for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
+            assert_int_equal(qb_sample_clips_instances(ctx, clips, times, N, modes[mi], pose_out(&crowd)), QB_OK);
+            for (size_t i = 0; i < N; i++) {
+                assert_int_equal(qb_sample_clip(ctx, clips[i], times[i], modes[mi], NULL, pose_out(&one)), QB_OK);
+                for (int j = 0; j < CLIP_TRACKS; j++) {
+                    size_t e = (size_t)j * N + i;
+                    float a[8] = {one.r[0][j], one.r[1][j], one.r[2][j], one.r[3][j], one.t[0][j], one.t[1][j], one.t[2][j], one.s[j]};
+                    float g[8] = {crowd.r[0][e], crowd.r[1][e], crowd.r[2][e], crowd.r[3][e], crowd.t[0][e], crowd.t[1][e],
+                                  crowd.t[2][e], crowd.s[e]};
+                    if (!same_bits(a, g, 8)) fail_msg("clips crowd N=%zu instance %zu track %d differs", N, i, j);
+                }
+            }
+        }
+        free(crowd.block);
+    }
+    /* one skeleton: a clip with another track count, or NULL, is refused, naming the instance */
+    float t2[2] = {0, 0};
+    qb_track_desc d = {1, t2, (float[4]){0, 0, 0, 1}, NULL, NULL};
+    qb_clip *small;
+    assert_int_equal(qb_clip_create(ctx, &d, 1, 1.0f, &small), QB_OK);
+    const qb_clip *bad[2] = {c[0].clip, small};
+    assert_int_equal(qb_sample_clips_instances(ctx, bad, t2, 2, modes[0], pose_out(&one)), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(ctx), "clips[1]"));
+    bad[1] = NULL;
+    assert_int_equal(qb_sample_clips_instances(ctx, bad, t2, 2, modes[0], pose_out(&one)), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(ctx), "clips[1] is NULL"));
+    qb_clip_destroy(small);
+    free(one.block);
+    for (int k = 0; k < 3; k++) qb_clip_destroy(c[k].clip);
     free(c);
     qb_context_destroy(ctx);
 }
@@ -1149,6 +1202,7 @@ int main(void)
         PER_BACKEND("sample_clip", test_sample_clip),
         PER_BACKEND("track_sample", test_track_sample),
         PER_BACKEND("sample_instances", test_sample_instances),
+        PER_BACKEND("sample_clips_instances", test_sample_clips_instances),
         PER_BACKEND("spline_closed_form", test_spline_closed_form),
         PER_BACKEND("spline_c1", test_spline_c1),
         PER_BACKEND("local_to_model", test_l2m),

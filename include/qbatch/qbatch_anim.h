@@ -150,11 +150,22 @@ QB_API qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t tr
  * i) into out, SoA across instances: element (track j, instance i) at index j * instances + i
  * (the layout of qb_local_to_model_batch), so the wide backends fill their lanes with
  * instances. Results are bit-identical to qb_sample_clip of each instance. Different clips:
- * one call per clip (into the same arrays at their own instance ranges). With check_inputs,
+ * qb_sample_clips_instances. With check_inputs,
  * non-finite times are refused, naming the first.
  */
 QB_API qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const float *times,
                                           size_t instances, qb_sample_mode mode, qb_pose_soa out);
+
+/*
+ * A crowd of different clips: instance i plays clips[i] at times[i], into out in the layout of
+ * qb_sample_clip_instances. Every clip must have the same track count (the skeleton's joints);
+ * refused with QB_ERR_INVALID_ARGUMENT naming the first instance whose clip is NULL or has
+ * another count. Consecutive instances with the same clip share the vector lanes, so a crowd
+ * ordered by clip (by animation state, as engines keep them) runs at the speed of
+ * qb_sample_clip_instances; results are bit-identical to it (and to qb_sample_clip).
+ */
+QB_API qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const *clips, const float *times,
+                                           size_t instances, qb_sample_mode mode, qb_pose_soa out);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Local to model                                                                               */

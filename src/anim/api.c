@@ -318,6 +318,24 @@ qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track, co
     return QB_OK;
 }
 
+/* instances [i0, i0 + n) of a crowd of `stride` instances playing one clip at times[0..n):
+ * per track, lanes = instances (the track's data broadcast, one time per lane), into element
+ * (track j, instance i) at j * stride + i */
+static void sample_instance_run(qb_context *ctx, const qb_clip *clip, const float *times, size_t i0, size_t n,
+                                size_t stride, qb_sample_mode mode, const qb_pose_soa *out)
+{
+    const qb_anim_table *tab = anim_table(ctx);
+    for (size_t j = 0; j < clip->tracks; j++) {
+        qb_sample_job jb = {.clip = clip, .off = clip->off + j, .last = clip->last + j,
+                            .t_lo = clip->t_lo + j, .t_hi = clip->t_hi + j, .track_stride = 0,
+                            .time = times, .time_stride = 1, .loop = mode.wrap == QB_WRAP_LOOP,
+                            .duration = clip->duration, .interp = mode.interp,
+                            .accuracy = ctx->accuracy, .cursor = NULL};
+        fill_out(&jb, out, j * stride + i0);
+        tab->sample(&jb, n);
+    }
+}
+
 qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const float *times,
                                    size_t instances, qb_sample_mode mode, qb_pose_soa out)
 {
@@ -335,16 +353,37 @@ qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const f
             if (!isfinite(times[i]))
                 return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
                                (double)times[i]);
-    const qb_anim_table *tab = anim_table(ctx);
-    /* per track, lanes = instances: the track's data broadcast, one time per lane */
-    for (size_t j = 0; j < clip->tracks; j++) {
-        qb_sample_job jb = {.clip = clip, .off = clip->off + j, .last = clip->last + j,
-                            .t_lo = clip->t_lo + j, .t_hi = clip->t_hi + j, .track_stride = 0,
-                            .time = times, .time_stride = 1, .loop = mode.wrap == QB_WRAP_LOOP,
-                            .duration = clip->duration, .interp = mode.interp,
-                            .accuracy = ctx->accuracy, .cursor = NULL};
-        fill_out(&jb, &out, j * instances);
-        tab->sample(&jb, instances);
+    sample_instance_run(ctx, clip, times, 0, instances, instances, mode, &out);
+    return QB_OK;
+}
+
+qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const *clips, const float *times,
+                                    size_t instances, qb_sample_mode mode, qb_pose_soa out)
+{
+    static const char fn[] = "qb_sample_clips_instances";
+    CTX_CHECK("qb_sample_clips_instances");
+    qb_status st;
+    if (instances == 0) return QB_OK;
+    if (!clips || !times) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: clips or times is NULL", fn);
+    for (size_t i = 0; i < instances; i++)
+        if (!clips[i] || clips[i]->tracks != clips[0]->tracks)
+            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                           clips[i] ? "%s: clips[%zu] has %zu tracks, clips[0] %zu (one skeleton)"
+                                    : "%s: clips[%zu] is NULL",
+                           fn, i, clips[i] ? clips[i]->tracks : 0, clips[0] ? clips[0]->tracks : 0);
+    if (instances > SIZE_MAX / 64 / clips[0]->tracks)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu instances is too many", fn, instances);
+    if ((st = check_mode(ctx, fn, mode)) || (st = check_pose_out(ctx, fn, &out))) return st;
+    if (ctx->check_inputs)
+        for (size_t i = 0; i < instances; i++)
+            if (!isfinite(times[i]))
+                return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
+                               (double)times[i]);
+    /* runs of one clip share the lanes */
+    for (size_t i0 = 0, i1; i0 < instances; i0 = i1) {
+        for (i1 = i0 + 1; i1 < instances && clips[i1] == clips[i0]; i1++) {
+        }
+        sample_instance_run(ctx, clips[i0], times + i0, i0, i1 - i0, instances, mode, &out);
     }
     return QB_OK;
 }
