@@ -356,7 +356,10 @@ static qb_status run_chunk(qb_context *ctx, qb_op op, const qb_streams *s, size_
         if (!ptr[k]) continue;
         if (cl->unified) {
             if (owner[k] != k) continue;
-            void *p = clEnqueueMapBuffer(cl->queue, mem[k], CL_TRUE, CL_MAP_READ, 0, bytes[k], 0,
+            /* not blocking: the maps and unmaps of all outputs queue behind the kernel, and the
+             * one clFinish below waits for them all (each blocking call is a round trip through
+             * the device's threads, ~0.3 ms on PoCL) */
+            void *p = clEnqueueMapBuffer(cl->queue, mem[k], CL_FALSE, CL_MAP_READ, 0, bytes[k], 0,
                                          NULL, NULL, &err);
             if (err != CL_SUCCESS) {
                 st = qb_cl_fail(ctx, "clEnqueueMapBuffer", err, d->out_names[k - QB_MAX_IN]);
