@@ -72,7 +72,8 @@ static long pocl_cache_entries(void)
 }
 
 static qb_status launch(qb_context *ctx, qb_op op, cl_mem const *in, cl_mem const *out, size_t n,
-                        size_t min_items, double *kernel_seconds);
+                        size_t min_items, double *kernel_seconds, cl_event *pending);
+static qb_status launch_done(qb_context *ctx, qb_op op, cl_event ev, double *kernel_seconds);
 
 /* ---- set-up ---------------------------------------------------------------------------------- */
 
@@ -205,7 +206,7 @@ qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts)
         for (int w = 0; w < 2; w++) {
             cl_mem none[QB_MAX_IN + QB_MAX_OUT] = {0};
             double kt;
-            if ((st = launch(ctx, (qb_op)op, none, none + QB_MAX_IN, 0, warm_items[w], &kt)) != QB_OK)
+            if ((st = launch(ctx, (qb_op)op, none, none + QB_MAX_IN, 0, warm_items[w], &kt, NULL)) != QB_OK)
                 return st;
         }
     cl->build_seconds = qb_cl_now() - t0;
@@ -236,12 +237,14 @@ void qb_opencl_destroy(qb_context *ctx)
 qb_status qb_cl_launch(qb_context *ctx, qb_op op, cl_mem const *in, cl_mem const *out, size_t n,
                        double *kernel_seconds)
 {
-    return launch(ctx, op, in, out, n, 0, kernel_seconds);
+    return launch(ctx, op, in, out, n, 0, kernel_seconds, NULL);
 }
 
-/* n elements, on at least min_items work-items (the warm-up launches use n = 0) */
+/* n elements, on at least min_items work-items (the warm-up launches use n = 0). With
+ * pending, the kernel's event is handed back instead of waited for (the caller queues more
+ * behind it and finishes with launch_done: one round trip through the device, not two). */
 static qb_status launch(qb_context *ctx, qb_op op, cl_mem const *in, cl_mem const *out, size_t n,
-                        size_t min_items, double *kernel_seconds)
+                        size_t min_items, double *kernel_seconds, cl_event *pending)
 {
     struct qb_opencl *cl = ctx->cl;
     cl_kernel k = cl->kernel[op];
@@ -267,7 +270,17 @@ static qb_status launch(qb_context *ctx, qb_op op, cl_mem const *in, cl_mem cons
     cl_event ev = NULL;
     err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &global, &local, 0, NULL, &ev);
     if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clEnqueueNDRangeKernel", err, kernel_names[op][ctx->accuracy]);
-    err = clWaitForEvents(1, &ev);
+    if (pending) {
+        *pending = ev;
+        return QB_OK;
+    }
+    return launch_done(ctx, op, ev, kernel_seconds);
+}
+
+/* waits for a launched kernel, reports its execution status and time, releases its event */
+static qb_status launch_done(qb_context *ctx, qb_op op, cl_event ev, double *kernel_seconds)
+{
+    cl_int err = clWaitForEvents(1, &ev);
     cl_int status = CL_COMPLETE;
     if (err == CL_SUCCESS)
         clGetEventInfo(ev, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, NULL);
@@ -350,7 +363,8 @@ static qb_status run_chunk(qb_context *ctx, qb_op op, const qb_streams *s, size_
     }
     cl_mem args[NS] = {0};
     for (int k = 0; k < NS; k++) args[k] = ptr[k] ? mem[owner[k]] : NULL;
-    if (st == QB_OK) st = qb_cl_launch(ctx, op, args, args + QB_MAX_IN, n, kt);
+    cl_event kev = NULL;
+    if (st == QB_OK) st = launch(ctx, op, args, args + QB_MAX_IN, n, 0, kt, cl->unified ? &kev : NULL);
     /* outputs back to the host: map/unmap (no copy) or read */
     for (int k = QB_MAX_IN; k < NS && st == QB_OK; k++) {
         if (!ptr[k]) continue;
@@ -375,6 +389,10 @@ static qb_status run_chunk(qb_context *ctx, qb_op op, const qb_streams *s, size_
     if (st != QB_OK || cl->unified) {
         err = clFinish(cl->queue);
         if (err != CL_SUCCESS && st == QB_OK) st = qb_cl_fail(ctx, "clFinish", err, NULL);
+    }
+    if (kev) { /* complete by now: its status and time */
+        qb_status ks = launch_done(ctx, op, kev, kt);
+        if (st == QB_OK) st = ks;
     }
     if (cl->unified)
         for (int k = 0; k < NS; k++)
