@@ -378,6 +378,21 @@ static void test_track_sample(void **state)
     }
 }
 
+/* instance i of a crowd of N (layout of qb_sample_clip_instances) is bit-identical to
+ * qb_sample_clip of its clip at its time */
+static void crowd_matches_single(qb_context *ctx, const qb_clip *clip, float time, qb_sample_mode m, pose_buf *one,
+                                 const pose_buf *crowd, size_t N, size_t i)
+{
+    assert_int_equal(qb_sample_clip(ctx, clip, time, m, NULL, pose_out(one)), QB_OK);
+    for (int j = 0; j < CLIP_TRACKS; j++) {
+        size_t e = (size_t)j * N + i;
+        float a[8] = {one->r[0][j], one->r[1][j], one->r[2][j], one->r[3][j], one->t[0][j], one->t[1][j], one->t[2][j], one->s[j]};
+        float g[8] = {crowd->r[0][e], crowd->r[1][e], crowd->r[2][e], crowd->r[3][e], crowd->t[0][e], crowd->t[1][e],
+                      crowd->t[2][e], crowd->s[e]};
+        if (!same_bits(a, g, 8)) fail_msg("crowd of %zu: instance %zu track %d differs from qb_sample_clip", N, i, j);
+    }
+}
+
 /* a crowd: bit-identical to qb_sample_clip of each instance, every instance count 0..40 */
 static void test_sample_instances(void **state)
 {
@@ -394,16 +409,7 @@ static void test_sample_instances(void **state)
         pose_buf crowd = pose_alloc(CLIP_TRACKS * N, 1);
         for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
             assert_int_equal(qb_sample_clip_instances(ctx, c->clip, times, N, modes[mi], pose_out(&crowd)), QB_OK);
-            for (size_t i = 0; i < N; i++) {
-                assert_int_equal(qb_sample_clip(ctx, c->clip, times[i], modes[mi], NULL, pose_out(&one)), QB_OK);
-                for (int j = 0; j < CLIP_TRACKS; j++) {
-                    size_t e = (size_t)j * N + i;
-                    float a[8] = {one.r[0][j], one.r[1][j], one.r[2][j], one.r[3][j], one.t[0][j], one.t[1][j], one.t[2][j], one.s[j]};
-                    float g[8] = {crowd.r[0][e], crowd.r[1][e], crowd.r[2][e], crowd.r[3][e], crowd.t[0][e], crowd.t[1][e],
-                                  crowd.t[2][e], crowd.s[e]};
-                    if (!same_bits(a, g, 8)) fail_msg("crowd N=%zu instance %zu track %d differs from qb_sample_clip", N, i, j);
-                }
-            }
+            for (size_t i = 0; i < N; i++) crowd_matches_single(ctx, c->clip, times[i], modes[mi], &one, &crowd, N, i);
         }
         free(crowd.block);
     }
@@ -435,16 +441,7 @@ static void test_sample_clips_instances(void **state)
         pose_buf crowd = pose_alloc(CLIP_TRACKS * N, 1);
         for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
             assert_int_equal(qb_sample_clips_instances(ctx, clips, times, N, modes[mi], pose_out(&crowd)), QB_OK);
-            for (size_t i = 0; i < N; i++) {
-                assert_int_equal(qb_sample_clip(ctx, clips[i], times[i], modes[mi], NULL, pose_out(&one)), QB_OK);
-                for (int j = 0; j < CLIP_TRACKS; j++) {
-                    size_t e = (size_t)j * N + i;
-                    float a[8] = {one.r[0][j], one.r[1][j], one.r[2][j], one.r[3][j], one.t[0][j], one.t[1][j], one.t[2][j], one.s[j]};
-                    float g[8] = {crowd.r[0][e], crowd.r[1][e], crowd.r[2][e], crowd.r[3][e], crowd.t[0][e], crowd.t[1][e],
-                                  crowd.t[2][e], crowd.s[e]};
-                    if (!same_bits(a, g, 8)) fail_msg("clips crowd N=%zu instance %zu track %d differs", N, i, j);
-                }
-            }
+            for (size_t i = 0; i < N; i++) crowd_matches_single(ctx, clips[i], times[i], modes[mi], &one, &crowd, N, i);
         }
         free(crowd.block);
     }

@@ -38,6 +38,13 @@ maxerr() {
           for (k = 1; k <= 7; k++) { d = $(k + 1) - (k >= 4 ? sg * e[k] : e[k]); if (d < 0) d = -d; if (d > m) m = d } }
         END { printf "%.3g\n", m }' "$1"
 }
+# a round trip's largest difference from its input, line by line ('stamp' if a timestamp moved)
+rterr() {
+    paste -d' ' "$1" "$2" | awk '/^#/ { next } { if ($1 != $9) bad = 1;
+        sg = ($5 * $13 + $6 * $14 + $7 * $15 + $8 * $16) < 0 ? -1 : 1;
+        for (k = 2; k <= 8; k++) { d = $k - (k >= 5 ? sg : 1) * $(k + 8); if (d < 0) d = -d; if (d > m) m = d } }
+        END { if (bad) print "stamp"; else printf "%.3g\n", m }'
+}
 lt() { [ -n "$1" ] && awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }'; }
 
 "$TRAJ" --help > "$D/help" 2>&1
@@ -48,10 +55,7 @@ gen 1305031102.175304 0.05 400 > "$D/in.txt"
 # round trip: resampling at the original timestamps returns the input
 "$TRAJ" "$D/in.txt" --at "$D/in.txt" -o "$D/rt.txt" 2> "$D/err"
 check $? "round trip runs"
-e=$(paste -d' ' "$D/in.txt" "$D/rt.txt" | awk '/^#/ { next } { if ($1 != $9) bad = 1;
-        sg = ($5 * $13 + $6 * $14 + $7 * $15 + $8 * $16) < 0 ? -1 : 1;
-        for (k = 2; k <= 8; k++) { d = $k - (k >= 5 ? sg : 1) * $(k + 8); if (d < 0) d = -d; if (d > m) m = d } }
-        END { if (bad) print "stamp"; else printf "%.3g\n", m }')
+e=$(rterr "$D/in.txt" "$D/rt.txt")
 lt "$e" 2e-7 && check 0 "round trip returns the input (max error $e)" || check 1 "round trip returns the input (max error $e)"
 "$TRAJ" "$D/in.txt" --at "$D/in.txt" --interp nlerp -o "$D/rt2.txt" 2> /dev/null
 check $? "round trip with nlerp runs"
@@ -67,10 +71,7 @@ c=$(grep -vc '^#' "$D/cf.txt")
 # and linear motion (its control rotations then lie on the one geodesic)
 "$TRAJ" "$D/in.txt" --at "$D/in.txt" --interp spline -o "$D/rts.txt" 2> "$D/err"
 check $? "round trip with the spline runs"
-e=$(paste -d' ' "$D/in.txt" "$D/rts.txt" | awk '/^#/ { next } { if ($1 != $9) bad = 1;
-        sg = ($5 * $13 + $6 * $14 + $7 * $15 + $8 * $16) < 0 ? -1 : 1;
-        for (k = 2; k <= 8; k++) { d = $k - (k >= 5 ? sg : 1) * $(k + 8); if (d < 0) d = -d; if (d > m) m = d } }
-        END { if (bad) print "stamp"; else printf "%.3g\n", m }')
+e=$(rterr "$D/in.txt" "$D/rts.txt")
 lt "$e" 2e-6 && check 0 "spline round trip returns the input (max error $e)" || check 1 "spline round trip returns the input (max error $e)"
 "$TRAJ" "$D/in.txt" --rate 37 --interp spline -o "$D/cfs.txt" 2> /dev/null
 check $? "--rate 37 --interp spline runs"

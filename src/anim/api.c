@@ -318,6 +318,22 @@ qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track, co
     return QB_OK;
 }
 
+/* the checks the crowd entry points share: size, mode, outputs, finite times */
+static qb_status check_crowd(qb_context *ctx, const char *fn, size_t tracks, const float *times, size_t instances,
+                             qb_sample_mode mode, const qb_pose_soa *out)
+{
+    qb_status st;
+    if (instances > SIZE_MAX / 64 / tracks)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu instances is too many", fn, instances);
+    if ((st = check_mode(ctx, fn, mode)) || (st = check_pose_out(ctx, fn, out))) return st;
+    if (ctx->check_inputs)
+        for (size_t i = 0; i < instances; i++)
+            if (!isfinite(times[i]))
+                return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
+                               (double)times[i]);
+    return QB_OK;
+}
+
 /* instances [i0, i0 + n) of a crowd of `stride` instances playing one clip at times[0..n):
  * per track, lanes = instances (the track's data broadcast, one time per lane), into element
  * (track j, instance i) at j * stride + i */
@@ -345,14 +361,7 @@ qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const f
     if (!clip) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: clip is NULL", fn);
     if (instances == 0) return QB_OK;
     if (!times) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: times is NULL", fn);
-    if (instances > SIZE_MAX / 64 / clip->tracks)
-        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu instances is too many", fn, instances);
-    if ((st = check_mode(ctx, fn, mode)) || (st = check_pose_out(ctx, fn, &out))) return st;
-    if (ctx->check_inputs)
-        for (size_t i = 0; i < instances; i++)
-            if (!isfinite(times[i]))
-                return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
-                               (double)times[i]);
+    if ((st = check_crowd(ctx, fn, clip->tracks, times, instances, mode, &out))) return st;
     sample_instance_run(ctx, clip, times, 0, instances, instances, mode, &out);
     return QB_OK;
 }
@@ -371,14 +380,7 @@ qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const *clips
                            clips[i] ? "%s: clips[%zu] has %zu tracks, clips[0] %zu (one skeleton)"
                                     : "%s: clips[%zu] is NULL",
                            fn, i, clips[i] ? clips[i]->tracks : 0, clips[0] ? clips[0]->tracks : 0);
-    if (instances > SIZE_MAX / 64 / clips[0]->tracks)
-        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu instances is too many", fn, instances);
-    if ((st = check_mode(ctx, fn, mode)) || (st = check_pose_out(ctx, fn, &out))) return st;
-    if (ctx->check_inputs)
-        for (size_t i = 0; i < instances; i++)
-            if (!isfinite(times[i]))
-                return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
-                               (double)times[i]);
+    if ((st = check_crowd(ctx, fn, clips[0]->tracks, times, instances, mode, &out))) return st;
     /* runs of one clip share the lanes */
     for (size_t i0 = 0, i1; i0 < instances; i0 = i1) {
         for (i1 = i0 + 1; i1 < instances && clips[i1] == clips[i0]; i1++) {
