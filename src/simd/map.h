@@ -87,7 +87,7 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
  * and reloads them from the stack anyway. An L1 load is cheaper than a spill and its reload;
  * the empty asm with a memory clobber keeps the compiler from merging the loads.
  */
-#define QB_SOA_KERNEL_2PHASE(name, NIN, NOUT, NC, coef, apply)                                  \
+#define QB_SOA_KERNEL_2PHASE_TAIL(name, NIN, NOUT, NC, coef, apply)                                  \
     QB_INLINE void name##_both(const vf *in, vf *out)                                          \
     {                                                                                          \
         vf c[NC];                                                                              \
@@ -141,7 +141,10 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
             _Pragma("GCC unroll 16") for (int k = 0; k < 2 * NC; k++) c[k] = c2[k];            \
         }                                                                                      \
         name##_apply2(s, i + 2 * QB_W * (m - 1), c, nt);                                       \
-    }                                                                                          \
+    }
+
+#define QB_SOA_KERNEL_2PHASE(name, NIN, NOUT, NC, coef, apply)                                  \
+    QB_SOA_KERNEL_2PHASE_TAIL(name, NIN, NOUT, NC, coef, apply)                                 \
     void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
         size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
@@ -153,6 +156,77 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
             v_sfence();                                                                        \
         }                                                                                      \
         if ((n - i) / (2 * QB_W)) name##_pairs(s, i, (n - i) / (2 * QB_W), 0);                 \
+        i += (n - i) / (2 * QB_W) * (2 * QB_W);                                                \
+        for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
+        if (i < n) name##_one(s, i, n - i);                                                    \
+    }
+
+/*
+ * Three phases, p1(in, S) -> NS vectors, p2(in, S, c) -> NC, apply(in, c, out), pipelined
+ * three deep: an iteration runs p1 of pair j + 2, p2 of pair j + 1 and apply of pair j, so
+ * three independent dependency chains sit side by side in the instruction stream (the slerp
+ * HIGH chain is ~150 cycles long). Inputs are loaded again for each phase (see above).
+ */
+#define QB_SOA_KERNEL_3PHASE(name, NIN, NOUT, NS, NC, p1, p2, apply)                             \
+    QB_INLINE void name##_p12(const vf *in, vf *c)                                             \
+    {                                                                                          \
+        vf st[NS];                                                                             \
+        p1(in, st);                                                                            \
+        p2(in, st, c);                                                                         \
+    }                                                                                          \
+    QB_INLINE void name##_p1x2(const qb_streams *s, size_t i, vf *st)                          \
+    {                                                                                          \
+        vf in[NIN], in2[NIN];                                                                  \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        p1(in, st);                                                                            \
+        p1(in2, st + NS);                                                                      \
+    }                                                                                          \
+    QB_INLINE void name##_p2x2(const qb_streams *s, size_t i, const vf *st, vf *c)             \
+    {                                                                                          \
+        vf in[NIN], in2[NIN];                                                                  \
+        __asm__ volatile("" ::: "memory");                                                     \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
+        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        p2(in, st, c);                                                                         \
+        p2(in2, st + NS, c + NC);                                                              \
+    }                                                                                          \
+    QB_SOA_KERNEL_2PHASE_TAIL(name, NIN, NOUT, NC, name##_p12, apply)                           \
+    QB_INLINE void name##_pairs3(const qb_streams *s, size_t i, size_t m, int nt)              \
+    {                                                                                          \
+        vf st[2 * NS], st2[2 * NS], c[2 * NC];                                                 \
+        const size_t pw = 2 * QB_W;                                                            \
+        if (m < 2) {                                                                           \
+            name##_pairs(s, i, m, nt);                                                         \
+            return;                                                                            \
+        }                                                                                      \
+        name##_p1x2(s, i, st);                                                                 \
+        name##_p2x2(s, i, st, c);                                                              \
+        name##_p1x2(s, i + pw, st);                                                            \
+        for (size_t j = 2; j < m; j++) {                                                       \
+            name##_p1x2(s, i + pw * j, st2);                                                   \
+            vf c2[2 * NC];                                                                     \
+            name##_p2x2(s, i + pw * (j - 1), st, c2);                                          \
+            name##_apply2(s, i + pw * (j - 2), c, nt);                                         \
+            _Pragma("GCC unroll 32") for (int k = 0; k < 2 * NS; k++) st[k] = st2[k];          \
+            _Pragma("GCC unroll 32") for (int k = 0; k < 2 * NC; k++) c[k] = c2[k];            \
+        }                                                                                      \
+        vf c2[2 * NC];                                                                         \
+        name##_p2x2(s, i + pw * (m - 1), st, c2);                                              \
+        name##_apply2(s, i + pw * (m - 2), c, nt);                                             \
+        name##_apply2(s, i + pw * (m - 1), c2, nt);                                            \
+    }                                                                                          \
+    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
+    {                                                                                          \
+        size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
+        if (peel != (size_t)-1) {                                                              \
+            if (peel) name##_one(s, 0, peel);                                                  \
+            i = peel;                                                                          \
+            if ((n - i) / (2 * QB_W)) name##_pairs3(s, i, (n - i) / (2 * QB_W), 1);            \
+            i += (n - i) / (2 * QB_W) * (2 * QB_W);                                            \
+            v_sfence();                                                                        \
+        }                                                                                      \
+        if ((n - i) / (2 * QB_W)) name##_pairs3(s, i, (n - i) / (2 * QB_W), 0);                \
         i += (n - i) / (2 * QB_W) * (2 * QB_W);                                                \
         for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
         if (i < n) name##_one(s, i, n - i);                                                    \

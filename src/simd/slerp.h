@@ -33,10 +33,10 @@
  * which phase two renormalises: only the ratio of the two coefficients matters, so neither
  * 1/|a| nor 1/|b| is ever formed.
  */
-QB_INLINE void slerp_high_coef(const vf *in, vf *c)
+QB_INLINE void slerp_high_angle(const vf *in, vf *S)
 {
     const vf *q0 = in, *q1 = in + 4;
-    vf t = in[8], one = v_set1(1.0f), zero = v_set1(0.0f);
+    vf one = v_set1(1.0f), zero = v_set1(0.0f);
     /* the dot to within half an ulp: its rounding would be tripled by t = 2 where the angle
      * comes from it (below); it also picks the hemisphere */
     vf d = v_dot4_accurate(q0, q1);
@@ -61,7 +61,19 @@ QB_INLINE void slerp_high_coef(const vf *in, vf *c)
     /* squares are floored at 1e-16 (invisible next to 1 in float) so that the polynomials'
      * z^2 never goes subnormal: microcode assists, ~100 cycles a lane, made identical pairs
      * 4x slower than random ones */
-    vf z = v_max(v_mul(x, x), v_set1(1e-16f));
+    S[0] = x;
+    S[1] = v_max(v_mul(x, x), v_set1(1e-16f));
+    S[2] = v_sel(big, one, zero);
+    S[3] = v_div(aa, ab); /* |a|/|b|, for the coefficient of b away from b = 0 */
+    S[4] = sg;
+}
+
+/* HIGH, phase one b: from the angle's state S and t, the coefficients c (see above) */
+QB_INLINE void slerp_high_trig(const vf *in, const vf *S, vf *c)
+{
+    vf t = in[8], one = v_set1(1.0f), zero = v_set1(0.0f);
+    vf x = S[0], z = S[1];
+    vm big = v_gt(S[2], zero);
 
     /* u = 2t - 1 and its rounding error (exact sums: u + 1 is exact where u is not) */
     vf u = v_fms(v_set1(2.0f), t, one);
@@ -93,8 +105,15 @@ QB_INLINE void slerp_high_coef(const vf *in, vf *c)
      * (A <= pi/8 and k = 0), in sinc form: sin(phi) / tan(A) = sinc(phi) u atan(x)/x */
     vm near = v_mand(v_eq(k, zero), v_mnot(big));
     c[0] = cp;
-    c[1] = v_sel(near, v_mul(sinc, v_mul(u, pa)), v_mul(sp, v_div(aa, ab)));
-    c[2] = sg;
+    c[1] = v_sel(near, v_mul(sinc, v_mul(u, pa)), v_mul(sp, S[3]));
+    c[2] = S[4];
+}
+
+QB_INLINE void slerp_high_coef(const vf *in, vf *c)
+{
+    vf S[5];
+    slerp_high_angle(in, S);
+    slerp_high_trig(in, S, c);
 }
 
 /* HIGH, phase two: r = c0 a + c1 b, renormalised (the radial part of every rounding error
