@@ -11,8 +11,9 @@
  *     largest power of two <= the clip's longest track; the min() makes steps past a track's
  *     end land on its last key, which is the answer whenever they are taken.
  * The fraction is (t - t0) / (t1 - t0) as in anim.h, the two keys are read as records (one
- * load a key and lane, then a transpose; key indices are exact floats), and the rotation is nlerp'd here or handed, through a small scratch buffer,
- * to this ISA's slerp kernel (src/simd/slerp.c).
+ * load a key and lane, then a transpose; key indices are exact floats), and the rotation is
+ * nlerp'd here, evaluated as the spline (spline_block), or handed, through a small scratch
+ * buffer, to this ISA's slerp kernel (src/simd/slerp.c).
  */
 #include "../anim/anim.h"
 #include "../ops.h"
@@ -90,11 +91,12 @@ QB_INLINE void spline_block(const qb_sample_job *j, size_t i, size_t m, vf u, co
     vf B0 = v_mul(v2, v), B1 = v_mul(three, v_mul(u, v2)), B2 = v_mul(three, v_mul(u2, v)), B3 = v_mul(u2, u);
     if (j->out_t[0])
         for (int e = 0; e < 3; e++) {
-            vf r = c->has_t ? v_fma(B0, k0[4 + e], v_fma(B1, A[9 + e], v_fma(B2, B[e], v_mul(B3, k1[4 + e])))) : v_set1(0.0f);
-            st_n(j->out_t[e], i, m, r);
+            vf r = v_fma(B0, k0[4 + e], v_fma(B1, A[9 + e], v_fma(B2, B[e], v_mul(B3, k1[4 + e]))));
+            st_n(j->out_t[e], i, m, c->has_t ? r : v_set1(0.0f));
         }
     if (j->out_s)
-        st_n(j->out_s, i, m, c->has_s ? v_fma(B0, k0[7], v_fma(B1, B[3], v_fma(B2, B[4], v_mul(B3, k1[7])))) : one);
+        st_n(j->out_s, i, m,
+             c->has_s ? v_fma(B0, k0[7], v_fma(B1, B[3], v_fma(B2, B[4], v_mul(B3, k1[7])))) : one);
 }
 
 QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P, float *const *scr,
@@ -171,7 +173,8 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
     }
     /* translations and scale: records hold 0 0 0 1 where a clip has none */
     if (j->out_t[0])
-        for (int k = 0; k < 3; k++) st_n(j->out_t[k], i, m, c->has_t ? v_fma(a, v_sub(k1[4 + k], k0[4 + k]), k0[4 + k]) : zero);
+        for (int k = 0; k < 3; k++)
+            st_n(j->out_t[k], i, m, c->has_t ? v_fma(a, v_sub(k1[4 + k], k0[4 + k]), k0[4 + k]) : zero);
     if (j->out_s) st_n(j->out_s, i, m, c->has_s ? v_fma(a, v_sub(k1[7], k0[7]), k0[7]) : one);
 }
 
