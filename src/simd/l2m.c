@@ -79,6 +79,10 @@ QB_INLINE void l2m_block(const qb_l2m_job *jb, size_t i, size_t m)
 static void l2m_single(const qb_l2m_job *jb, size_t i)
 {
     const size_t S = jb->stride;
+    /* the previous joint's model transform, kept in registers: in a chain (parent j - 1, the
+     * common case) the next joint needs it at once, and reading it back from the store just
+     * made would add a store-to-load forwarding delay to every link of the serial chain */
+    float x = 0, y = 0, z = 0, w = 1, mx = 0, my = 0, mz = 0, ps = 1;
     for (size_t j = 0; j < jb->joints; j++) {
         size_t e = j * S + i;
         int p = jb->parents[j];
@@ -86,14 +90,18 @@ static void l2m_single(const qb_l2m_job *jb, size_t i)
         float tx = jb->lt[0][e], ty = jb->lt[1][e], tz = jb->lt[2][e];
         float ls = jb->ls ? jb->ls[e] : 1.0f;
         if (p < 0) {
-            jb->mr[0][e] = lx, jb->mr[1][e] = ly, jb->mr[2][e] = lz, jb->mr[3][e] = lw;
-            jb->mt[0][e] = tx, jb->mt[1][e] = ty, jb->mt[2][e] = tz;
+            jb->mr[0][e] = x = lx, jb->mr[1][e] = y = ly, jb->mr[2][e] = z = lz, jb->mr[3][e] = w = lw;
+            jb->mt[0][e] = mx = tx, jb->mt[1][e] = my = ty, jb->mt[2][e] = mz = tz;
+            ps = ls;
             if (jb->ms) jb->ms[e] = ls;
             continue;
         }
-        size_t pe = (size_t)p * S + i;
-        float x = jb->mr[0][pe], y = jb->mr[1][pe], z = jb->mr[2][pe], w = jb->mr[3][pe];
-        float ps = jb->ms ? jb->ms[pe] : 1.0f;
+        if ((size_t)p + 1 != j) {
+            size_t pe = (size_t)p * S + i;
+            x = jb->mr[0][pe], y = jb->mr[1][pe], z = jb->mr[2][pe], w = jb->mr[3][pe];
+            mx = jb->mt[0][pe], my = jb->mt[1][pe], mz = jb->mt[2][pe];
+            ps = jb->ms ? jb->ms[pe] : 1.0f;
+        }
         /* the same sums as compose(), with this ISA's fused multiply-adds */
         float ox = FMA_(w, lx, x * lw) + FMS_(y, lz, z * ly);
         float oy = FMS_(w, ly, x * lz) + FMA_(y, lw, z * lx);
@@ -104,11 +112,11 @@ static void l2m_single(const qb_l2m_job *jb, size_t i)
         float rx = FMA_(w, ux, tx) + FMS_(y, uz, z * uy);
         float ry = FMA_(w, uy, ty) + FMS_(z, ux, x * uz);
         float rz = FMA_(w, uz, tz) + FMS_(x, uy, y * ux);
-        jb->mr[0][e] = ox, jb->mr[1][e] = oy, jb->mr[2][e] = oz, jb->mr[3][e] = ow;
-        jb->mt[0][e] = FMA_(ps, rx, jb->mt[0][pe]);
-        jb->mt[1][e] = FMA_(ps, ry, jb->mt[1][pe]);
-        jb->mt[2][e] = FMA_(ps, rz, jb->mt[2][pe]);
-        if (jb->ms) jb->ms[e] = ps * ls;
+        mx = FMA_(ps, rx, mx), my = FMA_(ps, ry, my), mz = FMA_(ps, rz, mz);
+        x = ox, y = oy, z = oz, w = ow, ps = jb->ms ? ps * ls : 1.0f;
+        jb->mr[0][e] = x, jb->mr[1][e] = y, jb->mr[2][e] = z, jb->mr[3][e] = w;
+        jb->mt[0][e] = mx, jb->mt[1][e] = my, jb->mt[2][e] = mz;
+        if (jb->ms) jb->ms[e] = ps;
     }
 }
 
