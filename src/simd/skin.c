@@ -93,9 +93,14 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
     const size_t is = j->jstride / sizeof(uint16_t), wsd = j->wstride / sizeof(float);
     /* each influence's dual quaternion in lane order (a record blend with weight 1), and its
      * weight */
-    for (int k = 0; k < K; k++) {
+    for (int k = 0; k < K; k++)
         v_blend_records(j->palette, ix + k, is, 0, &one, 0, (unsigned)(j->joints - 1), 1, 8, 8, m, D[k]);
-        w[k] = v_gather_n(wt + k, v_mul(v_load(qb_iota), v_set1((float)wsd)), m);
+    if (K == 4 && wsd == 4) {
+        /* four packed weights a vertex: the deinterleaving load of AoS quaternions (a 16-lane
+         * gather costs about 14 cycles on Zen 5, four of them ~1 ns a vertex) */
+        v_load_aos4(wt, m, &w[0], &w[1], &w[2], &w[3]);
+    } else {
+        for (int k = 0; k < K; k++) w[k] = v_gather_n(wt + k, v_mul(v_load(qb_iota), v_set1((float)wsd)), m);
     }
     /* Antipodality (Kavan et al. 2007, section 4.2): w_k takes the sign of
      * dot(real_k, real_best), best the largest-weight influence (strict >: the first wins
