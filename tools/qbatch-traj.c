@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 
 #include "qbatch/qbatch_anim.h"
@@ -106,6 +107,21 @@ static void progress(const char *stage, size_t done, size_t total)
 }
 
 /* ---- reading ---- */
+/* Large arrays: 2 MiB-aligned, with transparent huge pages asked for (Debian's default THP
+ * mode is madvise). A million-pose file touches ~350 MB of arrays, and in a VM the 4 KiB page
+ * faults of that cost as much as the parsing itself. Freed with free(). */
+static void *big_alloc(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+    void *p = NULL;
+    if (bytes < huge) return malloc(bytes);
+    if (posix_memalign(&p, huge, bytes)) return NULL;
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes / huge * huge, MADV_HUGEPAGE); /* advice only: failure is harmless */
+#endif
+    return p;
+}
+
 typedef struct {
     char *data;
     size_t len;
@@ -120,7 +136,7 @@ static file_buf slurp(const char *path)
     struct stat sb;
     if (fstat(fileno(f), &sb) == 0 && S_ISREG(sb.st_mode) && (size_t)sb.st_size + 1 > cap)
         cap = (size_t)sb.st_size + 1; /* one read of a regular file */
-    b.data = malloc(cap + 1);
+    b.data = big_alloc(cap + 1);
     for (;;) {
         if (!b.data) die("%s: out of memory", path);
         size_t r = fread(b.data + b.len, 1, cap - b.len, f);
@@ -198,12 +214,12 @@ static traj parse(const char *path, file_buf *b, int poses)
         c = memchr(c, '\n', (size_t)(e - c));
         if (c) c++;
     }
-    tr.t = malloc(cap * sizeof(double));
-    tr.line = malloc(cap * sizeof(size_t));
-    tr.stamp = malloc(cap * sizeof(char *));
+    tr.t = big_alloc(cap * sizeof(double));
+    tr.line = big_alloc(cap * sizeof(size_t));
+    tr.stamp = big_alloc(cap * sizeof(char *));
     if (poses) {
-        tr.pos = malloc(cap * 3 * sizeof(double));
-        for (int k = 0; k < 4; k++) tr.q[k] = malloc(cap * sizeof(float));
+        tr.pos = big_alloc(cap * 3 * sizeof(double));
+        for (int k = 0; k < 4; k++) tr.q[k] = big_alloc(cap * sizeof(float));
     }
     char *p = b->data, *end = b->data + b->len;
     while (p < end) {
@@ -387,14 +403,14 @@ int main(int argc, char **argv)
         double cnt = floor(span * rate * (1 + 1e-12)) + 1;
         if (cnt > 1e9) die("--rate %g over %g s is more than 1e9 poses", rate, span);
         nq = (size_t)cnt;
-        qs.t = malloc(nq * sizeof(double));
+        qs.t = big_alloc(nq * sizeof(double));
         if (!qs.t) die("out of memory");
         for (size_t i = 0; i < nq; i++) qs.t[i] = tr.t[0] + (double)i / rate;
     }
 
     /* segments and fractions (double), keys into SoA */
-    float *buf = malloc(nq * 9 * sizeof(float) + 64);
-    double *pos = malloc(nq * 3 * sizeof(double) + 8);
+    float *buf = big_alloc(nq * 9 * sizeof(float) + 64);
+    double *pos = big_alloc(nq * 3 * sizeof(double) + 8);
     if (!buf || !pos) die("out of memory");
     float *q0[4], *q1[4], *alpha = buf + 8 * nq;
     for (int k = 0; k < 4; k++) q0[k] = buf + (size_t)k * nq, q1[k] = buf + (size_t)(4 + k) * nq;
@@ -436,7 +452,7 @@ int main(int argc, char **argv)
     qb_options o = {.backend = (qb_backend)be, .threads = 1};
     qb_context *ctx;
     if (qb_context_create(&o, &ctx) != QB_OK) die("backend %s: %s", backend, qb_last_error_global());
-    float *out = malloc(nq * 4 * sizeof(float) + 16);
+    float *out = big_alloc(nq * 4 * sizeof(float) + 16);
     if (!out) die("out of memory");
     qb_quat_soa oq = {out, out + nq, out + 2 * nq, out + 3 * nq};
     (void)oq.w;
@@ -445,7 +461,7 @@ int main(int argc, char **argv)
     if (nlerp == 2) {
         /* the spline: the trajectory as a one-track clip (times and positions relative to the
          * first pose, float), sampled at the clamped query times; positions from its cubic */
-        float *kt = malloc(tr.n * 8 * sizeof(float) + 64), *qt = malloc(nq * 4 * sizeof(float) + 16);
+        float *kt = big_alloc(tr.n * 8 * sizeof(float) + 64), *qt = big_alloc(nq * 4 * sizeof(float) + 16);
         if (!kt || !qt) die("out of memory");
         float *kr = kt + tr.n, *kp = kt + 5 * tr.n, *px = qt + nq;
         for (size_t i = 0; i < tr.n; i++) {
