@@ -33,25 +33,19 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     return ((vb - a) % vb) / sizeof(float);
 }
 
-/* The loop over n: streaming stores past QB_STREAM_MIN_BYTES, two vectors an iteration, then
- * one, then the masked tail. */
-#define QB_SOA_LOOP(name, NOUT)                                                                \
-    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
-    {                                                                                          \
-        size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
-        if (peel != (size_t)-1) {                                                              \
-            if (peel) name##_one(s, 0, peel);                                                  \
-            for (i = peel; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 1);              \
-            v_sfence();                                                                        \
-        }                                                                                      \
-        for (; i + 2 * QB_W <= n; i += 2 * QB_W) name##_two(s, i, 0);                          \
-        for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
-        if (i < n) name##_one(s, i, n - i);                                                    \
+/* Pieces the SoA drivers share. */
+/* the inputs of the two vectors at i */
+#define QB_LOAD2(s, i, NIN, in, in2)                                                           \
+    _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + (i));     \
+    _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + (i) + QB_W)
+/* the outputs of the two vectors at i, streamed with nt */
+#define QB_STORE2(s, i, NOUT, out, out2, nt)                                                   \
+    _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                                  \
+        if (nt) v_stream(s->out[k] + (i), out[k]), v_stream(s->out[k] + (i) + QB_W, out2[k]);  \
+        else v_store(s->out[k] + (i), out[k]), v_store(s->out[k] + (i) + QB_W, out2[k]);       \
     }
-
-/* All streams SoA (stride 1). */
-#define QB_SOA_KERNEL(name, NIN, NOUT, body)                                                   \
-    /* m <= QB_W elements at i: whole vector or masked tail */                               \
+/* m <= QB_W elements at i through body: a whole vector or the masked tail */
+#define QB_SOA_ONE(name, NIN, NOUT, body)                                                      \
     QB_INLINE void name##_one(const qb_streams *s, size_t i, size_t m)                         \
     {                                                                                          \
         vf in[NIN], out[NOUT];                                                                 \
@@ -62,22 +56,43 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
             if (m == QB_W) v_store(s->out[k] + i, out[k]);                                     \
             else v_store_n(s->out[k] + i, out[k], m);                                          \
         }                                                                                      \
-    }                                                                                          \
-    /* two independent vectors at i: their dependency chains interleave, which the kernels  \
-     * (latency-bound, not port-bound) turn into throughput */                               \
-    QB_INLINE void name##_two(const qb_streams *s, size_t i, int nt)                           \
+    }
+/* The loop over n: pairs(s, i, m, nt) runs m pairs of vectors from i (streaming stores past
+ * QB_STREAM_MIN_BYTES, after an alignment peel), then one vector, then the masked tail. */
+#define QB_SOA_LOOP(name, NOUT, pairs)                                                         \
+    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
-        vf in[NIN], out[NOUT], in2[NIN], out2[NOUT];                                           \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
-        body(in, out);                                                                         \
-        body(in2, out2);                                                                       \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                              \
-            if (nt) v_stream(s->out[k] + i, out[k]), v_stream(s->out[k] + i + QB_W, out2[k]);  \
-            else v_store(s->out[k] + i, out[k]), v_store(s->out[k] + i + QB_W, out2[k]);       \
+        const size_t pw = 2 * QB_W;                                                            \
+        size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
+        if (peel != (size_t)-1) {                                                              \
+            if (peel) name##_one(s, 0, peel);                                                  \
+            i = peel;                                                                          \
+            if ((n - i) / pw) pairs(s, i, (n - i) / pw, 1);                                    \
+            i += (n - i) / pw * pw;                                                            \
+            v_sfence();                                                                        \
+        }                                                                                      \
+        if ((n - i) / pw) pairs(s, i, (n - i) / pw, 0);                                        \
+        i += (n - i) / pw * pw;                                                                \
+        for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
+        if (i < n) name##_one(s, i, n - i);                                                    \
+    }
+
+/* All streams SoA (stride 1). */
+#define QB_SOA_KERNEL(name, NIN, NOUT, body)                                                   \
+    QB_SOA_ONE(name, NIN, NOUT, body)                                                          \
+    /* two independent vectors an iteration: their dependency chains interleave, which the   \
+     * kernels (latency-bound, not port-bound) turn into throughput */                       \
+    QB_INLINE void name##_pairs(const qb_streams *s, size_t i, size_t m, int nt)               \
+    {                                                                                          \
+        for (size_t j = 0; j < m; j++, i += 2 * QB_W) {                                        \
+            vf in[NIN], out[NOUT], in2[NIN], out2[NOUT];                                       \
+            QB_LOAD2(s, i, NIN, in, in2);                                                      \
+            body(in, out);                                                                     \
+            body(in2, out2);                                                                   \
+            QB_STORE2(s, i, NOUT, out, out2, nt)                                               \
         }                                                                                      \
     }                                                                                          \
-    QB_SOA_LOOP(name, NOUT)
+    QB_SOA_LOOP(name, NOUT, name##_pairs)
 
 /*
  * The same for a body split in two phases, coef(in, c) -> NC vectors, then apply(in, c, out),
@@ -86,31 +101,22 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
  * polynomial chains, for two vectors, overflows the register file: the compiler then spills
  * and reloads them from the stack anyway. An L1 load is cheaper than a spill and its reload;
  * the empty asm with a memory clobber keeps the compiler from merging the loads.
+ * QB_SOA_PHASES defines name_one, name_coef2, name_apply2 and name_pairs (the pipelined
+ * loop); QB_SOA_KERNEL_2PHASE adds the kernel, QB_SOA_KERNEL_3PHASE a deeper pipeline.
  */
-#define QB_SOA_KERNEL_2PHASE_TAIL(name, NIN, NOUT, NC, coef, apply)                                  \
+#define QB_SOA_PHASES(name, NIN, NOUT, NC, coef, apply)                                        \
     QB_INLINE void name##_both(const vf *in, vf *out)                                          \
     {                                                                                          \
         vf c[NC];                                                                              \
         coef(in, c);                                                                           \
         apply(in, c, out);                                                                     \
     }                                                                                          \
-    QB_INLINE void name##_one(const qb_streams *s, size_t i, size_t m)                         \
-    {                                                                                          \
-        vf in[NIN], out[NOUT];                                                                 \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++)                                 \
-            in[k] = m == QB_W ? v_load(s->in[k] + i) : v_load_n(s->in[k] + i, m);              \
-        name##_both(in, out);                                                                  \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                              \
-            if (m == QB_W) v_store(s->out[k] + i, out[k]);                                     \
-            else v_store_n(s->out[k] + i, out[k], m);                                          \
-        }                                                                                      \
-    }                                                                                          \
+    QB_SOA_ONE(name, NIN, NOUT, name##_both)                                                   \
     /* phase one for the two vectors at i, into c */                                          \
     QB_INLINE void name##_coef2(const qb_streams *s, size_t i, vf *c)                          \
     {                                                                                          \
         vf in[NIN], in2[NIN];                                                                  \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        QB_LOAD2(s, i, NIN, in, in2);                                                          \
         coef(in, c);                                                                           \
         coef(in2, c + NC);                                                                     \
     }                                                                                          \
@@ -119,14 +125,10 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     {                                                                                          \
         vf in[NIN], in2[NIN], out[NOUT], out2[NOUT];                                           \
         __asm__ volatile("" ::: "memory");                                                     \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        QB_LOAD2(s, i, NIN, in, in2);                                                          \
         apply(in, c, out);                                                                     \
         apply(in2, c + NC, out2);                                                              \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NOUT; k++) {                              \
-            if (nt) v_stream(s->out[k] + i, out[k]), v_stream(s->out[k] + i + QB_W, out2[k]);  \
-            else v_store(s->out[k] + i, out[k]), v_store(s->out[k] + i + QB_W, out2[k]);       \
-        }                                                                                      \
+        QB_STORE2(s, i, NOUT, out, out2, nt)                                                   \
     }                                                                                          \
     /* Software-pipelined: phase one of the next pair runs beside phase two of the previous  \
      * one, so that the out-of-order core finds independent work next to each long chain.    \
@@ -144,22 +146,8 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     }
 
 #define QB_SOA_KERNEL_2PHASE(name, NIN, NOUT, NC, coef, apply)                                  \
-    QB_SOA_KERNEL_2PHASE_TAIL(name, NIN, NOUT, NC, coef, apply)                                 \
-    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
-    {                                                                                          \
-        size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
-        if (peel != (size_t)-1) {                                                              \
-            if (peel) name##_one(s, 0, peel);                                                  \
-            i = peel;                                                                          \
-            if ((n - i) / (2 * QB_W)) name##_pairs(s, i, (n - i) / (2 * QB_W), 1);             \
-            i += (n - i) / (2 * QB_W) * (2 * QB_W);                                            \
-            v_sfence();                                                                        \
-        }                                                                                      \
-        if ((n - i) / (2 * QB_W)) name##_pairs(s, i, (n - i) / (2 * QB_W), 0);                 \
-        i += (n - i) / (2 * QB_W) * (2 * QB_W);                                                \
-        for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
-        if (i < n) name##_one(s, i, n - i);                                                    \
-    }
+    QB_SOA_PHASES(name, NIN, NOUT, NC, coef, apply)                                             \
+    QB_SOA_LOOP(name, NOUT, name##_pairs)
 
 /*
  * Three phases, p1(in, S) -> NS vectors, p2(in, S, c) -> NC, apply(in, c, out), pipelined
@@ -177,8 +165,7 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     QB_INLINE void name##_p1x2(const qb_streams *s, size_t i, vf *st)                          \
     {                                                                                          \
         vf in[NIN], in2[NIN];                                                                  \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        QB_LOAD2(s, i, NIN, in, in2);                                                          \
         p1(in, st);                                                                            \
         p1(in2, st + NS);                                                                      \
     }                                                                                          \
@@ -186,15 +173,14 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     {                                                                                          \
         vf in[NIN], in2[NIN];                                                                  \
         __asm__ volatile("" ::: "memory");                                                     \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in[k] = v_load(s->in[k] + i);   \
-        _Pragma("GCC unroll 16") for (int k = 0; k < NIN; k++) in2[k] = v_load(s->in[k] + i + QB_W); \
+        QB_LOAD2(s, i, NIN, in, in2);                                                          \
         p2(in, st, c);                                                                         \
         p2(in2, st + NS, c + NC);                                                              \
     }                                                                                          \
-    QB_SOA_KERNEL_2PHASE_TAIL(name, NIN, NOUT, NC, name##_p12, apply)                           \
+    QB_SOA_PHASES(name, NIN, NOUT, NC, name##_p12, apply)                                       \
     QB_INLINE void name##_pairs3(const qb_streams *s, size_t i, size_t m, int nt)              \
     {                                                                                          \
-        vf st[2 * NS], st2[2 * NS], c[2 * NC];                                                 \
+        vf st[2 * NS], st2[2 * NS], c[2 * NC], c2[2 * NC];                                     \
         const size_t pw = 2 * QB_W;                                                            \
         if (m < 2) {                                                                           \
             name##_pairs(s, i, m, nt);                                                         \
@@ -205,32 +191,16 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
         name##_p1x2(s, i + pw, st);                                                            \
         for (size_t j = 2; j < m; j++) {                                                       \
             name##_p1x2(s, i + pw * j, st2);                                                   \
-            vf c2[2 * NC];                                                                     \
             name##_p2x2(s, i + pw * (j - 1), st, c2);                                          \
             name##_apply2(s, i + pw * (j - 2), c, nt);                                         \
             _Pragma("GCC unroll 32") for (int k = 0; k < 2 * NS; k++) st[k] = st2[k];          \
             _Pragma("GCC unroll 32") for (int k = 0; k < 2 * NC; k++) c[k] = c2[k];            \
         }                                                                                      \
-        vf c2[2 * NC];                                                                         \
         name##_p2x2(s, i + pw * (m - 1), st, c2);                                              \
         name##_apply2(s, i + pw * (m - 2), c, nt);                                             \
         name##_apply2(s, i + pw * (m - 1), c2, nt);                                            \
     }                                                                                          \
-    void QB_FN(name)(const qb_streams *s, size_t n)                                            \
-    {                                                                                          \
-        size_t i = 0, peel = qb_stream_peel(s->out, NOUT, n);                                  \
-        if (peel != (size_t)-1) {                                                              \
-            if (peel) name##_one(s, 0, peel);                                                  \
-            i = peel;                                                                          \
-            if ((n - i) / (2 * QB_W)) name##_pairs3(s, i, (n - i) / (2 * QB_W), 1);            \
-            i += (n - i) / (2 * QB_W) * (2 * QB_W);                                            \
-            v_sfence();                                                                        \
-        }                                                                                      \
-        if ((n - i) / (2 * QB_W)) name##_pairs3(s, i, (n - i) / (2 * QB_W), 0);                \
-        i += (n - i) / (2 * QB_W) * (2 * QB_W);                                                \
-        for (; i + QB_W <= n; i += QB_W) name##_one(s, i, QB_W);                               \
-        if (i < n) name##_one(s, i, n - i);                                                    \
-    }
+    QB_SOA_LOOP(name, NOUT, name##_pairs3)
 
 /* AoS interpolation: q0 (stride 4), q1 (stride 4), t (stride 1) -> out (stride 4); blocks of
  * QB_W elements are transposed in registers (vec_*.h), two blocks an iteration. */
