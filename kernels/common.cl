@@ -143,7 +143,6 @@ QB_INLINE vf v_sqrt(vf a)
 /* m ? a : b, lane by lane */
 #define v_sel(m, a, b) select((b), (a), (m))
 
-QB_INLINE vf v_rcp(vf a) { return v_div(v_set1(1.0f), a); }
 
 
 /* ---- turns by quarter turns (trig.h's helpers come from src/simd/trig.h itself) ---- */

@@ -4,16 +4,21 @@
  * HIGH works from the midpoint frame: with q1 flipped to dot(q0, q1) >= 0, a = q0 + q1 and
  * b = q1 - q0 are orthogonal, |a| = 2 cos A, |b| = 2 sin A, A = theta / 2 <= pi/4, and
  *     slerp(q0, q1, t) = cos(phi) a/|a| + sin(phi) b/|b|,   phi = (t - 1/2) theta = u A,
- * u = 2t - 1. Only well-conditioned pieces are used (docs/accuracy.md has the error budget):
+ * u = 2t - 1, computed as r = cos(phi) a + sin(phi) |a|/|b| b and renormalised (only the ratio
+ * of the coefficients matters). Only well-conditioned pieces are used (docs/accuracy.md has
+ * the error budget):
  *   - A = atan(x): x = |b|/|a| while A <= pi/8; beyond, A = pi/4 + atan(x) with
  *     x = tan(A - pi/4) = -cos(theta) / (1 + sin(theta)) from the dot product alone (an
  *     accurate one, v_dot4_accurate), which avoids the cancellation of |b| - |a|.
  *   - phi is reduced by k pi/2 before it is rounded, with the rounding error of u = 2t - 1
  *     and of w pi/4 carried separately (FMA error-free products), so |phi| up to 3 pi/4
  *     (t in [-1, 2]) costs no accuracy.
- *   - sin(phi)/|b| is written sinc(phi) u atan(x)/x / |a| near theta = 0, so identical and
+ *   - sin(phi) |a|/|b| is written sinc(phi) u atan(x)/x near theta = 0, so identical and
  *     opposite pairs need no special case.
- * FAST is Eberly's polynomial from the midpoint (src/poly.h): multiplies and adds only.
+ * It comes in three phases (angle, trigonometry, combination) that the SoA driver pipelines
+ * (src/simd/map.h); slerp_high_body composes them for the other drivers.
+ * FAST is Eberly's polynomial from the midpoint with refitted coefficients (src/poly.h):
+ * multiplies and adds, one square root and one division; two phases likewise.
  */
 /*
  * The maths only, written against the vector layer (src/simd/vec.h): src/simd/slerp.c builds
@@ -27,11 +32,12 @@
 #include "trig.h"
 
 /*
- * HIGH, phase one: from q0, q1 and t, the coefficients (c[0], c[1]) of a = q0 + q1' and
- * b = q1' - q0 (q1' = q1 with the sign c[2]) in the unnormalised result
+ * HIGH, phase one a: from q0 and q1 the half angle's state S: x (tan A, or tan(A - pi/4)
+ * beyond pi/8), its square, that branch (1 or 0), |a|/|b| and the hemisphere's sign. With
+ * phase one b the result is the coefficients (c[0], c[1]) of a = q0 + q1' and b = q1' - q0
+ * (q1' = q1 with the sign c[2]) in the unnormalised
  *     r = cos(phi) a + (sin(phi) |a| / |b|) b,   |r| = |a|,
- * which phase two renormalises: only the ratio of the two coefficients matters, so neither
- * 1/|a| nor 1/|b| is ever formed.
+ * which phase two renormalises: neither 1/|a| nor 1/|b| is ever formed.
  */
 QB_INLINE void slerp_high_angle(const vf *in, vf *S)
 {

@@ -6,7 +6,7 @@
  * Each layer provides the same small set (vf: float vector of QB_W lanes, vm: lane mask):
  *   v_set1 v_load v_store v_load_n v_store_n (masked tail: lanes [0, n) only)
  *   v_stream v_sfence (non-temporal stores to aligned p, and their fence)
- *   v_add v_sub v_mul v_div v_fma (ab+c) v_fms (ab-c) v_fnma (c-ab) v_sqrt v_rsqrt v_rcp
+ *   v_add v_sub v_mul v_div v_fma (ab+c) v_fms (ab-c) v_fnma (c-ab) v_sqrt v_rsqrt
  *   v_min v_max v_round v_and v_xor v_signmask
  *   v_lt v_gt v_eq v_mand v_mor v_mnot v_sel (m ? a : b)
  *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)

@@ -52,12 +52,6 @@ QB_INLINE vf v_rsqrt(vf a)
     vf e = v_fnma(v_mul(a, y), y, v_set1(1.0f));
     return v_fma(v_mul(y, v_set1(0.5f)), e, y);
 }
-/* 1/a to about 1 ulp: 14-bit estimate and one Newton step y' = y + y (1 - a y). */
-QB_INLINE vf v_rcp(vf a)
-{
-    vf y = _mm512_rcp14_ps(a);
-    return v_fma(y, v_fnma(a, y, v_set1(1.0f)), y);
-}
 
 /* (c, s) <- (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, k integer-valued: an odd k
  * swaps them; cos is negated for k = 1, 2 (mod 4), sin for k = 2, 3 (mod 4). */

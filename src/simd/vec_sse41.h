@@ -48,20 +48,14 @@ QB_INLINE vf v_round(vf a) { return _mm_round_ps(a, _MM_FROUND_TO_NEAREST_INT | 
 QB_INLINE vf v_and(vf a, vf b) { return _mm_and_ps(a, b); }
 QB_INLINE vf v_xor(vf a, vf b) { return _mm_xor_ps(a, b); }
 QB_INLINE vf v_signmask(void) { return _mm_castsi128_ps(_mm_set1_epi32((int)0x80000000u)); }
-/* 1/sqrt(a) and 1/a to about 1 ulp from the 12-bit estimates and two Newton steps,
- * y' = y + y (1 - a y^2) / 2 and y' = y + y (1 - a y): a few multiplies and adds instead of
+/* 1/sqrt(a) to about 1 ulp from the 12-bit estimate and two Newton steps,
+ * y' = y + y (1 - a y^2) / 2: a few multiplies and adds instead of
  * sqrt and divide, which cost 5 to 6 times as much in throughput. */
 QB_INLINE vf v_rsqrt(vf a)
 {
     vf y = _mm_rsqrt_ps(a), h = v_set1(0.5f), one = v_set1(1.0f);
     y = v_fma(v_mul(y, h), v_fnma(v_mul(a, y), y, one), y);
     return v_fma(v_mul(y, h), v_fnma(v_mul(a, y), y, one), y);
-}
-QB_INLINE vf v_rcp(vf a)
-{
-    vf y = _mm_rcp_ps(a), one = v_set1(1.0f);
-    y = v_fma(y, v_fnma(a, y, one), y);
-    return v_fma(y, v_fnma(a, y, one), y);
 }
 
 /* (c, s) <- (cos, sin)(psi + k pi/2) from c = cos psi, s = sin psi, k integer-valued: an odd k
