@@ -30,9 +30,11 @@ static inline void qb_anim_ref_rot(const double *q, const double *v, double *o)
 #define QB_ANIM_MAX_KEYS ((1u << 24) - 1u)
 #define QB_KEY_RECORD 8     /* floats a key record */
 #define QB_SPLINE_RECORD 24 /* floats a spline segment record (src/anim/spline.c) */
+/* component e of key o: 0..3 rotation, 4..6 translation, 7 scale */
+#define QB_KEY(c, o, e) ((c)->rec[QB_KEY_RECORD * (size_t)(o) + (e)])
 
 /*
- * A clip: the keys of all tracks concatenated, one array per component (SoA over keys), with
+ * A clip: the keys of all tracks concatenated (times SoA, the rest as records), with
  * per-track first-key offset, last key index (count - 1) and first/last key times, all as
  * float arrays over tracks so lanes (= tracks) load them directly.
  */
@@ -42,12 +44,10 @@ struct qb_clip {
     int has_t, has_s;
     float max_last;             /* largest count - 1 over tracks (binary search depth) */
     float *time;                /* [keys] */
-    float *r[4];                /* [keys] rotation keys, unit, hemisphere-consistent */
-    float *t[3];                /* [keys] or NULL */
-    float *s;                   /* [keys] or NULL */
-    float *rec;                 /* [keys][QB_KEY_RECORD]: the same keys as records, qx qy qz qw
-                                 * tx ty tz s (0 0 0 1 where absent), for the SIMD kernels: a
-                                 * key is one load, not eight gathers */
+    float *rec;                 /* [keys][QB_KEY_RECORD]: each key as qx qy qz qw tx ty tz s
+                                 * (rotation unit and hemisphere-consistent; 0 0 0 and 1 where
+                                 * the clip has no translations or scales): one load a key for
+                                 * the SIMD kernels, not eight gathers */
     float *spl;                 /* [keys][QB_SPLINE_RECORD]: QB_INTERP_SPLINE's segment from
                                  * each key: w1 w2 w3 (rotation vectors), the translation's
                                  * inner control points P1 P2, the scale's S1 S2, zeros */

@@ -104,9 +104,9 @@ qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t tr
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
                        "qb_clip_create: duration 0 and no key after time 0: give the loop period");
 
-    /* one block: key arrays (padded to 16 floats each), the key records, then track arrays */
+    /* one block: key times, records and spline records (padded to 16 keys), then track arrays */
     size_t kp = (keys + 15) / 16 * 16, tp = (track_count + 15) / 16 * 16;
-    size_t nkey_arrays = 5 + (has_t ? 3 : 0) + (has_s ? 1 : 0) + QB_KEY_RECORD + QB_SPLINE_RECORD;
+    size_t nkey_arrays = 1 + QB_KEY_RECORD + QB_SPLINE_RECORD;
     qb_clip *c = calloc(1, sizeof *c);
     float *blk = qb_aligned_alloc((nkey_arrays * kp + 4 * tp) * sizeof(float));
     if (!c || !blk) {
@@ -119,10 +119,6 @@ qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t tr
     c->tracks = track_count, c->keys = keys, c->duration = duration;
     c->has_t = has_t, c->has_s = has_s;
     c->time = p, p += kp;
-    for (int k = 0; k < 4; k++) c->r[k] = p, p += kp;
-    if (has_t)
-        for (int k = 0; k < 3; k++) c->t[k] = p, p += kp;
-    if (has_s) c->s = p, p += kp;
     c->rec = p, p += QB_KEY_RECORD * kp;
     c->spl = p, p += QB_SPLINE_RECORD * kp;
     c->off = p, p += tp;
@@ -147,15 +143,10 @@ qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t tr
             /* pre-flip: each key on the hemisphere of the previous one (as stored) */
             if (k && dot < 0)
                 for (int e = 0; e < 4; e++) u[e] = -u[e];
-            for (int e = 0; e < 4; e++) prev[e] = u[e], c->r[e][o] = (float)u[e];
+            for (int e = 0; e < 4; e++) prev[e] = u[e], QB_KEY(c, o, e) = (float)u[e];
             c->time[o] = d->times[k];
-            if (has_t)
-                for (int e = 0; e < 3; e++) c->t[e][o] = d->translations ? d->translations[3 * k + e] : 0.0f;
-            if (has_s) c->s[o] = d->scales ? d->scales[k] : 1.0f;
-            float *r = c->rec + QB_KEY_RECORD * o;
-            for (int e = 0; e < 4; e++) r[e] = c->r[e][o];
-            for (int e = 0; e < 3; e++) r[4 + e] = has_t ? c->t[e][o] : 0.0f;
-            r[7] = has_s ? c->s[o] : 1.0f;
+            for (int e = 0; e < 3; e++) QB_KEY(c, o, 4 + e) = d->translations ? d->translations[3 * k + e] : 0.0f;
+            QB_KEY(c, o, 7) = d->scales ? d->scales[k] : 1.0f;
         }
         qb_spline_build(c, o - d->key_count, d->key_count - 1);
     }

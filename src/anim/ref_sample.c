@@ -22,6 +22,13 @@ static size_t find_key(const float *time, size_t off, size_t last, float t)
     return lo;
 }
 
+/* component e of keys a0 and a1 interpolated at a, in double, rounded once */
+static float lerp_key(const qb_clip *c, size_t a0, size_t a1, float a, int e)
+{
+    double p0 = QB_KEY(c, a0, e), p1 = QB_KEY(c, a1, e);
+    return (float)(p0 + (double)a * (p1 - p0));
+}
+
 static void sample_ref(const qb_sample_job *j, size_t n)
 {
     const qb_clip *c = j->clip;
@@ -46,7 +53,7 @@ static void sample_ref(const qb_sample_job *j, size_t n)
         }
         if (j->interp == QB_INTERP_SLERP) {
             float q0[4], q1[4], out[4];
-            for (int k = 0; k < 4; k++) q0[k] = c->r[k][a0], q1[k] = c->r[k][a1];
+            for (int k = 0; k < 4; k++) q0[k] = QB_KEY(c, a0, k), q1[k] = QB_KEY(c, a1, k);
             qb_streams s = {{&q0[0], &q0[1], &q0[2], &q0[3], &q1[0], &q1[1], &q1[2], &q1[3], &a},
                             {&out[0], &out[1], &out[2], &out[3]}};
             if (j->accuracy == QB_ACCURACY_FAST) qb_ref_slerp_fast(&s, 1);
@@ -56,18 +63,17 @@ static void sample_ref(const qb_sample_job *j, size_t n)
             /* nlerp: keys are pre-flipped into one hemisphere, so no sign test here */
             double r[4], nn = 0;
             for (int k = 0; k < 4; k++) {
-                r[k] = c->r[k][a0] + (double)a * ((double)c->r[k][a1] - c->r[k][a0]);
+                double p0 = QB_KEY(c, a0, k), p1 = QB_KEY(c, a1, k);
+                r[k] = p0 + (double)a * (p1 - p0);
                 nn += r[k] * r[k];
             }
             double inv = 1.0 / sqrt(nn);
             for (int k = 0; k < 4; k++) j->out_r[k][i] = (float)(r[k] * inv);
         }
+        /* translations and scale (0 0 0 and 1 in the records where the clip has none) */
         if (j->out_t[0])
-            for (int k = 0; k < 3; k++)
-                j->out_t[k][i] = c->has_t ? (float)(c->t[k][a0] + (double)a * ((double)c->t[k][a1] - c->t[k][a0]))
-                                      : 0.0f;
-        if (j->out_s)
-            j->out_s[i] = c->has_s ? (float)(c->s[a0] + (double)a * ((double)c->s[a1] - c->s[a0])) : 1.0f;
+            for (int k = 0; k < 3; k++) j->out_t[k][i] = lerp_key(c, a0, a1, a, 4 + k);
+        if (j->out_s) j->out_s[i] = lerp_key(c, a0, a1, a, 7);
     }
 }
 

@@ -59,7 +59,7 @@ static void dq_log(dq q, double *r)
 
 static dq key_of(const qb_clip *c, size_t o)
 {
-    dq q = {{c->r[0][o], c->r[1][o], c->r[2][o]}, c->r[3][o]};
+    dq q = {{QB_KEY(c, o, 0), QB_KEY(c, o, 1), QB_KEY(c, o, 2)}, QB_KEY(c, o, 3)};
     return q;
 }
 
@@ -76,8 +76,7 @@ static void tangent(const qb_clip *c, size_t o, size_t last, size_t k, int rot, 
             dq_log(dq_mul(dq_conj(key_of(c, a)), key_of(c, b)), s);
             for (int i = 0; i < 3; i++) s[i] /= dt;
         } else {
-            const float *x = e < 3 ? c->t[e] : c->s;
-            s[0] = ((double)x[b] - x[a]) / dt;
+            s[0] = ((double)QB_KEY(c, b, 4 + e) - QB_KEY(c, a, 4 + e)) / dt;
         }
         if (side) dr = dt;
         else dl = dt;
@@ -93,10 +92,8 @@ void qb_spline_build(qb_clip *c, size_t o, size_t last)
         memset(rec, 0, QB_SPLINE_RECORD * sizeof(float));
         double p0[4], p1[4]; /* translation and scale at the segment's ends */
         for (int e = 0; e < 4; e++) {
-            const float *x = e < 3 ? c->t[e] : c->s;
-            int have = e < 3 ? c->has_t : c->has_s;
-            p0[e] = have ? x[o + k] : (e < 3 ? 0.0 : 1.0);
-            p1[e] = have && k < last ? x[o + k + 1] : p0[e];
+            p0[e] = QB_KEY(c, o + k, 4 + e);
+            p1[e] = k < last ? QB_KEY(c, o + k + 1, 4 + e) : p0[e];
         }
         if (k == last) { /* no segment: any u gives the key */
             for (int e = 0; e < 3; e++) rec[9 + e] = rec[12 + e] = (float)p0[e];
@@ -112,12 +109,9 @@ void qb_spline_build(qb_clip *c, size_t o, size_t last)
         for (int i = 0; i < 3; i++)
             rec[i] = (float)w1[i], rec[3 + i] = (float)w2[i], rec[6 + i] = (float)-w3[i];
         for (int e = 0; e < 4; e++) {
-            double m0 = 0, m1 = 0, t3[3];
-            int have = e < 3 ? c->has_t : c->has_s;
-            if (have) {
-                tangent(c, o, last, k, 0, e, t3), m0 = t3[0];
-                tangent(c, o, last, k + 1, 0, e, t3), m1 = t3[0];
-            }
+            double m0, m1, t3[3]; /* 0 where the clip has no such keys: constant records */
+            tangent(c, o, last, k, 0, e, t3), m0 = t3[0];
+            tangent(c, o, last, k + 1, 0, e, t3), m1 = t3[0];
             float *P = e < 3 ? rec + 9 + e : rec + 15;
             P[0] = (float)(p0[e] + dt * m0 / 3.0);
             P[e < 3 ? 3 : 1] = (float)(p1[e] - dt * m1 / 3.0);
@@ -146,6 +140,6 @@ void qb_spline_eval_ref(const qb_clip *c, size_t a0, size_t a1, double u, double
     double B0 = v * v * v, B1 = 3.0 * u * v * v, B2 = 3.0 * u * u * v, B3 = u * u * u;
     if (out_t)
         for (int e = 0; e < 3; e++)
-            out_t[e] = c->has_t ? B0 * c->t[e][a0] + B1 * rec[9 + e] + B2 * rec[12 + e] + B3 * c->t[e][a1] : 0.0;
-    if (out_s) *out_s = c->has_s ? B0 * c->s[a0] + B1 * rec[15] + B2 * rec[16] + B3 * c->s[a1] : 1.0;
+            out_t[e] = B0 * QB_KEY(c, a0, 4 + e) + B1 * rec[9 + e] + B2 * rec[12 + e] + B3 * QB_KEY(c, a1, 4 + e);
+    if (out_s) *out_s = B0 * QB_KEY(c, a0, 7) + B1 * rec[15] + B2 * rec[16] + B3 * QB_KEY(c, a1, 7);
 }

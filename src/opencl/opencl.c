@@ -371,8 +371,8 @@ static qb_status run_chunk(qb_context *ctx, qb_op op, const qb_streams *s, size_
         if (cl->unified) {
             if (owner[k] != k) continue;
             /* not blocking: the maps and unmaps of all outputs queue behind the kernel, and the
-             * one clFinish below waits for them all (each blocking call is a round trip through
-             * the device's threads, ~0.3 ms on PoCL) */
+             * one clFinish below waits for them all (blocking on each, and on the kernel, cost
+             * quat_normalize ~2 ms a call on PoCL at n = 8e6: end-to-end minus kernel time) */
             void *p = clEnqueueMapBuffer(cl->queue, mem[k], CL_FALSE, CL_MAP_READ, 0, bytes[k], 0,
                                          NULL, NULL, &err);
             if (err != CL_SUCCESS) {
