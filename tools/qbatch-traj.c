@@ -2,12 +2,14 @@
  * qbatch-traj: resamples a camera trajectory in the TUM RGB-D format
  *     timestamp tx ty tz qx qy qz qw        (one pose a line, '#' comments, scalar-last)
  * at the timestamps of a second file or at a fixed rate, with slerp (or nlerp) for the
- * rotations and linear interpolation for the positions, and writes the same format.
+ * rotations and linear interpolation for the positions, or qbatch's C1 spline for both, and
+ * writes the same format.
  *
  * Timestamps stay in double (TUM stamps are Unix times: ~1.3e9 s with microseconds, more than
  * a float holds); the segment of each query is found here (a walk for increasing queries, a
  * binary search otherwise), the fraction is computed in double, and the rotations go through
- * qbatch's batch qb_slerp / qb_nlerp on SoA arrays. Errors name the file and line and exit
+ * qbatch's batch qb_slerp / qb_nlerp on SoA arrays (the spline: a one-track clip with float
+ * times relative to the first pose, qb_track_sample). Errors name the file and line and exit
  * with status 2; the output is written to a temporary file renamed into place only on
  * success, so no partial output is ever left behind.
  */
@@ -346,7 +348,8 @@ int main(int argc, char **argv)
 {
     const char *in = NULL, *at = NULL, *outp = NULL, *backend = "auto";
     double rate = 0;
-    int clamp = 0, nlerp = 0, force_progress = -1;
+    int clamp = 0, force_progress = -1;
+    qb_interp interp = QB_INTERP_SLERP;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
 #define ARG() (i + 1 < argc ? argv[++i] : (die("%s needs a value (see --help)", a), (char *)0))
@@ -362,9 +365,9 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) outp = ARG();
         else if (!strcmp(a, "--interp")) {
             const char *v = ARG();
-            if (!strcmp(v, "slerp")) nlerp = 0;
-            else if (!strcmp(v, "nlerp")) nlerp = 1;
-            else if (!strcmp(v, "spline")) nlerp = 2;
+            if (!strcmp(v, "slerp")) interp = QB_INTERP_SLERP;
+            else if (!strcmp(v, "nlerp")) interp = QB_INTERP_NLERP;
+            else if (!strcmp(v, "spline")) interp = QB_INTERP_SPLINE;
             else die("--interp %s: expected slerp, nlerp or spline", v);
         } else if (!strcmp(a, "--clamp")) clamp = 1;
         else if (!strcmp(a, "--backend")) backend = ARG();
@@ -408,7 +411,8 @@ int main(int argc, char **argv)
         for (size_t i = 0; i < nq; i++) qs.t[i] = tr.t[0] + (double)i / rate;
     }
 
-    /* segments and fractions (double), keys into SoA */
+    /* segments and fractions (double), keys into SoA; for the spline, only the clamped query
+     * times (relative to the first pose, in alpha): the clip finds its own segments */
     float *buf = big_alloc(nq * 9 * sizeof(float) + 64);
     double *pos = big_alloc(nq * 3 * sizeof(double) + 8);
     if (!buf || !pos) die("out of memory");
@@ -427,6 +431,10 @@ int main(int argc, char **argv)
                 die("time %.9f is outside the trajectory (internal)", t);
             }
             t = t < t_first ? t_first : t_last;
+        }
+        if (interp == QB_INTERP_SPLINE) {
+            alpha[i] = (float)(t - t_first);
+            continue;
         }
         if (t >= prev) {
             while (k + 1 < tr.n && tr.t[k + 1] <= t) k++;
@@ -458,12 +466,12 @@ int main(int argc, char **argv)
     (void)oq.w;
     qb_const_quat_soa a0 = {q0[0], q0[1], q0[2], q0[3]}, a1 = {q1[0], q1[1], q1[2], q1[3]};
     qb_status st;
-    if (nlerp == 2) {
-        /* the spline: the trajectory as a one-track clip (times and positions relative to the
-         * first pose, float), sampled at the clamped query times; positions from its cubic */
-        float *kt = big_alloc(tr.n * 8 * sizeof(float) + 64), *qt = big_alloc(nq * 4 * sizeof(float) + 16);
-        if (!kt || !qt) die("out of memory");
-        float *kr = kt + tr.n, *kp = kt + 5 * tr.n, *px = qt + nq;
+    if (interp == QB_INTERP_SPLINE) {
+        /* the trajectory as a one-track clip (times and positions relative to the first pose,
+         * float), sampled at the query times; positions from its cubic, into buf's first 3 nq */
+        float *kt = big_alloc(tr.n * 8 * sizeof(float) + 64), *px = buf;
+        if (!kt) die("out of memory");
+        float *kr = kt + tr.n, *kp = kt + 5 * tr.n;
         for (size_t i = 0; i < tr.n; i++) {
             kt[i] = (float)(tr.t[i] - t_first);
             if (i && !(kt[i] > kt[i - 1]))
@@ -472,23 +480,20 @@ int main(int argc, char **argv)
             for (int c = 0; c < 4; c++) kr[4 * i + (size_t)c] = tr.q[c][i];
             for (int c = 0; c < 3; c++) kp[3 * i + (size_t)c] = (float)(tr.pos[3 * i + (size_t)c] - tr.pos[c]);
         }
-        for (size_t i = 0; i < nq; i++) {
-            double t = qs.t[i] < t_first ? t_first : qs.t[i] > t_last ? t_last : qs.t[i];
-            qt[i] = (float)(t - t_first);
-        }
         qb_track_desc d = {tr.n, kt, kr, kp, NULL};
         qb_clip *clip;
         st = qb_clip_create(ctx, &d, 1, 0, &clip);
         if (st == QB_OK) {
             qb_pose_soa po = {oq, {px, px + nq, px + 2 * nq}, NULL};
-            st = qb_track_sample(ctx, clip, 0, qt, nq, (qb_sample_mode){QB_INTERP_SPLINE, QB_WRAP_CLAMP}, po);
+            st = qb_track_sample(ctx, clip, 0, alpha, nq, (qb_sample_mode){QB_INTERP_SPLINE, QB_WRAP_CLAMP}, po);
             qb_clip_destroy(clip);
             for (size_t i = 0; i < nq && st == QB_OK; i++)
                 for (int c = 0; c < 3; c++) pos[3 * i + (size_t)c] = tr.pos[c] + px[(size_t)c * nq + i];
         }
-        free(kt), free(qt);
+        free(kt);
     } else {
-        st = nlerp ? qb_nlerp(ctx, a0, a1, alpha, oq, nq) : qb_slerp(ctx, a0, a1, alpha, oq, nq);
+        st = interp == QB_INTERP_NLERP ? qb_nlerp(ctx, a0, a1, alpha, oq, nq)
+                                       : qb_slerp(ctx, a0, a1, alpha, oq, nq);
     }
     if (st != QB_OK) die("qbatch: %s: %s", qb_status_string(st), qb_context_last_error(ctx));
     qb_context_destroy(ctx);
@@ -502,7 +507,7 @@ int main(int argc, char **argv)
         g_have_tmp = 1;
     }
     fprintf(f, "# timestamp tx ty tz qx qy qz qw (qbatch-traj %s, %s of %s)\n", qb_version_string(),
-            nlerp == 2 ? "spline" : nlerp ? "nlerp" : "slerp", in);
+            interp == QB_INTERP_SPLINE ? "spline" : interp == QB_INTERP_NLERP ? "nlerp" : "slerp", in);
     char *line = malloc(1 << 16);
     size_t used = 0;
     for (size_t i = 0; i < nq; i++) {
