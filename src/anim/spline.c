@@ -87,6 +87,11 @@ static void tangent(const qb_clip *c, size_t o, size_t last, size_t k, int rot, 
 
 void qb_spline_build(qb_clip *c, size_t o, size_t last)
 {
+    /* tangents at the segment's start (rotation, then translation and scale), carried over
+     * from the previous segment's end */
+    double v0[3], m0[4], t3[3];
+    tangent(c, o, last, 0, 1, 0, v0);
+    for (int e = 0; e < 4; e++) tangent(c, o, last, 0, 0, e, t3), m0[e] = t3[0];
     for (size_t k = 0; k <= last; k++) {
         float *rec = c->spl + QB_SPLINE_RECORD * (o + k);
         memset(rec, 0, QB_SPLINE_RECORD * sizeof(float));
@@ -100,22 +105,21 @@ void qb_spline_build(qb_clip *c, size_t o, size_t last)
             rec[15] = rec[16] = (float)p0[3];
             continue;
         }
-        double dt = (double)c->time[o + k + 1] - c->time[o + k], v0[3], v1[3], w1[3], w3[3], w2[3];
-        tangent(c, o, last, k, 1, 0, v0);
+        double dt = (double)c->time[o + k + 1] - c->time[o + k], v1[3], w1[3], w3[3], w2[3];
         tangent(c, o, last, k + 1, 1, 0, v1);
         for (int i = 0; i < 3; i++) w1[i] = dt * v0[i] / 3.0, w3[i] = -dt * v1[i] / 3.0;
         dq c1 = dq_mul(key_of(c, o + k), dq_exp(w1)), c2 = dq_mul(key_of(c, o + k + 1), dq_exp(w3));
         dq_log(dq_mul(dq_conj(c1), c2), w2);
         for (int i = 0; i < 3; i++)
             rec[i] = (float)w1[i], rec[3 + i] = (float)w2[i], rec[6 + i] = (float)-w3[i];
-        for (int e = 0; e < 4; e++) {
-            double m0, m1, t3[3]; /* 0 where the clip has no such keys: constant records */
-            tangent(c, o, last, k, 0, e, t3), m0 = t3[0];
-            tangent(c, o, last, k + 1, 0, e, t3), m1 = t3[0];
+        for (int e = 0; e < 4; e++) { /* tangents 0 where the clip has no such keys */
+            tangent(c, o, last, k + 1, 0, e, t3);
             float *P = e < 3 ? rec + 9 + e : rec + 15;
-            P[0] = (float)(p0[e] + dt * m0 / 3.0);
-            P[e < 3 ? 3 : 1] = (float)(p1[e] - dt * m1 / 3.0);
+            P[0] = (float)(p0[e] + dt * m0[e] / 3.0);
+            P[e < 3 ? 3 : 1] = (float)(p1[e] - dt * t3[0] / 3.0);
+            m0[e] = t3[0];
         }
+        for (int i = 0; i < 3; i++) v0[i] = v1[i];
     }
 }
 
