@@ -141,11 +141,11 @@ static void run_skin(void *p)
 }
 
 /* DRAM-sized batches on all cores with the best CPU backend, against the STREAM roof measured
- * just before: LBS and DQS with 4 influences, positions and normals, SoA. Bytes per vertex as
+ * just before, with the suite's palettes (PJ joints): LBS and DQS with 4 influences, positions and normals, SoA. Bytes per vertex as
  * STREAM counts them: 12 + 12 (position, normal) + 8 (indices) + 16 (weights) read, 24 written. */
-static void skin_dram(int reps)
+static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
 {
-    const size_t NV = 4000000, PJ = 128;
+    const size_t NV = 4000000;
     const qb_backend order[] = {QB_BACKEND_AVX512, QB_BACKEND_AVX2, QB_BACKEND_SSE41, QB_BACKEND_SCALAR};
     qb_backend be = QB_BACKEND_SCALAR;
     for (int i = 0; i < 4; i++)
@@ -158,8 +158,7 @@ static void skin_dram(int reps)
     if (qb_context_create(&o, &ctx) != QB_OK) return;
     float *in = falloc(NV * 14), *out = falloc(NV * 6);
     uint16_t *jx = qb_aligned_alloc(NV * 4 * sizeof(uint16_t));
-    float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
-    if (!in || !out || !jx || !mat || !dq) {
+    if (!in || !out || !jx) {
         printf("\nDRAM row: out of memory\n");
         goto done;
     }
@@ -167,18 +166,6 @@ static void skin_dram(int reps)
         size_t base = (size_t)(uni() * (PJ - 4));
         for (int c = 0; c < 3; c++) in[c * NV + v] = (float)uni(), in[(3 + c) * NV + v] = c == 2 ? 1.0f : 0.0f;
         for (int k = 0; k < 4; k++) jx[4 * v + k] = (uint16_t)(base + (size_t)k), in[6 * NV + 4 * v + k] = 0.25f;
-    }
-    for (size_t j = 0; j < PJ; j++) {
-        float q[4];
-        rquat(q);
-        /* rotation matrix rows and a translation; the unit dual quaternion of the same */
-        float x = q[0], y = q[1], z = q[2], w = q[3], *m = mat + 12 * j;
-        float r[12] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), 0.1f,
-                       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), 0.2f,
-                       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), 0.3f};
-        memcpy(m, r, sizeof r);
-        memcpy(dq + 8 * j, q, sizeof q);
-        memset(dq + 8 * j + 4, 0, 4 * sizeof(float));
     }
     bench_roof roof = {0};
     roof_measure(&roof, 512u << 20, 0.3);
@@ -201,7 +188,7 @@ static void skin_dram(int reps)
                mn, gbps, gb > 0 ? 100.0 * gbps / gb : 0.0);
     }
 done:
-    qb_aligned_free(in), qb_aligned_free(out), qb_aligned_free(jx), qb_aligned_free(mat), qb_aligned_free(dq);
+    qb_aligned_free(in), qb_aligned_free(out), qb_aligned_free(jx);
     qb_context_destroy(ctx);
 }
 
@@ -348,6 +335,6 @@ int bench_skinning_suite(int reps)
         }
         printf(" %6s %8s\n", ozz[r], floor_[r]);
     }
-    skin_dram(reps);
+    skin_dram(reps, mat, dq, PJ);
     return 0;
 }
