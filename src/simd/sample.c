@@ -144,20 +144,19 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
     /* the two keys, each one record load a lane, transposed into lane order (v_blend_records
      * with one weight of 1: exact), instead of gathering each component: a 16-lane gather
      * costs about 14 cycles on Zen 5, and a key has 8 components */
-    float f0[QB_W] __attribute__((aligned(64))), f1[QB_W] __attribute__((aligned(64)));
-    uint32_t ix[2 * QB_W];
-    v_store(f0, i0), v_store(f1, i1);
-    for (size_t l = 0; l < m; l++) ix[2 * l] = (uint32_t)f0[l], ix[2 * l + 1] = (uint32_t)f1[l];
+    uint32_t r0[QB_W], r1[QB_W], rs[QB_W];
+    const unsigned maxk = (unsigned)(c->keys - 1); /* clamped: no index reads outside the records */
+    v_rec_offsets_v(i0, maxk, QB_KEY_RECORD, r0), v_rec_offsets_v(i1, maxk, QB_KEY_RECORD, r1);
     static const float unit = 1.0f;
-    unsigned maxk = (unsigned)(c->keys - 1);
     vf k0[QB_KEY_RECORD], k1[QB_KEY_RECORD];
-    v_blend_records(c->rec, ix, 2, 1, &unit, 0, maxk, 1, QB_KEY_RECORD, QB_KEY_RECORD, m, k0);
-    v_blend_records(c->rec, ix + 1, 2, 1, &unit, 0, maxk, 1, QB_KEY_RECORD, QB_KEY_RECORD, m, k1);
+    v_blend_records(c->rec, r0, 1, &unit, 0, 1, QB_KEY_RECORD, m, k0);
+    v_blend_records(c->rec, r1, 1, &unit, 0, 1, QB_KEY_RECORD, m, k1);
     const vf *q0 = k0, *q1 = k1;
     if (j->interp == QB_INTERP_SPLINE) {
-        vf A[12], B[12];
-        v_blend_records(c->spl, ix, 2, 1, &unit, 0, maxk, 1, 12, QB_SPLINE_RECORD, m, A);
-        v_blend_records(c->spl + 12, ix, 2, 1, &unit, 0, maxk, 1, 12, QB_SPLINE_RECORD, m, B);
+        vf A[12], B[12]; /* i0's segment record */
+        v_rec_offsets_v(i0, maxk, QB_SPLINE_RECORD, rs);
+        v_blend_records(c->spl, rs, 1, &unit, 0, 1, 12, m, A);
+        v_blend_records(c->spl + 12, rs, 1, &unit, 0, 1, 12, m, B);
         spline_block(j, i, m, a, k0, k1, A, B);
         return;
     }

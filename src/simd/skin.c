@@ -1,11 +1,11 @@
 /*
  * SIMD skinning, written once against vec.h and compiled per ISA; lanes are vertices.
  *
- * A block of QB_W vertices blends its palette records lane by lane, straight from the index
- * and weight streams (v_blend_records in the vec layer: each lane's record is summed in
- * registers, indices clamped to the last joint so that no input makes it read outside the
- * palette, then the block is transposed into lane order once), instead of gathering every
- * matrix entry. 1, 2 and 4 influences are specialised (the influence loop is unrolled with a
+ * A block of QB_W vertices blends its palette records lane by lane (v_blend_records in the
+ * vec layer: each lane's record is summed in registers, then the block is transposed into lane
+ * order once) instead of gathering every matrix entry, the records found through a table of
+ * offsets made for a chunk of vertices at a time (v_rec_offsets: indices clamped to the last
+ * joint, so that no input makes it read outside the palette). 1, 2 and 4 influences are specialised (the influence loop is unrolled with a
  * constant count); 3 and 5..8 run the generic loop. SoA attributes (stride 4) use plain
  * vector loads and stores; strided (AoS) attributes use gathers and a scalar scatter.
  *
@@ -47,14 +47,12 @@ QB_INLINE void st_attr(float *p, size_t stride, size_t v, size_t m, vf a)
     for (size_t l = 0; l < m; l++) *(float *)((char *)p + (v + l) * stride) = b[l];
 }
 
-QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
+QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off)
 {
     vf M[12];
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
-    /* indices and weights straight from the vertex streams (strides in elements) */
-    v_blend_records(j->palette, (const uint16_t *)((const char *)j->jidx + v * j->jstride),
-                    j->jstride / sizeof(uint16_t), 0, AT(j->w, v, j->wstride), j->wstride / sizeof(float),
-                    (unsigned)(j->joints - 1), K, 12, j->pal_stride, m, M);
+    /* palette offsets from the chunk's table, weights straight from the vertex stream */
+    v_blend_records(j->palette, off, (size_t)K, AT(j->w, v, j->wstride), j->wstride / sizeof(float), K, 12, m, M);
     vf p[3];
     for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
     for (int r = 0; r < 3; r++) {
@@ -83,18 +81,16 @@ QB_INLINE void rotate3(const vf *q, const vf *p, vf *o)
     o[2] = v_add(v_fma(w, uz, p[2]), v_fms(x, uy, v_mul(y, ux)));
 }
 
-QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
+QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off)
 {
     static const float one = 1.0f;
     vf D[8][8], w[8], b[8];
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
-    const uint16_t *ix = (const uint16_t *)((const char *)j->jidx + v * j->jstride);
     const float *wt = AT(j->w, v, j->wstride);
-    const size_t is = j->jstride / sizeof(uint16_t), wsd = j->wstride / sizeof(float);
+    const size_t wsd = j->wstride / sizeof(float);
     /* each influence's dual quaternion in lane order (a record blend with weight 1), and its
      * weight */
-    for (int k = 0; k < K; k++)
-        v_blend_records(j->palette, ix + k, is, 0, &one, 0, (unsigned)(j->joints - 1), 1, 8, 8, m, D[k]);
+    for (int k = 0; k < K; k++) v_blend_records(j->palette, off + k, (size_t)K, &one, 0, 1, 8, m, D[k]);
     if (K == 4 && wsd == 4) {
         /* four packed weights a vertex: the deinterleaving load of AoS quaternions (a 16-lane
          * gather costs about 14 cycles on Zen 5, four of them ~1 ns a vertex) */
@@ -137,29 +133,39 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K)
     }
 }
 
-#define SKIN_LOOP(block, K)                                                                  \
-    do {                                                                                     \
-        size_t v = v0;                                                                       \
-        for (; v + QB_W <= v1; v += QB_W) block(j, v, QB_W, K);                              \
-        if (v < v1) block(j, v, v1 - v, K);                                                  \
+/* Chunks of SKIN_CHUNK vertices: the palette offsets of a whole chunk first (v_rec_offsets),
+ * then its blocks of QB_W vertices */
+#define SKIN_CHUNK 256
+#define SKIN_LOOP(block, K, rstride)                                                                  \
+    do {                                                                                              \
+        uint32_t off[SKIN_CHUNK * 8];                                                                 \
+        const size_t is = j->jstride / sizeof(uint16_t);                                              \
+        for (size_t c = v0; c < v1; c += SKIN_CHUNK) {                                                \
+            const size_t ce = v1 - c < SKIN_CHUNK ? v1 : c + SKIN_CHUNK;                              \
+            v_rec_offsets((const char *)j->jidx + c * j->jstride, is, 0, (unsigned)(j->joints - 1), K, \
+                          rstride, ce - c, off);                                                      \
+            size_t v = c;                                                                             \
+            for (; v + QB_W <= ce; v += QB_W) block(j, v, QB_W, K, off + (v - c) * (size_t)(K));      \
+            if (v < ce) block(j, v, ce - v, K, off + (v - c) * (size_t)(K));                          \
+        }                                                                                             \
     } while (0)
 
 void QB_FN(anim_skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1)
 {
     switch (j->k) {
-    case 1: SKIN_LOOP(lbs_block, 1); break;
-    case 2: SKIN_LOOP(lbs_block, 2); break;
-    case 4: SKIN_LOOP(lbs_block, 4); break;
-    default: SKIN_LOOP(lbs_block, j->k); break;
+    case 1: SKIN_LOOP(lbs_block, 1, j->pal_stride); break;
+    case 2: SKIN_LOOP(lbs_block, 2, j->pal_stride); break;
+    case 4: SKIN_LOOP(lbs_block, 4, j->pal_stride); break;
+    default: SKIN_LOOP(lbs_block, j->k, j->pal_stride); break;
     }
 }
 
 void QB_FN(anim_skin_dqs)(const qb_skin_job *j, size_t v0, size_t v1)
 {
     switch (j->k) {
-    case 1: SKIN_LOOP(dqs_block, 1); break;
-    case 2: SKIN_LOOP(dqs_block, 2); break;
-    case 4: SKIN_LOOP(dqs_block, 4); break;
-    default: SKIN_LOOP(dqs_block, j->k); break;
+    case 1: SKIN_LOOP(dqs_block, 1, 8); break;
+    case 2: SKIN_LOOP(dqs_block, 2, 8); break;
+    case 4: SKIN_LOOP(dqs_block, 4, 8); break;
+    default: SKIN_LOOP(dqs_block, j->k, 8); break;
     }
 }

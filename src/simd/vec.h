@@ -12,6 +12,8 @@
  *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)
  *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
  *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)
+ *   v_rec_offsets v_rec_offsets_v v_blend_records (per-lane records: skinning palettes and
+ *   clip keys, found by clamped index and summed lane by lane; records.h is their scalar part)
  * To add an ISA: write vec_<isa>.h with these, add a branch below and a line to the ISA
  * list in src/meson.build, a table entry in src/dispatch.c and a backend enum value.
  */

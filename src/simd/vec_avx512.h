@@ -6,6 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "records.h"
+
 #define QB_W 16
 typedef __m512 vf;
 typedef __mmask16 vm;
@@ -178,22 +180,46 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), (__mmask16)((1u << n) - 1u), i, base, 4);
 }
 
-/* index i of a uint16 (skinning streams) or, with idx32, uint32 (clip keys) index array */
-QB_INLINE unsigned qb_rec_index(const void *idx, int idx32, size_t i)
+/*
+ * off[l K + k] = rstride min(idx[l istride + k], maxj), lanes l < n, influences k < K: the
+ * offsets (in floats) of the records v_blend_records sums, clamped so that no index reads
+ * outside the records. Packed indices (istride == K: SoA skinning streams) are one
+ * elementwise map, 16 at a time. The skinning loops fill one table for a chunk of vertices
+ * ahead of its blocks: the scalar zero-extend, compare, cmov and multiply per record that it
+ * replaces are four integer ops, and they bounded the blend loop (LBS 2.8 -> 2.2 ns a vertex).
+ */
+QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
+                             size_t n, uint32_t *off)
 {
-    return idx32 ? ((const uint32_t *)idx)[i] : ((const uint16_t *)idx)[i];
+    if (istride != (size_t)K) {
+        qb_rec_offsets_scalar(idx, istride, idx32, maxj, K, rstride, n, off);
+        return;
+    }
+    const size_t len = n * (size_t)K;
+    const __m512i mx = _mm512_set1_epi32((int)maxj), sc = _mm512_set1_epi32((int)rstride);
+    for (size_t i = 0; i < len; i += 16) {
+        const __mmask16 lm = len - i >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (len - i)) - 1u);
+        __m512i v = idx32 ? _mm512_maskz_loadu_epi32(lm, (const uint32_t *)idx + i)
+                          : _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(lm, (const uint16_t *)idx + i));
+        _mm512_mask_storeu_epi32(off + i, lm, _mm512_mullo_epi32(_mm512_min_epu32(v, mx), sc));
+    }
+}
+
+/* off[l] = rstride min(idx[l], maxj), l < 16, from float indices (exact integers; NaN and
+ * negative lanes clamp to maxj): a block's record offsets (clip keys) */
+QB_INLINE void v_rec_offsets_v(vf idx, unsigned maxj, size_t rstride, uint32_t *off)
+{
+    _mm512_storeu_si512((void *)off, _mm512_mullo_epi32(_mm512_min_epu32(_mm512_cvttps_epi32(idx), _mm512_set1_epi32((int)maxj)), _mm512_set1_epi32((int)rstride)));
 }
 
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
- *     out[e][l] = sum_{k < K} w[l wstride + k] base[rstride min(idx[l istride + k], maxj) + e],
- *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements;
- *                 indices uint16, or uint32 with idx32),
+ *     out[e][l] = sum_{k < K} w[l wstride + k] base[off[l ostride + k] + e],   e < R (8 or 12),
+ * (off from v_rec_offsets, weights straight from the vertex stream, strides in elements),
  * lanes >= m are 0. Each lane's record is blended in one zmm first (a masked load of R
  * floats: nothing past the record is read), then the 16 records are transposed into lane
  * order once (a 16x16 transpose, 4 shuffles a lane), instead of gathering every entry. */
-QB_INLINE void v_blend_records(const float *base, const void *idx, size_t istride, int idx32,
-                               const float *w, size_t wstride, unsigned maxj, int K, int R,
-                               size_t rstride, size_t m, vf *out)
+QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t ostride, const float *w, size_t wstride,
+                               int K, int R, size_t m, vf *out)
 {
     if (R == 8) {
         /* 8-float records (dual quaternions): two lanes a register, lane l in the low half and
@@ -207,8 +233,7 @@ QB_INLINE void v_blend_records(const float *base, const void *idx, size_t istrid
                 if (L >= m) continue;
                 __m256 acc = _mm256_setzero_ps();
                 for (int k = 0; k < K; k++) {
-                    unsigned jx = qb_rec_index(idx, idx32, L * istride + (size_t)k);
-                    const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
+                    const float *p = base + off[L * ostride + (size_t)k];
                     acc = _mm256_fmadd_ps(_mm256_set1_ps(w[L * wstride + (size_t)k]), _mm256_loadu_ps(p), acc);
                 }
                 if (h) hi = acc;
@@ -232,12 +257,11 @@ QB_INLINE void v_blend_records(const float *base, const void *idx, size_t istrid
     }
     __m512 r[16], a[16], b[16];
     const __mmask16 rm = (__mmask16)((1u << R) - 1u);
-    for (int l = 0; l < 16; l++) {
+    _Pragma("GCC unroll 16") for (int l = 0; l < 16; l++) {
         r[l] = _mm512_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
-            unsigned jx = qb_rec_index(idx, idx32, l * istride + (size_t)k);
-            const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
+            const float *p = base + off[(size_t)l * ostride + (size_t)k];
             r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[l * wstride + (size_t)k]), _mm512_maskz_loadu_ps(rm, p), r[l]);
         }
     }

@@ -5,6 +5,8 @@
 #include <smmintrin.h>
 #include <stddef.h>
 #include <stdint.h>
+
+#include "records.h"
 #include <string.h>
 
 #define QB_W 4
@@ -157,30 +159,54 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm_loadu_ps(r);
 }
 
-/* index i of a uint16 (skinning streams) or, with idx32, uint32 (clip keys) index array */
-QB_INLINE unsigned qb_rec_index(const void *idx, int idx32, size_t i)
+/*
+ * off[l K + k] = rstride min(idx[l istride + k], maxj), lanes l < n, influences k < K: the
+ * offsets (in floats) of the records v_blend_records sums, clamped so that no index reads
+ * outside the records. Packed indices (istride == K: SoA skinning streams) are one
+ * elementwise map, 4 at a time. The skinning loops fill one table for a chunk of vertices
+ * ahead of its blocks: the scalar zero-extend, compare, cmov and multiply per record that it
+ * replaces are four integer ops, and they bounded the blend loop (LBS 2.8 -> 2.2 ns a vertex).
+ */
+QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
+                             size_t n, uint32_t *off)
 {
-    return idx32 ? ((const uint32_t *)idx)[i] : ((const uint16_t *)idx)[i];
+    if (istride != (size_t)K) {
+        qb_rec_offsets_scalar(idx, istride, idx32, maxj, K, rstride, n, off);
+        return;
+    }
+    const size_t len = n * (size_t)K;
+    const __m128i mx = _mm_set1_epi32((int)maxj), sc = _mm_set1_epi32((int)rstride);
+    size_t i = 0;
+    for (; i + 4 <= len; i += 4) {
+        __m128i v = idx32 ? _mm_loadu_si128((const __m128i *)((const uint32_t *)idx + i))
+                          : _mm_cvtepu16_epi32(_mm_loadl_epi64((const __m128i *)((const uint16_t *)idx + i)));
+        _mm_storeu_si128((__m128i *)(off + i), _mm_mullo_epi32(_mm_min_epu32(v, mx), sc));
+    }
+    qb_rec_map_scalar(idx, idx32, maxj, rstride, i, len, off);
+}
+
+/* off[l] = rstride min(idx[l], maxj), l < 4, from float indices (exact integers; NaN and
+ * negative lanes clamp to maxj): a block's record offsets (clip keys) */
+QB_INLINE void v_rec_offsets_v(vf idx, unsigned maxj, size_t rstride, uint32_t *off)
+{
+    _mm_storeu_si128((__m128i *)off, _mm_mullo_epi32(_mm_min_epu32(_mm_cvttps_epi32(idx), _mm_set1_epi32((int)maxj)), _mm_set1_epi32((int)rstride)));
 }
 
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
- *     out[e][l] = sum_{k < K} w[l wstride + k] base[rstride min(idx[l istride + k], maxj) + e],
- *                 e < R (R = 8 or 12), read straight from the vertex streams (strides in elements;
- *                 indices uint16, or uint32 with idx32),
+ *     out[e][l] = sum_{k < K} w[l wstride + k] base[off[l ostride + k] + e],   e < R (8 or 12),
+ * (off from v_rec_offsets, weights straight from the vertex stream, strides in elements),
  * lanes >= m are 0. Each lane's record is blended in registers first (quads of 4 floats), and
  * transposed into lane order once, instead of gathering every entry. Reads base[off + e],
  * e < R, only. */
-QB_INLINE void v_blend_records(const float *base, const void *idx, size_t istride, int idx32,
-                               const float *w, size_t wstride, unsigned maxj, int K, int R,
-                               size_t rstride, size_t m, vf *out)
+QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t ostride, const float *w, size_t wstride,
+                               int K, int R, size_t m, vf *out)
 {
     __m128 acc[4][3];
     for (int l = 0; l < 4; l++) {
         for (int q = 0; q < R / 4; q++) acc[l][q] = _mm_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
-            unsigned jx = qb_rec_index(idx, idx32, l * istride + (size_t)k);
-            const float *p = base + (size_t)(jx > maxj ? maxj : jx) * rstride;
+            const float *p = base + off[(size_t)l * ostride + (size_t)k];
             __m128 wk = _mm_set1_ps(w[l * wstride + (size_t)k]);
             for (int q = 0; q < R / 4; q++) acc[l][q] = _mm_add_ps(acc[l][q], _mm_mul_ps(wk, _mm_loadu_ps(p + 4 * q)));
         }
