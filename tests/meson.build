@@ -74,7 +74,12 @@ endif
 # every (operation, backend) against a long-double oracle, tails, misaligned and guarded arrays,
 # validation messages and the bent two-bone tube; backends missing here skip
 test_anim = executable('test_anim', 'test_anim.c', dependencies : [qbt_dep, cmocka_dep, m_dep])
-test('anim', test_anim, env : test_env, timeout : 120)
+test('anim', test_anim, env : test_env, timeout : 300)
+if have_opencl
+  # the OpenCL skinning tests again, on the discrete-device path (staged copies)
+  test('anim-opencl-copy-path', test_anim, args : ['*opencl'],
+    env : cl_test_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 300)
+endif
 
 # qbatch-bench's command line: options, formats (JSON against Google Benchmark's schema), the
 # --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).

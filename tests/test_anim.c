@@ -1192,9 +1192,11 @@ static void test_spline_c1(void **state)
     qb_context_destroy(ctx);
 }
 
-int main(void)
+/* argv[1], optional: a cmocka test-name filter (meson's anim-opencl-copy-path runs "*opencl") */
+int main(int argc, char **argv)
 {
     (void)backends;
+    if (argc > 1) cmocka_set_test_filter(argv[1]);
     const struct CMUnitTest tests[] = {
         PER_BACKEND("sample_clip", test_sample_clip),
         PER_BACKEND("track_sample", test_track_sample),
@@ -1207,9 +1209,12 @@ int main(void)
         PER_BACKEND("threads", test_threads),
         PER_BACKEND("tube", test_tube),
         PER_BACKEND("guard", test_guard),
-        /* OPENCL runs the best CPU kernels for now (a documented limitation); skips without OpenCL */
+        /* OPENCL: skinning on the device (kernels/skin.cl), guard pages around the zero-copy
+         * buffers included; sampling and local to model run the best CPU kernels (documented).
+         * Skips without OpenCL. */
         {"tube/opencl", test_tube, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"skin/opencl", test_skin, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"guard/opencl", test_guard, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         cmocka_unit_test(test_validation),
     };
     return cmocka_run_group_tests_name("anim", tests, NULL, NULL);

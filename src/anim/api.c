@@ -11,6 +11,7 @@
 #include "../context.h"
 #include "anim.h"
 #include "palette.h"
+#include "../opencl/opencl.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -644,9 +645,10 @@ qb_status qb_skin_lbs(qb_context *ctx, const float *palette, size_t joint_count,
         }
         j.palette = padded, j.pal_stride = 16;
     }
-    run_skin(ctx, anim_table(ctx)->skin_lbs, &j, desc->vertex_count);
+    if (ctx->backend == QB_BACKEND_OPENCL) st = qb_opencl_skin(ctx, 0, &j, desc->vertex_count);
+    else run_skin(ctx, anim_table(ctx)->skin_lbs, &j, desc->vertex_count);
     qb_aligned_free(padded);
-    return QB_OK;
+    return st;
 }
 
 qb_status qb_skin_dqs(qb_context *ctx, const float *palette, size_t joint_count, const qb_skin_desc *desc)
@@ -656,6 +658,7 @@ qb_status qb_skin_dqs(qb_context *ctx, const float *palette, size_t joint_count,
     qb_status st = check_skin(ctx, "qb_skin_dqs", palette, joint_count, desc, &j);
     if (st != QB_OK || desc->vertex_count == 0) return st;
     j.pal_stride = 8;
+    if (ctx->backend == QB_BACKEND_OPENCL) return qb_opencl_skin(ctx, 1, &j, desc->vertex_count);
     run_skin(ctx, anim_table(ctx)->skin_dqs, &j, desc->vertex_count);
     return QB_OK;
 }

@@ -97,30 +97,33 @@ static size_t default_local(const qb_cl_dev *d, int width)
     return width >= 4 ? 64 : 128;
 }
 
-static qb_status build_program(qb_context *ctx, struct qb_opencl *cl, int cr_div)
+/* Builds one program from an embedded source for `width` elements a work-item. The test hook
+ * QBATCH_OPENCL_EXTRA_SOURCE (docs/opencl.md) is appended to the operations' program only. */
+static qb_status build_program(qb_context *ctx, struct qb_opencl *cl, int cr_div, const char *src, size_t len,
+                               int width, int extra_ok, cl_program *out)
 {
-    const char *extra = getenv("QBATCH_OPENCL_EXTRA_SOURCE"); /* test/debug hook, docs/opencl.md */
+    const char *extra = extra_ok ? getenv("QBATCH_OPENCL_EXTRA_SOURCE") : NULL;
     static const char extra_line[] = "\n#line 1 \"QBATCH_OPENCL_EXTRA_SOURCE\"\n";
-    const char *srcs[3] = {qb_opencl_kernel_source, extra_line, extra ? extra : ""};
-    size_t lens[3] = {qb_opencl_kernel_source_len, sizeof extra_line - 1, extra ? strlen(extra) : 0};
+    const char *srcs[3] = {src, extra_line, extra ? extra : ""};
+    size_t lens[3] = {len, sizeof extra_line - 1, extra ? strlen(extra) : 0};
     cl_int err;
-    cl->program = clCreateProgramWithSource(cl->context, extra && *extra ? 3 : 1, srcs, lens, &err);
+    *out = clCreateProgramWithSource(cl->context, extra && *extra ? 3 : 1, srcs, lens, &err);
     if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clCreateProgramWithSource", err, NULL);
     char options[256];
-    snprintf(options, sizeof options, "-cl-std=CL1.2 -DQB_W=%d%s", cl->width,
+    snprintf(options, sizeof options, "-cl-std=CL1.2 -DQB_W=%d%s", width,
              cr_div ? " -DQB_CR_DIV -cl-fp32-correctly-rounded-divide-sqrt" : "");
-    err = clBuildProgram(cl->program, 1, &cl->dev.device, options, NULL, NULL);
+    err = clBuildProgram(*out, 1, &cl->dev.device, options, NULL, NULL);
     if (err == CL_SUCCESS) return QB_OK;
     char log[700] = "(no build log)";
     size_t got = 0;
-    if (clGetProgramBuildInfo(cl->program, cl->dev.device, CL_PROGRAM_BUILD_LOG, sizeof log - 1,
-                              log, &got) != CL_SUCCESS) {
+    if (clGetProgramBuildInfo(*out, cl->dev.device, CL_PROGRAM_BUILD_LOG, sizeof log - 1, log, &got) !=
+        CL_SUCCESS) {
         /* the log is longer than our buffer: fetch it whole and keep its start */
         size_t need = 0;
-        clGetProgramBuildInfo(cl->program, cl->dev.device, CL_PROGRAM_BUILD_LOG, 0, NULL, &need);
+        clGetProgramBuildInfo(*out, cl->dev.device, CL_PROGRAM_BUILD_LOG, 0, NULL, &need);
         char *full = need ? malloc(need + 1) : NULL;
-        if (full && clGetProgramBuildInfo(cl->program, cl->dev.device, CL_PROGRAM_BUILD_LOG, need,
-                                          full, NULL) == CL_SUCCESS) {
+        if (full && clGetProgramBuildInfo(*out, cl->dev.device, CL_PROGRAM_BUILD_LOG, need, full, NULL) ==
+                        CL_SUCCESS) {
             full[need] = 0;
             snprintf(log, sizeof log, "%s", full);
         }
@@ -182,7 +185,13 @@ qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts)
 
     int pocl = qb_cl_is_pocl(cl->dev.platform);
     long cache_before = pocl ? pocl_cache_entries() : -1;
-    if ((st = build_program(ctx, cl, cr_div)) != QB_OK) return st;
+    if ((st = build_program(ctx, cl, cr_div, qb_opencl_kernel_source, qb_opencl_kernel_source_len, cl->width, 1,
+                            &cl->program)) != QB_OK)
+        return st;
+    /* the animation program: one vertex a work-item (src/opencl/skin.c) */
+    if ((st = build_program(ctx, cl, cr_div, qb_opencl_anim_source, qb_opencl_anim_source_len, 1, 0,
+                            &cl->anim_program)) != QB_OK)
+        return st;
 
     int wg = env_int("QBATCH_OPENCL_WG", 1, 4096, (int)default_local(&cl->dev, cl->width));
     if (wg < 0)
@@ -209,6 +218,7 @@ qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts)
             if ((st = launch(ctx, (qb_op)op, none, none + QB_MAX_IN, 0, warm_items[w], &kt, NULL)) != QB_OK)
                 return st;
         }
+    if ((st = qb_cl_skin_setup(ctx)) != QB_OK) return st;
     cl->build_seconds = qb_cl_now() - t0;
     long cache_after = pocl ? pocl_cache_entries() : -1;
     cl->build_cached = pocl && cache_before >= 0 && cache_after == cache_before;
@@ -224,7 +234,10 @@ void qb_opencl_destroy(qb_context *ctx)
         if (cl->pool[k]) clReleaseMemObject(cl->pool[k]);
     for (int op = 0; op < QB_OP_COUNT; op++)
         if (cl->kernel[op]) clReleaseKernel(cl->kernel[op]);
+    for (int k = 0; k < 2; k++)
+        if (cl->skin_kernel[k]) clReleaseKernel(cl->skin_kernel[k]);
     if (cl->program) clReleaseProgram(cl->program);
+    if (cl->anim_program) clReleaseProgram(cl->anim_program);
     if (cl->queue) clReleaseCommandQueue(cl->queue);
     if (cl->context) clReleaseContext(cl->context);
     if (cl->lock_ready) pthread_mutex_destroy(&cl->lock);
@@ -277,8 +290,7 @@ static qb_status launch(qb_context *ctx, qb_op op, cl_mem const *in, cl_mem cons
     return launch_done(ctx, op, ev, kernel_seconds);
 }
 
-/* waits for a launched kernel, reports its execution status and time, releases its event */
-static qb_status launch_done(qb_context *ctx, qb_op op, cl_event ev, double *kernel_seconds)
+qb_status qb_cl_wait_event(qb_context *ctx, cl_event ev, const char *what, double *kernel_seconds)
 {
     cl_int err = clWaitForEvents(1, &ev);
     cl_int status = CL_COMPLETE;
@@ -291,13 +303,17 @@ static qb_status launch_done(qb_context *ctx, qb_op op, cl_event ev, double *ker
         clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof b, &b, NULL) == CL_SUCCESS && b >= a)
         *kernel_seconds = 1e-9 * (double)(b - a);
     clReleaseEvent(ev);
-    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clWaitForEvents", err, kernel_names[op][ctx->accuracy]);
-    if (status < 0) return qb_cl_fail(ctx, "kernel execution", status, kernel_names[op][ctx->accuracy]);
+    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clWaitForEvents", err, what);
+    if (status < 0) return qb_cl_fail(ctx, "kernel execution", status, what);
     return QB_OK;
 }
 
-/* a staging buffer of at least `bytes` in pool slot k (discrete devices) */
-static qb_status pool_get(qb_context *ctx, int k, size_t bytes, cl_mem *out)
+static qb_status launch_done(qb_context *ctx, qb_op op, cl_event ev, double *kernel_seconds)
+{
+    return qb_cl_wait_event(ctx, ev, kernel_names[op][ctx->accuracy], kernel_seconds);
+}
+
+qb_status qb_cl_pool_get(qb_context *ctx, int k, size_t bytes, cl_mem *out)
 {
     struct qb_opencl *cl = ctx->cl;
     if (cl->pool[k] && cl->pool_bytes[k] >= bytes) {
@@ -354,7 +370,7 @@ static qb_status run_chunk(qb_context *ctx, qb_op op, const qb_streams *s, size_
     } else {
         for (int k = 0; k < NS && st == QB_OK; k++) {
             if (!ptr[k] || owner[k] != k) continue;
-            st = pool_get(ctx, k, bytes[k], &mem[k]);
+            st = qb_cl_pool_get(ctx, k, bytes[k], &mem[k]);
             if (st == QB_OK && k < QB_MAX_IN) {
                 err = clEnqueueWriteBuffer(cl->queue, mem[k], CL_FALSE, 0, bytes[k], ptr[k], 0, NULL, NULL);
                 if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clEnqueueWriteBuffer", err, d->in_names[k]);

@@ -2,6 +2,7 @@
 #ifndef QBATCH_OPENCL_H
 #define QBATCH_OPENCL_H
 
+#include "../anim/anim.h"
 #include "../context.h"
 
 /* Non-zero when a usable OpenCL device exists (the probe runs once). */
@@ -11,5 +12,8 @@ qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts);
 void qb_opencl_destroy(qb_context *ctx);
 /* Runs op on host arrays. */
 qb_status qb_opencl_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n);
+
+/* Skinning (the API's checked job) on n vertices: LBS, or DQS with dqs. */
+qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t n);
 
 #endif /* QBATCH_OPENCL_H */

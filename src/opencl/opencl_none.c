@@ -19,6 +19,12 @@ qb_status qb_opencl_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n
     return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
 }
 
+qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t n)
+{
+    (void)dqs, (void)j, (void)n;
+    return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
+}
+
 int qb_opencl_device_count(void) { return 0; }
 
 qb_status qb_opencl_device_info(int index, qb_opencl_device_desc *out)

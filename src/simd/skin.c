@@ -5,20 +5,18 @@
  * vec layer: each lane's record is summed in registers, then the block is transposed into lane
  * order once) instead of gathering every matrix entry, the records found through a table of
  * offsets made for a chunk of vertices at a time (v_rec_offsets: indices clamped to the last
- * joint, so that no input makes it read outside the palette). 1, 2 and 4 influences are specialised (the influence loop is unrolled with a
- * constant count); 3 and 5..8 run the generic loop. SoA attributes (stride 4) use plain
+ * joint, so that no input makes it read outside the palette). 1, 2 and 4 influences are
+ * specialised (the influence loop is unrolled with a constant count); 3 and 5..8 run the
+ * generic loop. SoA attributes (stride 4) use plain
  * vector loads and stores; strided (AoS) attributes use gathers and a scalar scatter.
  *
- * LBS: M = sum_k w_k P[j_k] (3x4 rows), p' = M (p, 1), n' = M (n, 0).
- * DQS (Kavan, Collins, Zara, O'Sullivan 2007; 2008): b = sum_k s_k w_k D[j_k], s_k the sign of
- * dot(real_k, real_best), best the largest-weight influence (first on ties); with
- * c = b / |b_real| = (r, d), r = (v, w), d = (dv, dw):
- *     p' = R(r) p + 2 (w dv - dw v + v x dv),   n' = R(r) n.
+ * The maths (src/simd/skin.h) is shared with the OpenCL animation kernels.
  */
 #include <stdint.h>
 #include <string.h>
 
 #include "../anim/anim.h"
+#include "skin.h"
 #include "vec.h"
 
 #define AT(p, v, stride) ((const float *)((const char *)(p) + (v) * (stride)))
@@ -53,38 +51,21 @@ QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
     /* palette offsets from the chunk's table, weights straight from the vertex stream */
     v_blend_records(j->palette, off, (size_t)K, AT(j->w, v, j->wstride), j->wstride / sizeof(float), K, 12, m, M);
-    vf p[3];
+    vf p[3], o[3];
     for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
-    for (int r = 0; r < 3; r++) {
-        vf o = v_fma(M[4 * r], p[0], v_fma(M[4 * r + 1], p[1], v_fma(M[4 * r + 2], p[2], M[4 * r + 3])));
-        st_attr(j->op[r], j->opstride, v, m, o);
-    }
+    skin_lbs_apply(M, p, 1, o);
+    for (int r = 0; r < 3; r++) st_attr(j->op[r], j->opstride, v, m, o[r]);
     if (j->nrm[0]) {
-        vf n[3];
-        for (int c = 0; c < 3; c++) n[c] = ld_attr(j->nrm[c], j->nstride, v, m);
-        for (int r = 0; r < 3; r++) {
-            vf o = v_fma(M[4 * r], n[0], v_fma(M[4 * r + 1], n[1], v_mul(M[4 * r + 2], n[2])));
-            st_attr(j->on[r], j->onstride, v, m, o);
-        }
+        for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
+        skin_lbs_apply(M, p, 0, o);
+        for (int r = 0; r < 3; r++) st_attr(j->on[r], j->onstride, v, m, o[r]);
     }
-}
-
-/* R(q) p = p + w u + q_v x u, u = 2 q_v x p */
-QB_INLINE void rotate3(const vf *q, const vf *p, vf *o)
-{
-    vf x = q[0], y = q[1], z = q[2], w = q[3];
-    vf ux = v_fms(y, p[2], v_mul(z, p[1])), uy = v_fms(z, p[0], v_mul(x, p[2]));
-    vf uz = v_fms(x, p[1], v_mul(y, p[0]));
-    ux = v_add(ux, ux), uy = v_add(uy, uy), uz = v_add(uz, uz);
-    o[0] = v_add(v_fma(w, ux, p[0]), v_fms(y, uz, v_mul(z, uy)));
-    o[1] = v_add(v_fma(w, uy, p[1]), v_fms(z, ux, v_mul(x, uz)));
-    o[2] = v_add(v_fma(w, uz, p[2]), v_fms(x, uy, v_mul(y, ux)));
 }
 
 QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off)
 {
     static const float one = 1.0f;
-    vf D[8][8], w[8], b[8];
+    vf D[8][8], w[8];
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
     const float *wt = AT(j->w, v, j->wstride);
     const size_t wsd = j->wstride / sizeof(float);
@@ -98,10 +79,8 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     } else {
         for (int k = 0; k < K; k++) w[k] = v_gather_n(wt + k, v_mul(v_load(qb_iota), v_set1((float)wsd)), m);
     }
-    /* Antipodality (Kavan et al. 2007, section 4.2): w_k takes the sign of
-     * dot(real_k, real_best), best the largest-weight influence (strict >: the first wins
-     * ties, as in the reference) */
-    vf B[4], bw = w[0];
+    /* best: the largest-weight influence (strict >: the first wins ties, as in the reference) */
+    vf B[4], bw = w[0], b[8], r[4], tr[3];
     for (int e = 0; e < 4; e++) B[e] = D[0][e];
     for (int k = 1; k < K; k++) {
         vm gt = v_gt(w[k], bw);
@@ -109,26 +88,15 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
         for (int e = 0; e < 4; e++) B[e] = v_sel(gt, D[k][e], B[e]);
     }
     for (int e = 0; e < 8; e++) b[e] = v_set1(0.0f);
-    for (int k = 0; k < K; k++) {
-        vf d = v_add(v_fma(D[k][0], B[0], v_mul(D[k][1], B[1])), v_fma(D[k][2], B[2], v_mul(D[k][3], B[3])));
-        vf sw = v_xor(w[k], v_sel(v_lt(d, v_set1(0.0f)), v_signmask(), v_set1(0.0f)));
-        for (int e = 0; e < 8; e++) b[e] = v_fma(sw, D[k][e], b[e]);
-    }
-    vf inv = v_rsqrt(v_dot4(b, b));
-    vf r[4], dq[4];
-    for (int e = 0; e < 4; e++) r[e] = v_mul(b[e], inv), dq[e] = v_mul(b[4 + e], inv);
-    vf two = v_set1(2.0f);
-    vf tr[3];
-    tr[0] = v_mul(two, v_add(v_fms(r[3], dq[0], v_mul(dq[3], r[0])), v_fms(r[1], dq[2], v_mul(r[2], dq[1]))));
-    tr[1] = v_mul(two, v_add(v_fms(r[3], dq[1], v_mul(dq[3], r[1])), v_fms(r[2], dq[0], v_mul(r[0], dq[2]))));
-    tr[2] = v_mul(two, v_add(v_fms(r[3], dq[2], v_mul(dq[3], r[2])), v_fms(r[0], dq[1], v_mul(r[1], dq[0]))));
+    for (int k = 0; k < K; k++) skin_dqs_add(D[k], w[k], B, b);
+    skin_dqs_finish(b, r, tr);
     vf p[3], o[3];
     for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
-    rotate3(r, p, o);
+    skin_rotate(r, p, o);
     for (int c = 0; c < 3; c++) st_attr(j->op[c], j->opstride, v, m, v_add(o[c], tr[c]));
     if (j->nrm[0]) {
         for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
-        rotate3(r, p, o);
+        skin_rotate(r, p, o);
         for (int c = 0; c < 3; c++) st_attr(j->on[c], j->onstride, v, m, o[c]);
     }
 }
