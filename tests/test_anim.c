@@ -884,6 +884,47 @@ static void test_tube(void **state)
     qb_context_destroy(ctx);
 }
 
+/* Batches beyond the caches take other stores (software prefetch from 65,536 vertices,
+ * streaming stores of aligned SoA outputs from 2^20): the same bits as small calls over the
+ * same vertices, and the oracle's values on a sample of them */
+static void test_skin_big(void **state)
+{
+    qb_backend b = (qb_backend)(intptr_t)*state;
+    if (!qb_backend_available(b)) skip();
+    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
+    uint64_t s = 99;
+    float mat[12 * SK_JOINTS], dq[8 * SK_JOINTS];
+    random_palettes(&s, mat, dq);
+    const size_t N = ((size_t)1 << 20) + 37, PIECE = 4093;
+    skin_data d;
+    make_skin(&s, &d, N, 4);
+    float *o[6], *t[6];
+    for (int c = 0; c < 6; c++) o[c] = qb_aligned_alloc(N * sizeof(float)), t[c] = qb_aligned_alloc(PIECE * sizeof(float));
+    for (int dqs = 0; dqs < 2; dqs++) {
+        const float *pal = dqs ? dq : mat;
+        qb_skin_desc sd = skin_desc(&d, 0, N, 0, 1, o, NULL);
+        assert_int_equal(dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &sd) : qb_skin_lbs(ctx, pal, SK_JOINTS, &sd), QB_OK);
+        for (size_t from = 0; from < N; from += 97 * PIECE) {
+            size_t n = N - from < PIECE ? N - from : PIECE;
+            qb_skin_desc td = skin_desc(&d, from, n, 0, 1, t, NULL);
+            assert_int_equal(dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &td) : qb_skin_lbs(ctx, pal, SK_JOINTS, &td), QB_OK);
+            for (int c = 0; c < 6; c++)
+                if (!same_bits(o[c] + from, t[c], n))
+                    fail_msg("%s: the batch of %zu differs from a call of %zu at vertex %zu, component %d",
+                             dqs ? "dqs" : "lbs", N, n, from, c);
+            long double ref[6];
+            float p[3] = {d.px[from], d.py[from], d.pz[from]}, nr[3] = {d.nx[from], d.ny[from], d.nz[from]};
+            oracle_skin(dqs, pal, d.jx + from * 4, d.wt + from * 4, 4, p, nr, ref);
+            for (int c = 0; c < 6; c++)
+                if (!(fabsl(o[c][from] - ref[c]) <= 3e-6L * (1 + fabsl(ref[c]))))
+                    fail_msg("%s vertex %zu comp %d: %.9g vs %.9Lg", dqs ? "dqs" : "lbs", from, c, (double)o[c][from], ref[c]);
+        }
+    }
+    for (int c = 0; c < 6; c++) qb_aligned_free(o[c]), qb_aligned_free(t[c]);
+    free_skin(&d);
+    qb_context_destroy(ctx);
+}
+
 /* ---- guard pages ------------------------------------------------------------------------- */
 
 typedef struct {
@@ -1206,6 +1247,7 @@ int main(int argc, char **argv)
         PER_BACKEND("spline_c1", test_spline_c1),
         PER_BACKEND("local_to_model", test_l2m),
         PER_BACKEND("skin", test_skin),
+        PER_BACKEND("skin_big", test_skin_big),
         PER_BACKEND("threads", test_threads),
         PER_BACKEND("tube", test_tube),
         PER_BACKEND("guard", test_guard),
@@ -1215,6 +1257,7 @@ int main(int argc, char **argv)
         {"tube/opencl", test_tube, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"skin/opencl", test_skin, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"guard/opencl", test_guard, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"skin_big/opencl", test_skin_big, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         cmocka_unit_test(test_validation),
     };
     return cmocka_run_group_tests_name("anim", tests, NULL, NULL);

@@ -107,6 +107,8 @@ typedef struct {
     size_t opstride;
     float *on[3];
     size_t onstride;
+    int prefetch; /* software prefetch ahead of the streams (batches far beyond the caches) */
+    int stream;   /* non-temporal stores of the outputs (SoA, 64-byte aligned, beyond the caches) */
 } qb_skin_job;
 
 typedef struct {

@@ -19,6 +19,10 @@
 
 /* below this many vertices (instances) per thread a parallel region costs more than it saves */
 #define QB_ANIM_PAR_MIN 4096
+/* from this many vertices on, skinning prefetches its streams in software */
+#define QB_SKIN_PREFETCH_MIN 65536
+/* from this many vertices on, aligned SoA outputs take streaming stores (24 MB of outputs) */
+#define QB_SKIN_STREAM_MIN (1u << 20)
 
 /*
  * The table of the context's backend. QB_BACKEND_OPENCL has no animation kernels yet and runs
@@ -598,6 +602,20 @@ static qb_status check_skin(qb_context *ctx, const char *fn, const float *palett
                        .pstride = d->positions.stride,
                        .op = {d->out_positions.x, d->out_positions.y, d->out_positions.z},
                        .opstride = d->out_positions.stride};
+    /* batches of several MB stream from DRAM, where the hardware prefetchers alone left a
+     * thread at ~17 GB/s with its dozen streams (docs/skinning.md) */
+    j->prefetch = n >= QB_SKIN_PREFETCH_MIN;
+    /* outputs of more than QB_SKIN_STREAM_MIN vertices cannot stay in cache: streaming stores
+     * spare their read for ownership (a third of the write traffic), where every output is
+     * an aligned SoA stream; a block's stores then land 64-byte aligned */
+    int aligned = d->out_positions.stride == 4;
+    for (int c = 0; c < 3; c++) aligned &= ((uintptr_t)out3[c] & 63) == 0;
+    if (has_n) {
+        const void *on3[] = {d->out_normals.x, d->out_normals.y, d->out_normals.z};
+        aligned &= d->out_normals.stride == 4;
+        for (int c = 0; c < 3; c++) aligned &= ((uintptr_t)on3[c] & 63) == 0;
+    }
+    j->stream = aligned && n >= QB_SKIN_STREAM_MIN;
     if (has_n) {
         j->nrm[0] = d->normals.x, j->nrm[1] = d->normals.y, j->nrm[2] = d->normals.z;
         j->nstride = d->normals.stride;

@@ -33,10 +33,11 @@ QB_INLINE vf ld_attr(const float *p, size_t stride, size_t v, size_t m)
     return v_gather_n(AT(p, v, stride), v_mul(v_load(qb_iota), v_set1((float)(stride / sizeof(float)))), m);
 }
 
-QB_INLINE void st_attr(float *p, size_t stride, size_t v, size_t m, vf a)
+QB_INLINE void st_attr(float *p, size_t stride, size_t v, size_t m, vf a, int nt)
 {
     if (stride == sizeof(float)) {
-        if (m == QB_W) v_store(p + v, a);
+        if (m == QB_W && nt) v_stream(p + v, a); /* the API checked the alignment */
+        else if (m == QB_W) v_store(p + v, a);
         else v_store_n(p + v, a, m);
         return;
     }
@@ -45,20 +46,39 @@ QB_INLINE void st_attr(float *p, size_t stride, size_t v, size_t m, vf a)
     for (size_t l = 0; l < m; l++) *(float *)((char *)p + (v + l) * stride) = b[l];
 }
 
+/* Software prefetch of the streams SKIN_AHEAD vertices ahead of block v (every line of that
+ * block's span in each stream; a prefetch never faults, past the end included) */
+#define SKIN_AHEAD 512
+QB_INLINE void pf_span(const void *p, size_t stride, size_t v)
+{
+    const char *a = (const char *)p + (v + SKIN_AHEAD) * stride;
+    for (size_t o = 0; o < QB_W * stride; o += 64) __builtin_prefetch(a + o, 0, 3);
+}
+QB_INLINE void skin_prefetch(const qb_skin_job *j, size_t v)
+{
+    pf_span(j->jidx, j->jstride, v);
+    pf_span(j->w, j->wstride, v);
+    for (int c = 0; c < 3; c++) {
+        pf_span(j->p[c], j->pstride, v);
+        if (j->nrm[0]) pf_span(j->nrm[c], j->nstride, v);
+    }
+}
+
 QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off)
 {
     vf M[12];
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
+    if (j->prefetch) skin_prefetch(j, v);
     /* palette offsets from the chunk's table, weights straight from the vertex stream */
     v_blend_records(j->palette, off, (size_t)K, AT(j->w, v, j->wstride), j->wstride / sizeof(float), K, 12, m, M);
     vf p[3], o[3];
     for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
     skin_lbs_apply(M, p, 1, o);
-    for (int r = 0; r < 3; r++) st_attr(j->op[r], j->opstride, v, m, o[r]);
+    for (int r = 0; r < 3; r++) st_attr(j->op[r], j->opstride, v, m, o[r], j->stream);
     if (j->nrm[0]) {
         for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
         skin_lbs_apply(M, p, 0, o);
-        for (int r = 0; r < 3; r++) st_attr(j->on[r], j->onstride, v, m, o[r]);
+        for (int r = 0; r < 3; r++) st_attr(j->on[r], j->onstride, v, m, o[r], j->stream);
     }
 }
 
@@ -67,6 +87,7 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     static const float one = 1.0f;
     vf D[8][8], w[8];
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
+    if (j->prefetch) skin_prefetch(j, v);
     const float *wt = AT(j->w, v, j->wstride);
     const size_t wsd = j->wstride / sizeof(float);
     /* each influence's dual quaternion in lane order (a record blend with weight 1), and its
@@ -93,11 +114,11 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     vf p[3], o[3];
     for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
     skin_rotate(r, p, o);
-    for (int c = 0; c < 3; c++) st_attr(j->op[c], j->opstride, v, m, v_add(o[c], tr[c]));
+    for (int c = 0; c < 3; c++) st_attr(j->op[c], j->opstride, v, m, v_add(o[c], tr[c]), j->stream);
     if (j->nrm[0]) {
         for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
         skin_rotate(r, p, o);
-        for (int c = 0; c < 3; c++) st_attr(j->on[c], j->onstride, v, m, o[c]);
+        for (int c = 0; c < 3; c++) st_attr(j->on[c], j->onstride, v, m, o[c], j->stream);
     }
 }
 
@@ -116,6 +137,7 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
             for (; v + QB_W <= ce; v += QB_W) block(j, v, QB_W, K, off + (v - c) * (size_t)(K));      \
             if (v < ce) block(j, v, ce - v, K, off + (v - c) * (size_t)(K));                          \
         }                                                                                             \
+        if (j->stream) v_sfence();                                                                    \
     } while (0)
 
 void QB_FN(anim_skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1)
