@@ -199,6 +199,60 @@ typedef struct {
     float w[4];
 } vertex; /* 48 bytes */
 
+typedef struct {
+    size_t nv;
+    float *px, *py, *pz, *nx, *ny, *nz, *ox, *oy, *oz, *onx, *ony, *onz;
+    uint16_t *jx;
+    float *wt;
+    vertex *va, *vo;
+} skin_bufs;
+
+/* the job of skinning row r (6..10 of the table): LBS positions, LBS + normals, LBS AoS,
+ * DQS, DQS AoS */
+static skin_arg skin_row(qb_context *ctx, int r, const skin_bufs *B, const float *mat, const float *dq, size_t PJ)
+{
+    int aos = r == 8 || r == 10, normals = r != 6, dqs = r >= 9;
+    skin_arg a = {ctx, dqs ? dq : mat, PJ, {.vertex_count = B->nv, .influences = 4}, dqs};
+    if (aos) {
+        const vertex *va = B->va, *vo = B->vo;
+        a.d.joints = va->j, a.d.joint_stride = sizeof *va, a.d.weights = va->w, a.d.weight_stride = sizeof *va;
+        a.d.positions = (qb_attr3){&va->pos[0], &va->pos[1], &va->pos[2], sizeof *va};
+        a.d.normals = (qb_attr3){&va->nrm[0], &va->nrm[1], &va->nrm[2], sizeof *va};
+        a.d.out_positions = (qb_attr3_out){(float *)&vo->pos[0], (float *)&vo->pos[1], (float *)&vo->pos[2], sizeof *vo};
+        a.d.out_normals = (qb_attr3_out){(float *)&vo->nrm[0], (float *)&vo->nrm[1], (float *)&vo->nrm[2], sizeof *vo};
+    } else {
+        a.d.joints = B->jx, a.d.joint_stride = 8, a.d.weights = B->wt, a.d.weight_stride = 16;
+        a.d.positions = (qb_attr3){B->px, B->py, B->pz, 4};
+        if (normals) a.d.normals = (qb_attr3){B->nx, B->ny, B->nz, 4};
+        a.d.out_positions = (qb_attr3_out){B->ox, B->oy, B->oz, 4};
+        a.d.out_normals = (qb_attr3_out){B->onx, B->ony, B->onz, 4};
+    }
+    return a;
+}
+
+/* The skinning rows on the OpenCL device, whole device (its own threads): end to end per
+ * vertex (host arrays, zero-copy or staged), and the kernel's own time of the last call */
+static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, const float *mat, const float *dq,
+                        size_t PJ)
+{
+    if (!qb_backend_available(QB_BACKEND_OPENCL)) return;
+    qb_options o = {.backend = QB_BACKEND_OPENCL};
+    qb_context *ctx;
+    if (qb_context_create(&o, &ctx) != QB_OK) return;
+    qb_opencl_stats st;
+    qb_context_opencl_stats(ctx, &st);
+    printf("\nOpenCL skinning (kernels/skin.cl) on %s, whole device, %zu vertices a call: median (min)\n"
+           "ns per vertex end to end, and the kernel's own time in the last call:\n", st.device_name, B->nv);
+    for (int r = 6; r <= 10; r++) {
+        skin_arg a = skin_row(ctx, r, B, mat, dq, PJ);
+        double med, mn;
+        timeit(run_skin, &a, 3, reps, (double)B->nv, &med, &mn);
+        qb_context_opencl_stats(ctx, &st);
+        printf("  %-40s %6.2f (%.2f)   kernel %.2f\n", rows[r], med, mn, st.last_kernel_seconds * 1e9 / (double)B->nv);
+    }
+    qb_context_destroy(ctx);
+}
+
 int bench_skinning_suite(int reps)
 {
     if (reps < 1) reps = 1;
@@ -241,6 +295,7 @@ int bench_skinning_suite(int reps)
         memcpy(va[v].j, jx + 4 * v, 8);
         memcpy(va[v].w, wt + 4 * v, 16);
     }
+    const skin_bufs bufs = {NV, px, py, pz, nx, ny, nz, ox, oy, oz, onx, ony, onz, jx, wt, va, vo};
     qb_pose_soa model = pose(PJ), bind = pose(PJ);
     float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
 
@@ -294,21 +349,7 @@ int bench_skinning_suite(int reps)
         for (size_t j = 0; j < PJ; j++) bind.scale[j] = model.scale[j] = 1.0f;
         qb_palette_dual_quats(ctx, cpose(model), cpose(bind), PJ, dq);
         for (int r = 6; r <= 10; r++) {
-            int aos = r == 8 || r == 10, normals = r != 6, dqs = r >= 9;
-            skin_arg a = {ctx, dqs ? dq : mat, PJ, {.vertex_count = NV, .influences = 4}, dqs};
-            if (aos) {
-                a.d.joints = va->j, a.d.joint_stride = sizeof *va, a.d.weights = va->w, a.d.weight_stride = sizeof *va;
-                a.d.positions = (qb_attr3){&va->pos[0], &va->pos[1], &va->pos[2], sizeof *va};
-                a.d.normals = (qb_attr3){&va->nrm[0], &va->nrm[1], &va->nrm[2], sizeof *va};
-                a.d.out_positions = (qb_attr3_out){&vo->pos[0], &vo->pos[1], &vo->pos[2], sizeof *vo};
-                a.d.out_normals = (qb_attr3_out){&vo->nrm[0], &vo->nrm[1], &vo->nrm[2], sizeof *vo};
-            } else {
-                a.d.joints = jx, a.d.joint_stride = 8, a.d.weights = wt, a.d.weight_stride = 16;
-                a.d.positions = (qb_attr3){px, py, pz, 4};
-                if (normals) a.d.normals = (qb_attr3){nx, ny, nz, 4};
-                a.d.out_positions = (qb_attr3_out){ox, oy, oz, 4};
-                a.d.out_normals = (qb_attr3_out){onx, ony, onz, 4};
-            }
+            skin_arg a = skin_row(ctx, r, &bufs, mat, dq, PJ);
             timeit(run_skin, &a, 3, reps, (double)NV, &med[r][b], &mn[r][b]);
         }
         {
@@ -335,6 +376,7 @@ int bench_skinning_suite(int reps)
         }
         printf(" %6s %8s\n", ozz[r], floor_[r]);
     }
+    skin_opencl(reps, rows, &bufs, mat, dq, PJ);
     skin_dram(reps, mat, dq, PJ);
     return 0;
 }
