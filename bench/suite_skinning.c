@@ -230,10 +230,11 @@ static skin_arg skin_row(qb_context *ctx, int r, const skin_bufs *B, const float
     return a;
 }
 
-/* The skinning rows on the OpenCL device, whole device (its own threads): end to end per
- * vertex (host arrays, zero-copy or staged), and the kernel's own time of the last call */
+/* The skinning rows and batched local to model on the OpenCL device, whole device (its own
+ * threads): end to end (host arrays, zero-copy or staged), and the kernel's own time of the
+ * last call (the pose arrays of the l2m row are not freed: a bench run ends soon after) */
 static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, const float *mat, const float *dq,
-                        size_t PJ)
+                        size_t PJ, const int16_t *par)
 {
     if (!qb_backend_available(QB_BACKEND_OPENCL)) return;
     qb_options o = {.backend = QB_BACKEND_OPENCL};
@@ -241,7 +242,7 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
     if (qb_context_create(&o, &ctx) != QB_OK) return;
     qb_opencl_stats st;
     qb_context_opencl_stats(ctx, &st);
-    printf("\nOpenCL skinning (kernels/skin.cl) on %s, whole device, %zu vertices a call: median (min)\n"
+    printf("\nOpenCL (kernels/skin.cl, l2m.cl) on %s, whole device, %zu vertices a call: median (min)\n"
            "ns per vertex end to end, and the kernel's own time in the last call:\n", st.device_name, B->nv);
     for (int r = 6; r <= 10; r++) {
         skin_arg a = skin_row(ctx, r, B, mat, dq, PJ);
@@ -250,6 +251,14 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
         qb_context_opencl_stats(ctx, &st);
         printf("  %-40s %6.2f (%.2f)   kernel %.2f\n", rows[r], med, mn, st.last_kernel_seconds * 1e9 / (double)B->nv);
     }
+    /* batched local to model: ns per joint and instance */
+    const size_t N = 1024;
+    l2m_arg a = {ctx, par, 128, N, cpose(pose(128 * N)), pose(128 * N)};
+    double med, mn;
+    timeit(run_l2m, &a, 3, reps, 128.0 * (double)N, &med, &mn);
+    qb_context_opencl_stats(ctx, &st);
+    printf("  %-40s %6.2f (%.2f)   kernel %.2f   (per joint)\n", "local to model, 128 joints, 1024 instances", med,
+           mn, st.last_kernel_seconds * 1e9 / (128.0 * (double)N));
     qb_context_destroy(ctx);
 }
 
@@ -376,7 +385,7 @@ int bench_skinning_suite(int reps)
         }
         printf(" %6s %8s\n", ozz[r], floor_[r]);
     }
-    skin_opencl(reps, rows, &bufs, mat, dq, PJ);
+    skin_opencl(reps, rows, &bufs, mat, dq, PJ, par);
     skin_dram(reps, mat, dq, PJ);
     return 0;
 }

@@ -46,9 +46,10 @@ if have_opencl
   cl_kernels_c = custom_target('qbatch_cl_kernels', input : cl_kernel_files,
     output : 'qbatch_cl_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '@OUTPUT@', '@INPUT@'])
-  # the animation program (skinning), built with QB_W = 1: one vertex a work-item
+  # the animation program (skinning, local to model), built with QB_W = 1: one vertex or one
+  # instance a work-item
   cl_anim_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/skin.h',
-                        '../kernels/skin.cl')
+                        'simd/l2m.h', '../kernels/skin.cl', '../kernels/l2m.cl')
   cl_anim_c = custom_target('qbatch_cl_anim_kernels', input : cl_anim_files,
     output : 'qbatch_cl_anim_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '--name', 'qb_opencl_anim_source',
@@ -56,7 +57,7 @@ if have_opencl
   # the real backend, linked whole into libqbatch (OpenCL comes with it)
   isa_libs += static_library('qbatch_opencl',
     files('opencl/opencl.c', 'opencl/devices.c', 'opencl/errors.c', 'opencl/interop.c',
-          'opencl/skin.c'),
+          'opencl/anim.c'),
     cl_kernels_c, cl_anim_c,
     c_args : ['-DQB_BUILDING_LIBRARY', '-DCL_TARGET_OPENCL_VERSION=120'],
     include_directories : inc, dependencies : [opencl_dep, thread_dep],

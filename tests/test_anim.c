@@ -1251,9 +1251,10 @@ int main(int argc, char **argv)
         PER_BACKEND("threads", test_threads),
         PER_BACKEND("tube", test_tube),
         PER_BACKEND("guard", test_guard),
-        /* OPENCL: skinning on the device (kernels/skin.cl), guard pages around the zero-copy
-         * buffers included; sampling and local to model run the best CPU kernels (documented).
-         * Skips without OpenCL. */
+        /* OPENCL: skinning and batched local to model on the device (kernels/skin.cl, l2m.cl),
+         * guard pages around the zero-copy buffers included; sampling and single-instance local
+         * to model run the best CPU kernels (documented). Skips without OpenCL. */
+        {"local_to_model/opencl", test_l2m, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"tube/opencl", test_tube, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"skin/opencl", test_skin, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"guard/opencl", test_guard, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},

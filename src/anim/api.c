@@ -25,8 +25,9 @@
 #define QB_SKIN_STREAM_MIN (1u << 20)
 
 /*
- * The table of the context's backend. QB_BACKEND_OPENCL has no animation kernels yet and runs
- * the best CPU table (a documented, temporary limitation).
+ * The table of the context's backend. QB_BACKEND_OPENCL runs skinning and batched local to
+ * model on the device (src/opencl/anim.c); its sampling and single-instance local to model
+ * run the best CPU table (documented in docs/opencl.md).
  */
 static const qb_anim_table *anim_table(const qb_context *ctx)
 {
@@ -388,6 +389,8 @@ qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const *clips
 
 /* ---- local to model ---------------------------------------------------------------------- */
 
+static void l2m_cpu(const qb_context *ctx, const qb_l2m_job *jb, size_t N);
+
 static qb_status l2m_common(qb_context *ctx, const char *fn, const int16_t *parents, size_t J,
                             size_t N, qb_const_pose_soa local, qb_pose_soa model)
 {
@@ -432,6 +435,21 @@ static qb_status l2m_common(qb_context *ctx, const char *fn, const int16_t *pare
     for (int k = 0; k < 4; k++) jb.lr[k] = in[k], jb.mr[k] = o[k];
     for (int k = 0; k < 3; k++) jb.lt[k] = in[4 + k], jb.mt[k] = o[4 + k];
     if (!jb.ls) jb.ms = NULL; /* unit scales in, unit scales out: written below */
+    if (ctx->backend == QB_BACKEND_OPENCL && N > 1) {
+        /* batches on the device; one instance is a serial chain, which stays on the CPU */
+        qb_status st = qb_opencl_l2m(ctx, &jb, N);
+        if (st != QB_OK) return st;
+    } else {
+        l2m_cpu(ctx, &jb, N);
+    }
+    if (!local.scale && model.scale)
+        for (size_t e = 0; e < J * N; e++) model.scale[e] = 1.0f;
+    return QB_OK;
+}
+
+/* the context's CPU table over N instances, split across threads in blocks of 16 */
+static void l2m_cpu(const qb_context *ctx, const qb_l2m_job *jb, size_t N)
+{
     const qb_anim_table *tab = anim_table(ctx);
     int nt = ctx->threads;
     if (nt > 1 && N / (size_t)nt < QB_ANIM_PAR_MIN / 16) nt = 1;
@@ -442,14 +460,11 @@ static qb_status l2m_common(qb_context *ctx, const char *fn, const int16_t *pare
             size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
             size_t chunk = ((N + T - 1) / T + 15) / 16 * 16;
             size_t b = t * chunk, e = b + chunk < N ? b + chunk : N;
-            if (b < e) tab->l2m(&jb, b, e);
+            if (b < e) tab->l2m(jb, b, e);
         }
     } else
 #endif
-        tab->l2m(&jb, 0, N);
-    if (!local.scale && model.scale)
-        for (size_t e = 0; e < J * N; e++) model.scale[e] = 1.0f;
-    return QB_OK;
+        tab->l2m(jb, 0, N);
 }
 
 qb_status qb_local_to_model(qb_context *ctx, const int16_t *parents, size_t joint_count,

@@ -33,8 +33,9 @@ struct qb_opencl {
     cl_command_queue queue;
     cl_program program;
     cl_kernel kernel[QB_OP_COUNT];   /* for the context's accuracy */
-    cl_program anim_program;         /* skinning, QB_W = 1 (src/opencl/skin.c) */
+    cl_program anim_program;         /* skinning, local to model; QB_W = 1 (src/opencl/anim.c) */
     cl_kernel skin_kernel[2];        /* LBS, DQS */
+    cl_kernel l2m_kernel;            /* batched local to model */
     size_t anim_local;               /* their work-group size */
     int width;                       /* elements per work-item (QB_W) */
     size_t local;                    /* work-group size, in work-items */
@@ -84,7 +85,7 @@ double qb_cl_now(void);
 qb_status qb_cl_wait_event(qb_context *ctx, cl_event ev, const char *what, double *kernel_seconds);
 /* opencl.c: a staging buffer of at least `bytes` in pool slot k (discrete devices) */
 qb_status qb_cl_pool_get(qb_context *ctx, int k, size_t bytes, cl_mem *out);
-/* skin.c: creates the skinning kernels of the built animation program and warms them up */
-qb_status qb_cl_skin_setup(qb_context *ctx);
+/* anim.c: creates the kernels of the built animation program and warms them up */
+qb_status qb_cl_anim_setup(qb_context *ctx);
 
 #endif /* QBATCH_CL_INTERNAL_H */

@@ -188,7 +188,7 @@ qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts)
     if ((st = build_program(ctx, cl, cr_div, qb_opencl_kernel_source, qb_opencl_kernel_source_len, cl->width, 1,
                             &cl->program)) != QB_OK)
         return st;
-    /* the animation program: one vertex a work-item (src/opencl/skin.c) */
+    /* the animation program: one vertex or instance a work-item (src/opencl/anim.c) */
     if ((st = build_program(ctx, cl, cr_div, qb_opencl_anim_source, qb_opencl_anim_source_len, 1, 0,
                             &cl->anim_program)) != QB_OK)
         return st;
@@ -218,7 +218,7 @@ qb_status qb_opencl_create(qb_context *ctx, const qb_options *opts)
             if ((st = launch(ctx, (qb_op)op, none, none + QB_MAX_IN, 0, warm_items[w], &kt, NULL)) != QB_OK)
                 return st;
         }
-    if ((st = qb_cl_skin_setup(ctx)) != QB_OK) return st;
+    if ((st = qb_cl_anim_setup(ctx)) != QB_OK) return st;
     cl->build_seconds = qb_cl_now() - t0;
     long cache_after = pocl ? pocl_cache_entries() : -1;
     cl->build_cached = pocl && cache_before >= 0 && cache_after == cache_before;
@@ -236,6 +236,7 @@ void qb_opencl_destroy(qb_context *ctx)
         if (cl->kernel[op]) clReleaseKernel(cl->kernel[op]);
     for (int k = 0; k < 2; k++)
         if (cl->skin_kernel[k]) clReleaseKernel(cl->skin_kernel[k]);
+    if (cl->l2m_kernel) clReleaseKernel(cl->l2m_kernel);
     if (cl->program) clReleaseProgram(cl->program);
     if (cl->anim_program) clReleaseProgram(cl->anim_program);
     if (cl->queue) clReleaseCommandQueue(cl->queue);

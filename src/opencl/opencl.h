@@ -15,5 +15,7 @@ qb_status qb_opencl_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n
 
 /* Skinning (the API's checked job) on n vertices: LBS, or DQS with dqs. */
 qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t n);
+/* Local to model of N instances (the API's checked job, element (j, i) at j N + i). */
+qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N);
 
 #endif /* QBATCH_OPENCL_H */

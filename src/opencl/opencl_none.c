@@ -25,6 +25,12 @@ qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t 
     return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
 }
 
+qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N)
+{
+    (void)jb, (void)N;
+    return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
+}
+
 int qb_opencl_device_count(void) { return 0; }
 
 qb_status qb_opencl_device_info(int index, qb_opencl_device_desc *out)

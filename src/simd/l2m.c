@@ -4,35 +4,12 @@
  * R(q) v = v + w u + q_v x u, u = 2 q_v x v (docs/maths.md, as src/simd/rotate.c).
  * Batched (a crowd, element (j, i) at j * stride + i): lanes are instances, so every load and
  * store is contiguous and the joint loop carries the parent dependency. A single instance runs
- * the same maths one element at a time in scalar code (with this ISA's FMAs).
+ * the same maths one element at a time in scalar code (with this ISA's FMAs). The maths of a
+ * link (src/simd/l2m.h) is shared with the OpenCL kernel.
  */
 #include "../anim/anim.h"
+#include "l2m.h"
 #include "vec.h"
-
-typedef struct {
-    vf r[4], t[3], s;
-} xf;
-
-QB_INLINE xf compose(xf p, xf l)
-{
-    xf o;
-    o.r[0] = v_add(v_fma(p.r[3], l.r[0], v_mul(p.r[0], l.r[3])), v_fms(p.r[1], l.r[2], v_mul(p.r[2], l.r[1])));
-    o.r[1] = v_add(v_fms(p.r[3], l.r[1], v_mul(p.r[0], l.r[2])), v_fma(p.r[1], l.r[3], v_mul(p.r[2], l.r[0])));
-    o.r[2] = v_add(v_fma(p.r[3], l.r[2], v_mul(p.r[0], l.r[1])), v_fms(p.r[2], l.r[3], v_mul(p.r[1], l.r[0])));
-    o.r[3] = v_sub(v_fms(p.r[3], l.r[3], v_mul(p.r[0], l.r[0])), v_fma(p.r[1], l.r[1], v_mul(p.r[2], l.r[2])));
-    vf x = p.r[0], y = p.r[1], z = p.r[2], w = p.r[3];
-    vf px = l.t[0], py = l.t[1], pz = l.t[2];
-    vf ux = v_fms(y, pz, v_mul(z, py)), uy = v_fms(z, px, v_mul(x, pz)), uz = v_fms(x, py, v_mul(y, px));
-    ux = v_add(ux, ux), uy = v_add(uy, uy), uz = v_add(uz, uz);
-    vf rx = v_add(v_fma(w, ux, px), v_fms(y, uz, v_mul(z, uy)));
-    vf ry = v_add(v_fma(w, uy, py), v_fms(z, ux, v_mul(x, uz)));
-    vf rz = v_add(v_fma(w, uz, pz), v_fms(x, uy, v_mul(y, ux)));
-    o.t[0] = v_fma(p.s, rx, p.t[0]);
-    o.t[1] = v_fma(p.s, ry, p.t[1]);
-    o.t[2] = v_fma(p.s, rz, p.t[2]);
-    o.s = v_mul(p.s, l.s);
-    return o;
-}
 
 QB_INLINE vf ldm(const float *p, size_t e, size_t m) { return m == QB_W ? v_load(p + e) : v_load_n(p + e, m); }
 QB_INLINE void stm(float *p, size_t e, size_t m, vf a)

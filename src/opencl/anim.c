@@ -1,0 +1,360 @@
+/*
+ * The animation paths on the OpenCL device: skinning (kernels/skin.cl, one vertex a
+ * work-item) and batched local to model (kernels/l2m.cl, one instance a work-item).
+ *
+ * The caller's streams (joint indices, weights, positions, normals and their outputs; the
+ * pose arrays) become as few buffers as the byte ranges they span: overlapping ranges merge,
+ * so an interleaved vertex array is one buffer and its fields offsets into it. On host-unified devices (PoCL)
+ * the buffers are the caller's memory itself (CL_MEM_USE_HOST_PTR, no copy); on discrete
+ * devices every range is staged to the device, outputs included (the bytes of an AoS vertex
+ * the kernel does not write must come back unchanged), and the output ranges are read back.
+ * Calls hold the context's lock, as the operations do (src/opencl/opencl.c).
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cl_internal.h"
+
+/* the streams, in kernel argument order: joints, weights, positions, normals, out positions,
+ * out normals (x, y, z each) */
+enum { S_J, S_W, S_P, S_N = S_P + 3, S_O = S_N + 3, S_M = S_O + 3, S_COUNT = S_M + 3 };
+/* pool slots: one a region (at most one a stream), then the palette */
+enum { SLOT_PALETTE = S_COUNT };
+
+static const char *const skin_names[2] = {"qb_skin_lbs", "qb_skin_dqs"};
+
+typedef struct {
+    const char *ptr[S_COUNT]; /* stream base (NULL: absent) */
+    size_t stride[S_COUNT];   /* bytes from one vertex to the next */
+    size_t elem[S_COUNT];     /* bytes read or written at each vertex */
+} skin_streams;
+
+/* Sets every argument of kernel k (see QB_SKIN_ARGS in kernels/skin.cl). */
+static cl_int set_args(cl_kernel k, cl_mem pal, cl_uint pal_stride, cl_uint maxj, cl_int K, cl_ulong n,
+                       const cl_mem *mem, const cl_ulong *off, const size_t *stride, cl_int has_n)
+{
+    cl_int err = CL_SUCCESS;
+    cl_uint a = 0;
+#define ARG(size, p) \
+    if (err == CL_SUCCESS) err = clSetKernelArg(k, a++, size, p)
+#define MEM(s) ARG(sizeof(cl_mem), mem[s] ? &mem[s] : NULL)
+    ARG(sizeof(cl_mem), pal ? &pal : NULL);
+    ARG(sizeof pal_stride, &pal_stride);
+    ARG(sizeof maxj, &maxj);
+    ARG(sizeof K, &K);
+    ARG(sizeof n, &n);
+    for (int s = S_J; s <= S_W; s++) {
+        cl_ulong2 v = {{off[s], stride[s]}};
+        MEM(s);
+        ARG(sizeof v, &v);
+    }
+    for (int g = S_P; g < S_COUNT; g += 3) {
+        cl_ulong4 v = {{off[g], off[g + 1], off[g + 2], stride[g]}};
+        MEM(g);
+        MEM(g + 1);
+        MEM(g + 2);
+        ARG(sizeof v, &v);
+        if (g == S_N) ARG(sizeof has_n, &has_n);
+    }
+#undef MEM
+#undef ARG
+    return err;
+}
+
+/* empty launches (n = 0) of a kernel whose arguments are set, at both of PoCL's grid sizes */
+static qb_status warm(qb_context *ctx, cl_kernel k, const char *name, size_t local)
+{
+    struct qb_opencl *cl = ctx->cl;
+    static const size_t warm_items[] = {1, (size_t)1 << 16};
+    for (int w = 0; w < 2; w++) {
+        size_t global = (warm_items[w] + local - 1) / local * local;
+        cl_event ev;
+        cl_int err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &global, &local, 0, NULL, &ev);
+        if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clEnqueueNDRangeKernel", err, name);
+        double t;
+        qb_status st = qb_cl_wait_event(ctx, ev, name, &t);
+        if (st != QB_OK) return st;
+    }
+    return QB_OK;
+}
+
+static cl_int set_l2m_args(cl_kernel k, cl_mem par, cl_uint J, cl_ulong N, const cl_mem *mem, const cl_ulong *off,
+                           cl_int has_s)
+{
+    cl_int err = CL_SUCCESS;
+    cl_uint a = 0;
+#define ARG(size, p) \
+    if (err == CL_SUCCESS) err = clSetKernelArg(k, a++, size, p)
+    ARG(sizeof(cl_mem), par ? &par : NULL);
+    ARG(sizeof J, &J);
+    ARG(sizeof N, &N);
+    for (int g = 0; g < 16; g += 8) {
+        cl_ulong8 o;
+        for (int q = 0; q < 8; q++) {
+            ARG(sizeof(cl_mem), mem[g + q] ? &mem[g + q] : NULL);
+            o.s[q] = off[g + q];
+        }
+        ARG(sizeof o, &o);
+    }
+    ARG(sizeof has_s, &has_s);
+#undef ARG
+    return err;
+}
+
+qb_status qb_cl_anim_setup(qb_context *ctx)
+{
+    struct qb_opencl *cl = ctx->cl;
+    cl_int err;
+    /* PoCL's CPU device vectorises a work-group across its work-items: 64 of them fill
+     * 16-lane vectors with room for its loop; GPUs want a few warps */
+    cl->anim_local = (cl->dev.type & CL_DEVICE_TYPE_CPU) ? 64 : 128;
+    for (int k = 0; k < 2; k++) {
+        cl->skin_kernel[k] = clCreateKernel(cl->anim_program, skin_names[k], &err);
+        if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clCreateKernel", err, skin_names[k]);
+        size_t maxwg = 0;
+        if (clGetKernelWorkGroupInfo(cl->skin_kernel[k], cl->dev.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof maxwg,
+                                     &maxwg, NULL) == CL_SUCCESS && maxwg && cl->anim_local > maxwg)
+            cl->anim_local = maxwg;
+    }
+    /* empty launches, as for the operations: PoCL finishes compiling at the first enqueue,
+     * which belongs to the build */
+    cl_mem none[S_COUNT + 2] = {0};
+    cl_ulong off[S_COUNT + 2] = {0};
+    size_t stride[S_COUNT] = {0};
+    for (int k = 0; k < 2; k++) {
+        err = set_args(cl->skin_kernel[k], NULL, 0, 0, 0, 0, none, off, stride, 0);
+        if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clSetKernelArg", err, skin_names[k]);
+        qb_status st = warm(ctx, cl->skin_kernel[k], skin_names[k], cl->anim_local);
+        if (st != QB_OK) return st;
+    }
+    cl->l2m_kernel = clCreateKernel(cl->anim_program, "qb_l2m_batch", &err);
+    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clCreateKernel", err, "qb_l2m_batch");
+    err = set_l2m_args(cl->l2m_kernel, NULL, 0, 0, none, off, 0);
+    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clSetKernelArg", err, "qb_l2m_batch");
+    return warm(ctx, cl->l2m_kernel, "qb_l2m_batch", cl->anim_local);
+}
+
+typedef struct {
+    const char *lo, *hi;
+    int out;
+} range;
+
+static int by_lo(const void *a, const void *b)
+{
+    const range *x = a, *y = b;
+    return x->lo < y->lo ? -1 : x->lo > y->lo;
+}
+
+/* A set of host byte ranges bound to device buffers for one launch. */
+enum { MAX_RANGES = 18 };
+typedef struct {
+    range rg[MAX_RANGES];
+    cl_mem buf[MAX_RANGES];
+    int n;
+} bound;
+
+/* Merges the ranges (sorted, overlapping ones joined; `out` where any is written) and makes
+ * their buffers: the host memory itself on unified devices, staged copies elsewhere (pool
+ * slots 0.., outputs uploaded too: the bytes the kernel does not write come back unchanged). */
+static qb_status bind_ranges(qb_context *ctx, range *rg, int nr, bound *bd)
+{
+    struct qb_opencl *cl = ctx->cl;
+    qsort(rg, (size_t)nr, sizeof *rg, by_lo);
+    bd->n = 0;
+    for (int i = 0; i < nr; i++) {
+        if (bd->n && rg[i].lo < bd->rg[bd->n - 1].hi) {
+            range *last = &bd->rg[bd->n - 1];
+            if (rg[i].hi > last->hi) last->hi = rg[i].hi;
+            last->out |= rg[i].out;
+        } else {
+            bd->rg[bd->n++] = rg[i];
+        }
+    }
+    memset(bd->buf, 0, sizeof bd->buf);
+    cl_int err = CL_SUCCESS;
+    for (int r = 0; r < bd->n; r++) {
+        size_t bytes = (size_t)(bd->rg[r].hi - bd->rg[r].lo);
+        if (cl->unified) {
+            cl_mem_flags f = (bd->rg[r].out ? CL_MEM_READ_WRITE : CL_MEM_READ_ONLY) | CL_MEM_USE_HOST_PTR;
+            bd->buf[r] = clCreateBuffer(cl->context, f, bytes, (void *)bd->rg[r].lo, &err);
+            if (err != CL_SUCCESS) {
+                bd->buf[r] = NULL;
+                return qb_cl_fail(ctx, "clCreateBuffer", err, "CL_MEM_USE_HOST_PTR on a host array");
+            }
+        } else {
+            qb_status st = qb_cl_pool_get(ctx, r, bytes, &bd->buf[r]);
+            if (st != QB_OK) return st;
+            err = clEnqueueWriteBuffer(cl->queue, bd->buf[r], CL_FALSE, 0, bytes, bd->rg[r].lo, 0, NULL, NULL);
+            if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clEnqueueWriteBuffer", err, "a host array");
+        }
+    }
+    return QB_OK;
+}
+
+/* the buffer holding host address p, and p's offset in it */
+static void locate(const bound *bd, const void *p, cl_mem *mem, cl_ulong *off)
+{
+    *mem = NULL, *off = 0;
+    for (int r = 0; r < bd->n; r++)
+        if ((const char *)p >= bd->rg[r].lo && (const char *)p < bd->rg[r].hi)
+            *mem = bd->buf[r], *off = (cl_ulong)((const char *)p - bd->rg[r].lo);
+}
+
+/* Launches kernel k (arguments set) on n work-items in groups of `local`, brings the output
+ * ranges back (map/unmap queued behind it, or read), waits, releases: the kernel's status
+ * and time in *kt. st: an earlier failure (nothing is launched then, all is released). */
+static qb_status run_bound(qb_context *ctx, qb_status st, cl_kernel k, const char *name, size_t n, size_t local,
+                           bound *bd, double *kt)
+{
+    struct qb_opencl *cl = ctx->cl;
+    cl_event ev = NULL;
+    cl_int err;
+    if (st == QB_OK) {
+        size_t global = (n + local - 1) / local * local;
+        err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &global, &local, 0, NULL, &ev);
+        if (err != CL_SUCCESS) ev = NULL, st = qb_cl_fail(ctx, "clEnqueueNDRangeKernel", err, name);
+    }
+    for (int r = 0; r < bd->n && st == QB_OK; r++) {
+        if (!bd->rg[r].out) continue;
+        size_t bytes = (size_t)(bd->rg[r].hi - bd->rg[r].lo);
+        if (cl->unified) {
+            void *p = clEnqueueMapBuffer(cl->queue, bd->buf[r], CL_FALSE, CL_MAP_READ, 0, bytes, 0, NULL, NULL, &err);
+            if (err == CL_SUCCESS) err = clEnqueueUnmapMemObject(cl->queue, bd->buf[r], p, 0, NULL, NULL);
+            if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clEnqueueMapBuffer", err, name);
+        } else {
+            err = clEnqueueReadBuffer(cl->queue, bd->buf[r], CL_TRUE, 0, bytes, (void *)bd->rg[r].lo, 0, NULL, NULL);
+            if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clEnqueueReadBuffer", err, name);
+        }
+    }
+    err = clFinish(cl->queue);
+    if (err != CL_SUCCESS && st == QB_OK) st = qb_cl_fail(ctx, "clFinish", err, NULL);
+    if (ev) {
+        qb_status ks = qb_cl_wait_event(ctx, ev, name, kt);
+        if (st == QB_OK) st = ks;
+    }
+    if (cl->unified)
+        for (int r = 0; r < bd->n; r++)
+            if (bd->buf[r]) clReleaseMemObject(bd->buf[r]);
+    return st;
+}
+
+/* Vertices [b, b + m) of the streams: their byte ranges merged into buffers, one launch. */
+static qb_status skin_chunk(qb_context *ctx, int dqs, const qb_skin_job *j, const skin_streams *ss, cl_mem pal,
+                            size_t b, size_t m, double *kt)
+{
+    struct qb_opencl *cl = ctx->cl;
+    range rg[S_COUNT];
+    int nr = 0;
+    for (int s = 0; s < S_COUNT; s++)
+        if (ss->ptr[s]) {
+            const char *lo = ss->ptr[s] + b * ss->stride[s];
+            rg[nr++] = (range){lo, lo + (m - 1) * ss->stride[s] + ss->elem[s], s >= S_O};
+        }
+    bound bd;
+    qb_status st = bind_ranges(ctx, rg, nr, &bd);
+    cl_mem mem[S_COUNT] = {0};
+    cl_ulong off[S_COUNT] = {0};
+    for (int s = 0; s < S_COUNT; s++)
+        if (ss->ptr[s]) locate(&bd, ss->ptr[s] + b * ss->stride[s], &mem[s], &off[s]);
+    if (st == QB_OK) {
+        cl_int err = set_args(cl->skin_kernel[dqs], pal, (cl_uint)j->pal_stride, (cl_uint)(j->joints - 1),
+                              (cl_int)j->k, (cl_ulong)m, mem, off, ss->stride, j->nrm[0] != NULL);
+        if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clSetKernelArg", err, skin_names[dqs]);
+    }
+    return run_bound(ctx, st, cl->skin_kernel[dqs], skin_names[dqs], m, cl->anim_local, &bd, kt);
+}
+
+qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t n)
+{
+    struct qb_opencl *cl = ctx->cl;
+    if (!cl) return qb_fail(ctx, QB_ERR_UNSUPPORTED, "OpenCL backend: context has no OpenCL state");
+    skin_streams ss = {{0}, {0}, {0}};
+    const size_t K = (size_t)j->k;
+    ss.ptr[S_J] = (const char *)j->jidx, ss.stride[S_J] = j->jstride, ss.elem[S_J] = 2 * K;
+    ss.ptr[S_W] = (const char *)j->w, ss.stride[S_W] = j->wstride, ss.elem[S_W] = 4 * K;
+    for (int c = 0; c < 3; c++) {
+        ss.ptr[S_P + c] = (const char *)j->p[c], ss.stride[S_P + c] = j->pstride;
+        ss.ptr[S_O + c] = (const char *)j->op[c], ss.stride[S_O + c] = j->opstride;
+        if (j->nrm[0]) {
+            ss.ptr[S_N + c] = (const char *)j->nrm[c], ss.stride[S_N + c] = j->nstride;
+            ss.ptr[S_M + c] = (const char *)j->on[c], ss.stride[S_M + c] = j->onstride;
+        }
+        ss.elem[S_P + c] = ss.elem[S_N + c] = ss.elem[S_O + c] = ss.elem[S_M + c] = sizeof(float);
+    }
+    /* chunks of vertices whose every range fits one allocation */
+    size_t widest = 4;
+    for (int s = 0; s < S_COUNT; s++)
+        if (ss.ptr[s] && ss.stride[s] + ss.elem[s] > widest) widest = ss.stride[s] + ss.elem[s];
+    size_t chunk = (size_t)(cl->max_alloc / widest);
+    if (chunk > 1024) chunk -= chunk % 1024;
+    if (chunk == 0) chunk = 1;
+
+    double t0 = qb_cl_now(), kernel = 0;
+    pthread_mutex_lock(&cl->lock);
+    const size_t pal_bytes = j->joints * j->pal_stride * sizeof(float);
+    cl_mem pal = NULL;
+    qb_status st = QB_OK;
+    cl_int err = CL_SUCCESS;
+    if (cl->unified) {
+        pal = clCreateBuffer(cl->context, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, pal_bytes, (void *)j->palette, &err);
+        if (err != CL_SUCCESS) pal = NULL, st = qb_cl_fail(ctx, "clCreateBuffer", err, "the palette");
+    } else if ((st = qb_cl_pool_get(ctx, SLOT_PALETTE, pal_bytes, &pal)) == QB_OK) {
+        err = clEnqueueWriteBuffer(cl->queue, pal, CL_FALSE, 0, pal_bytes, j->palette, 0, NULL, NULL);
+        if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clEnqueueWriteBuffer", err, "the palette");
+    }
+    for (size_t b = 0; b < n && st == QB_OK; b += chunk) {
+        double kt = 0;
+        st = skin_chunk(ctx, dqs, j, &ss, pal, b, n - b < chunk ? n - b : chunk, &kt);
+        kernel += kt;
+    }
+    if (cl->unified && pal) clReleaseMemObject(pal);
+    if (st == QB_OK) {
+        cl->last_kernel_seconds = kernel;
+        cl->last_total_seconds = qb_cl_now() - t0;
+    }
+    pthread_mutex_unlock(&cl->lock);
+    return st;
+}
+
+qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N)
+{
+    struct qb_opencl *cl = ctx->cl;
+    if (!cl) return qb_fail(ctx, QB_ERR_UNSUPPORTED, "OpenCL backend: context has no OpenCL state");
+    const size_t J = jb->joints, bytes = J * N * sizeof(float);
+    if (bytes > cl->max_alloc)
+        return qb_fail(ctx, QB_ERR_UNSUPPORTED,
+                       "qb_local_to_model_batch: %zu joints x %zu instances (%zu bytes an array) exceed the "
+                       "largest allocation of %s (%llu bytes); use a CPU context",
+                       J, N, bytes, cl->dev.name, (unsigned long long)cl->max_alloc);
+    /* streams: parents, then local and model rotation x y z w, translation x y z, scale */
+    const void *ptr[17] = {jb->parents};
+    for (int k = 0; k < 4; k++) ptr[1 + k] = jb->lr[k], ptr[9 + k] = jb->mr[k];
+    for (int k = 0; k < 3; k++) ptr[5 + k] = jb->lt[k], ptr[13 + k] = jb->mt[k];
+    ptr[8] = jb->ls, ptr[16] = jb->ms;
+    range rg[17];
+    int nr = 0;
+    for (int s = 0; s < 17; s++)
+        if (ptr[s]) rg[nr++] = (range){ptr[s], (const char *)ptr[s] + (s ? bytes : J * sizeof(int16_t)), s >= 9};
+    double t0 = qb_cl_now(), kt = 0;
+    pthread_mutex_lock(&cl->lock);
+    bound bd;
+    qb_status st = bind_ranges(ctx, rg, nr, &bd);
+    cl_mem mem[17] = {0};
+    cl_ulong off[17] = {0};
+    for (int s = 0; s < 17; s++)
+        if (ptr[s]) locate(&bd, ptr[s], &mem[s], &off[s]);
+    if (st == QB_OK && off[0] != 0) /* parents are read from the start of their buffer */
+        st = qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_local_to_model_batch: parents overlap a pose array");
+    if (st == QB_OK) {
+        cl_int err = set_l2m_args(cl->l2m_kernel, mem[0], (cl_uint)J, (cl_ulong)N, mem + 1, off + 1, jb->ls != NULL);
+        if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clSetKernelArg", err, "qb_l2m_batch");
+    }
+    st = run_bound(ctx, st, cl->l2m_kernel, "qb_l2m_batch", N, cl->anim_local, &bd, &kt);
+    if (st == QB_OK) {
+        cl->last_kernel_seconds = kt;
+        cl->last_total_seconds = qb_cl_now() - t0;
+    }
+    pthread_mutex_unlock(&cl->lock);
+    return st;
+}
