@@ -85,6 +85,8 @@ QB_INLINE vf v_fma(vf a, vf b, vf c) { return fma(a, b, c); }  /* a b + c */
 QB_INLINE vf v_fms(vf a, vf b, vf c) { return fma(a, b, -c); } /* a b - c */
 QB_INLINE vf v_fnma(vf a, vf b, vf c) { return fma(-a, b, c); } /* c - a b */
 QB_INLINE vf v_max(vf a, vf b) { return fmax(a, b); }
+QB_INLINE vf v_min(vf a, vf b) { return fmin(a, b); }
+QB_INLINE vf v_floor(vf a) { return floor(a); }
 /* Nearest integer, ties to even. rint() is a software sequence in some OpenCL libraries (PoCL's
  * is ~15 instructions, and the slerp kernel rounds three times): adding and subtracting
  * 1.5 * 2^23 rounds in the addition itself for |a| < 2^22 (FP_CONTRACT is off, so the two

@@ -46,10 +46,11 @@ if have_opencl
   cl_kernels_c = custom_target('qbatch_cl_kernels', input : cl_kernel_files,
     output : 'qbatch_cl_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '@OUTPUT@', '@INPUT@'])
-  # the animation program (skinning, local to model), built with QB_W = 1: one vertex or one
-  # instance a work-item
-  cl_anim_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/skin.h',
-                        'simd/l2m.h', '../kernels/skin.cl', '../kernels/l2m.cl')
+  # the animation program (skinning, local to model, sampling), built with QB_W = 1: one
+  # vertex, instance or lane a work-item
+  cl_anim_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/trig.h',
+                        'simd/slerp.h', 'simd/quat_mul.h', 'simd/sample.h', 'simd/skin.h', 'simd/l2m.h',
+                        '../kernels/skin.cl', '../kernels/l2m.cl', '../kernels/sample.cl')
   cl_anim_c = custom_target('qbatch_cl_anim_kernels', input : cl_anim_files,
     output : 'qbatch_cl_anim_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '--name', 'qb_opencl_anim_source',

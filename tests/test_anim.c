@@ -1251,9 +1251,15 @@ int main(int argc, char **argv)
         PER_BACKEND("threads", test_threads),
         PER_BACKEND("tube", test_tube),
         PER_BACKEND("guard", test_guard),
-        /* OPENCL: skinning and batched local to model on the device (kernels/skin.cl, l2m.cl),
-         * guard pages around the zero-copy buffers included; sampling and single-instance local
-         * to model run the best CPU kernels (documented). Skips without OpenCL. */
+        /* OPENCL: sampling, batched local to model and skinning on the device (kernels/sample.cl,
+         * l2m.cl, skin.cl), guard pages around the zero-copy buffers included; single-instance
+         * local to model runs the best CPU kernel (documented). Skips without OpenCL. */
+        {"sample_clip/opencl", test_sample_clip, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"track_sample/opencl", test_track_sample, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"sample_instances/opencl", test_sample_instances, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"sample_clips_instances/opencl", test_sample_clips_instances, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"spline_closed_form/opencl", test_spline_closed_form, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"spline_c1/opencl", test_spline_c1, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"local_to_model/opencl", test_l2m, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"tube/opencl", test_tube, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"skin/opencl", test_skin, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},

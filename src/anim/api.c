@@ -25,9 +25,9 @@
 #define QB_SKIN_STREAM_MIN (1u << 20)
 
 /*
- * The table of the context's backend. QB_BACKEND_OPENCL runs skinning and batched local to
- * model on the device (src/opencl/anim.c); its sampling and single-instance local to model
- * run the best CPU table (documented in docs/opencl.md).
+ * The table of the context's backend. QB_BACKEND_OPENCL runs sampling, batched local to model
+ * and skinning on the device (src/opencl/anim.c); its single-instance local to model (a serial
+ * chain) runs the best CPU table (documented in docs/opencl.md).
  */
 static const qb_anim_table *anim_table(const qb_context *ctx)
 {
@@ -248,6 +248,7 @@ qb_status qb_sample_clip(qb_context *ctx, const qb_clip *clip, float time, qb_sa
                        .interp = mode.interp, .accuracy = ctx->accuracy,
                        .cursor = cursor ? cursor->pos : NULL};
     fill_out(&j, &out, 0);
+    if (ctx->backend == QB_BACKEND_OPENCL) return qb_opencl_sample(ctx, &j, clip->tracks, 1, 0);
     anim_table(ctx)->sample(&j, clip->tracks);
     return QB_OK;
 }
@@ -284,9 +285,18 @@ qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track, co
             if (!isfinite(times[i]))
                 return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
                                (double)times[i]);
+    int loop = mode.wrap == QB_WRAP_LOOP;
+    if (ctx->backend == QB_BACKEND_OPENCL) {
+        /* one launch, a binary search a lane (the hints below only save CPU time) */
+        qb_sample_job j = {.clip = clip, .off = clip->off + track, .last = clip->last + track,
+                           .t_lo = clip->t_lo + track, .t_hi = clip->t_hi + track, .track_stride = 0,
+                           .time = times, .time_stride = 1, .loop = loop, .duration = clip->duration,
+                           .interp = mode.interp, .accuracy = ctx->accuracy, .cursor = NULL};
+        fill_out(&j, &out, 0);
+        return qb_opencl_sample(ctx, &j, n, 1, 0);
+    }
     const qb_anim_table *tab = anim_table(ctx);
     size_t off = (size_t)clip->off[track], last = (size_t)clip->last[track];
-    int loop = mode.wrap == QB_WRAP_LOOP;
     float lo = clip->t_lo[track], hi = clip->t_hi[track];
     /* Sorted fast path: the segments are found here by a walk that continues from the previous
      * time while times increase (a binary search otherwise) and handed to the kernel as cursor
@@ -334,8 +344,8 @@ static qb_status check_crowd(qb_context *ctx, const char *fn, size_t tracks, con
 /* instances [i0, i0 + n) of a crowd of `stride` instances playing one clip at times[0..n):
  * per track, lanes = instances (the track's data broadcast, one time per lane), into element
  * (track j, instance i) at j * stride + i */
-static void sample_instance_run(qb_context *ctx, const qb_clip *clip, const float *times, size_t i0, size_t n,
-                                size_t stride, qb_sample_mode mode, const qb_pose_soa *out)
+static qb_status sample_instance_run(qb_context *ctx, const qb_clip *clip, const float *times, size_t i0, size_t n,
+                                     size_t stride, qb_sample_mode mode, const qb_pose_soa *out)
 {
     const qb_anim_table *tab = anim_table(ctx);
     for (size_t j = 0; j < clip->tracks; j++) {
@@ -345,8 +355,11 @@ static void sample_instance_run(qb_context *ctx, const qb_clip *clip, const floa
                             .duration = clip->duration, .interp = mode.interp,
                             .accuracy = ctx->accuracy, .cursor = NULL};
         fill_out(&jb, out, j * stride + i0);
+        /* OpenCL: every track at once, lanes (instance, track) on a two-dimensional grid */
+        if (ctx->backend == QB_BACKEND_OPENCL) return qb_opencl_sample(ctx, &jb, n, clip->tracks, stride);
         tab->sample(&jb, n);
     }
+    return QB_OK;
 }
 
 qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const float *times,
@@ -359,8 +372,7 @@ qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const f
     if (instances == 0) return QB_OK;
     if (!times) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: times is NULL", fn);
     if ((st = check_crowd(ctx, fn, clip->tracks, times, instances, mode, &out))) return st;
-    sample_instance_run(ctx, clip, times, 0, instances, instances, mode, &out);
-    return QB_OK;
+    return sample_instance_run(ctx, clip, times, 0, instances, instances, mode, &out);
 }
 
 qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const *clips, const float *times,
@@ -382,7 +394,8 @@ qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const *clips
     for (size_t i0 = 0, i1; i0 < instances; i0 = i1) {
         for (i1 = i0 + 1; i1 < instances && clips[i1] == clips[i0]; i1++) {
         }
-        sample_instance_run(ctx, clips[i0], times + i0, i0, i1 - i0, instances, mode, &out);
+        if ((st = sample_instance_run(ctx, clips[i0], times + i0, i0, i1 - i0, instances, mode, &out)) != QB_OK)
+            return st;
     }
     return QB_OK;
 }

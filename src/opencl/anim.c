@@ -102,6 +102,10 @@ static cl_int set_l2m_args(cl_kernel k, cl_mem par, cl_uint J, cl_ulong N, const
     return err;
 }
 
+static cl_int set_sample_args(cl_kernel k, const qb_sample_job *j, cl_mem clip, const cl_ulong *co, cl_uint tbase,
+                              cl_ulong n, cl_mem times, cl_float P, cl_mem cursor, const cl_mem *om, const cl_ulong *oo,
+                              cl_ulong ostride);
+
 qb_status qb_cl_anim_setup(qb_context *ctx)
 {
     struct qb_opencl *cl = ctx->cl;
@@ -132,7 +136,16 @@ qb_status qb_cl_anim_setup(qb_context *ctx)
     if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clCreateKernel", err, "qb_l2m_batch");
     err = set_l2m_args(cl->l2m_kernel, NULL, 0, 0, none, off, 0);
     if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clSetKernelArg", err, "qb_l2m_batch");
-    return warm(ctx, cl->l2m_kernel, "qb_l2m_batch", cl->anim_local);
+    qb_status st = warm(ctx, cl->l2m_kernel, "qb_l2m_batch", cl->anim_local);
+    if (st != QB_OK) return st;
+    cl->sample_kernel = clCreateKernel(cl->anim_program, "qb_sample", &err);
+    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clCreateKernel", err, "qb_sample");
+    static const qb_clip empty_clip = {0};
+    static const float zero_time = 0.0f;
+    qb_sample_job ej = {.clip = &empty_clip, .time = &zero_time};
+    err = set_sample_args(cl->sample_kernel, &ej, NULL, off, 0, 0, NULL, 0.0f, NULL, none, off, 0);
+    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clSetKernelArg", err, "qb_sample");
+    return warm(ctx, cl->sample_kernel, "qb_sample", cl->anim_local);
 }
 
 typedef struct {
@@ -201,18 +214,18 @@ static void locate(const bound *bd, const void *p, cl_mem *mem, cl_ulong *off)
             *mem = bd->buf[r], *off = (cl_ulong)((const char *)p - bd->rg[r].lo);
 }
 
-/* Launches kernel k (arguments set) on n work-items in groups of `local`, brings the output
+/* Launches kernel k (arguments set) on n x n2 work-items in groups of `local` x 1, brings the output
  * ranges back (map/unmap queued behind it, or read), waits, releases: the kernel's status
  * and time in *kt. st: an earlier failure (nothing is launched then, all is released). */
-static qb_status run_bound(qb_context *ctx, qb_status st, cl_kernel k, const char *name, size_t n, size_t local,
-                           bound *bd, double *kt)
+static qb_status run_bound(qb_context *ctx, qb_status st, cl_kernel k, const char *name, size_t n, size_t n2,
+                           size_t local, bound *bd, double *kt)
 {
     struct qb_opencl *cl = ctx->cl;
     cl_event ev = NULL;
     cl_int err;
     if (st == QB_OK) {
-        size_t global = (n + local - 1) / local * local;
-        err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &global, &local, 0, NULL, &ev);
+        size_t global[2] = {(n + local - 1) / local * local, n2}, loc[2] = {local, 1};
+        err = clEnqueueNDRangeKernel(cl->queue, k, 2, NULL, global, loc, 0, NULL, &ev);
         if (err != CL_SUCCESS) ev = NULL, st = qb_cl_fail(ctx, "clEnqueueNDRangeKernel", err, name);
     }
     for (int r = 0; r < bd->n && st == QB_OK; r++) {
@@ -262,7 +275,7 @@ static qb_status skin_chunk(qb_context *ctx, int dqs, const qb_skin_job *j, cons
                               (cl_int)j->k, (cl_ulong)m, mem, off, ss->stride, j->nrm[0] != NULL);
         if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clSetKernelArg", err, skin_names[dqs]);
     }
-    return run_bound(ctx, st, cl->skin_kernel[dqs], skin_names[dqs], m, cl->anim_local, &bd, kt);
+    return run_bound(ctx, st, cl->skin_kernel[dqs], skin_names[dqs], m, 1, cl->anim_local, &bd, kt);
 }
 
 qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t n)
@@ -350,7 +363,108 @@ qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N)
         cl_int err = set_l2m_args(cl->l2m_kernel, mem[0], (cl_uint)J, (cl_ulong)N, mem + 1, off + 1, jb->ls != NULL);
         if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clSetKernelArg", err, "qb_l2m_batch");
     }
-    st = run_bound(ctx, st, cl->l2m_kernel, "qb_l2m_batch", N, cl->anim_local, &bd, &kt);
+    st = run_bound(ctx, st, cl->l2m_kernel, "qb_l2m_batch", N, 1, cl->anim_local, &bd, &kt);
+    if (st == QB_OK) {
+        cl->last_kernel_seconds = kt;
+        cl->last_total_seconds = qb_cl_now() - t0;
+    }
+    pthread_mutex_unlock(&cl->lock);
+    return st;
+}
+
+/* ---- sampling ------------------------------------------------------------------------------ */
+
+_Static_assert(QB_INTERP_SLERP == 1 && QB_INTERP_SPLINE == 2 && QB_ACCURACY_FAST == 1 && QB_KEY_RECORD == 8 &&
+                   QB_SPLINE_RECORD == 24,
+               "kernels/sample.cl repeats these constants");
+
+static cl_int set_sample_args(cl_kernel k, const qb_sample_job *j, cl_mem clip, const cl_ulong *co, cl_uint tbase,
+                              cl_ulong n, cl_mem times, cl_float P, cl_mem cursor, const cl_mem *om, const cl_ulong *oo,
+                              cl_ulong ostride)
+{
+    const qb_clip *c = j->clip;
+    cl_int err = CL_SUCCESS;
+    cl_uint a = 0;
+    cl_ulong8 co8, oo8;
+    for (int q = 0; q < 8; q++) co8.s[q] = co[q], oo8.s[q] = oo[q];
+    cl_int ts = j->track_stride, tms = j->time_stride, loop = j->loop, interp = j->interp, acc = j->accuracy;
+    cl_float dur = j->duration;
+    cl_uint maxk = (cl_uint)(c->keys ? c->keys - 1 : 0);
+    cl_int cflags = (c->has_t ? 1 : 0) | (c->has_s ? 2 : 0), has_out = (j->out_t[0] ? 1 : 0) | (j->out_s ? 2 : 0);
+#define ARG(size, p) \
+    if (err == CL_SUCCESS) err = clSetKernelArg(k, a++, size, p)
+#define MEM(m) ARG(sizeof(cl_mem), (m) ? &(m) : NULL)
+    MEM(clip);
+    ARG(sizeof co8, &co8);
+    ARG(sizeof tbase, &tbase);
+    ARG(sizeof ts, &ts);
+    ARG(sizeof n, &n);
+    MEM(times);
+    ARG(sizeof tms, &tms);
+    ARG(sizeof loop, &loop);
+    ARG(sizeof dur, &dur);
+    ARG(sizeof interp, &interp);
+    ARG(sizeof acc, &acc);
+    ARG(sizeof P, &P);
+    ARG(sizeof maxk, &maxk);
+    ARG(sizeof cflags, &cflags);
+    MEM(cursor);
+    for (int q = 0; q < 8; q++) MEM(om[q]);
+    ARG(sizeof oo8, &oo8);
+    ARG(sizeof ostride, &ostride);
+    ARG(sizeof has_out, &has_out);
+#undef MEM
+#undef ARG
+    return err;
+}
+
+qb_status qb_opencl_sample(qb_context *ctx, const qb_sample_job *j, size_t n, size_t n2, size_t ostride)
+{
+    struct qb_opencl *cl = ctx->cl;
+    if (!cl) return qb_fail(ctx, QB_ERR_UNSUPPORTED, "OpenCL backend: context has no OpenCL state");
+    if (n == 0 || n2 == 0) return QB_OK;
+    const qb_clip *c = j->clip;
+    /* the binary search's first step, as the CPU kernels take it */
+    float P = 0.0f;
+    if (c->max_last >= 1.0f) {
+        P = 1.0f;
+        while (P * 2.0f <= c->max_last) P *= 2.0f;
+    }
+    /* ranges: the clip's block, the times, the cursor, the eight outputs */
+    const float *clip_end = c->t_hi + c->tracks;
+    const size_t span = (n2 - 1) * ostride + n; /* floats of each output */
+    float *outs[8] = {j->out_r[0], j->out_r[1], j->out_r[2], j->out_r[3], j->out_t[0], j->out_t[1], j->out_t[2],
+                      j->out_s};
+    range rg[11];
+    int nr = 0;
+    rg[nr++] = (range){c->block, (const char *)clip_end, 0};
+    rg[nr++] = (range){(const char *)j->time, (const char *)(j->time + (n - 1) * (size_t)j->time_stride + 1), 0};
+    if (j->cursor) rg[nr++] = (range){(const char *)j->cursor, (const char *)(j->cursor + n), 1};
+    for (int q = 0; q < 8; q++)
+        if (outs[q]) rg[nr++] = (range){(const char *)outs[q], (const char *)(outs[q] + span), 1};
+    double t0 = qb_cl_now(), kt = 0;
+    pthread_mutex_lock(&cl->lock);
+    bound bd;
+    qb_status st = bind_ranges(ctx, rg, nr, &bd);
+    cl_mem clip, times, cursor = NULL, om[8] = {0};
+    cl_ulong cbase, toff, curoff = 0, oo[8] = {0}, co[8] = {0};
+    locate(&bd, c->block, &clip, &cbase);
+    const float *arrays[7] = {c->time, c->rec, c->spl, c->off, c->last, c->t_lo, c->t_hi};
+    for (int q = 0; q < 7; q++) co[q] = cbase + (cl_ulong)((const char *)arrays[q] - (const char *)c->block);
+    locate(&bd, j->time, &times, &toff);
+    if (j->cursor) locate(&bd, j->cursor, &cursor, &curoff);
+    for (int q = 0; q < 8; q++)
+        if (outs[q]) locate(&bd, outs[q], &om[q], &oo[q]);
+    /* times and cursor are read from their buffer's start: a caller's times array that shares
+     * a buffer with another stream is refused rather than mis-read */
+    if (st == QB_OK && (toff || curoff))
+        st = qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "sampling on OpenCL: times or cursor overlap another array");
+    if (st == QB_OK) {
+        cl_int err = set_sample_args(cl->sample_kernel, j, clip, co, (cl_uint)(j->off - c->off), (cl_ulong)n, times,
+                                     P, cursor, om, oo, (cl_ulong)ostride);
+        if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clSetKernelArg", err, "qb_sample");
+    }
+    st = run_bound(ctx, st, cl->sample_kernel, "qb_sample", n, n2, cl->anim_local, &bd, &kt);
     if (st == QB_OK) {
         cl->last_kernel_seconds = kt;
         cl->last_total_seconds = qb_cl_now() - t0;

@@ -237,6 +237,7 @@ void qb_opencl_destroy(qb_context *ctx)
     for (int k = 0; k < 2; k++)
         if (cl->skin_kernel[k]) clReleaseKernel(cl->skin_kernel[k]);
     if (cl->l2m_kernel) clReleaseKernel(cl->l2m_kernel);
+    if (cl->sample_kernel) clReleaseKernel(cl->sample_kernel);
     if (cl->program) clReleaseProgram(cl->program);
     if (cl->anim_program) clReleaseProgram(cl->anim_program);
     if (cl->queue) clReleaseCommandQueue(cl->queue);

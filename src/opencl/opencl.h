@@ -15,6 +15,9 @@ qb_status qb_opencl_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n
 
 /* Skinning (the API's checked job) on n vertices: LBS, or DQS with dqs. */
 qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t n);
+/* Clip sampling: lanes (i, j), i < n, j < n2, of the job (track j added to lane i's, outputs
+ * at i + j ostride; see kernels/sample.cl). */
+qb_status qb_opencl_sample(qb_context *ctx, const qb_sample_job *j, size_t n, size_t n2, size_t ostride);
 /* Local to model of N instances (the API's checked job, element (j, i) at j N + i). */
 qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N);
 

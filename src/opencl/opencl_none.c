@@ -31,6 +31,12 @@ qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N)
     return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
 }
 
+qb_status qb_opencl_sample(qb_context *ctx, const qb_sample_job *j, size_t n, size_t n2, size_t ostride)
+{
+    (void)j, (void)n, (void)n2, (void)ostride;
+    return qb_fail(ctx, QB_ERR_UNSUPPORTED, "this qbatch was built without OpenCL");
+}
+
 int qb_opencl_device_count(void) { return 0; }
 
 qb_status qb_opencl_device_info(int index, qb_opencl_device_desc *out)

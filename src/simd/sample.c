@@ -17,8 +17,7 @@
  */
 #include "../anim/anim.h"
 #include "../ops.h"
-#include "quat_mul.h"
-#include "trig.h"
+#include "sample.h"
 #include "vec.h"
 
 void QB_FN(slerp_high)(const qb_streams *s, size_t n);
@@ -38,8 +37,6 @@ QB_INLINE void st_n(float *p, size_t i, size_t m, vf a)
     else v_store_n(p + i, a, m);
 }
 
-QB_INLINE vm v_le_(vf a, vf b) { return v_mor(v_lt(a, b), v_eq(a, b)); }
-
 /* the binary search of the header comment, all lanes */
 QB_INLINE vf bsearch_lanes(const float *time, vf off, vf last, vf t, float P, size_t m)
 {
@@ -52,51 +49,17 @@ QB_INLINE vf bsearch_lanes(const float *time, vf off, vf last, vf t, float P, si
     return pos;
 }
 
-/* exp(r), the turn by |r| about r, for |r| <= pi (a little beyond is fine): the half turn
- * exp(r/2) = (sinc(|r|/4) r/4, cos(|r|/4)) from the polynomials of trig.h, squared,
- * (v, w)^2 = (2 w v, w^2 - |v|^2): no square root, no division, no branch */
-QB_INLINE void v_exp_rotvec(const vf *r, vf *q)
-{
-    vf h[3], quarter = v_set1(0.25f);
-    for (int e = 0; e < 3; e++) h[e] = v_mul(r[e], quarter);
-    vf z = v_max(v_fma(h[0], h[0], v_fma(h[1], h[1], v_mul(h[2], h[2]))), v_set1(1e-16f));
-    vf sc = v_sinc_r(z), w = v_cos_r(z), w2 = v_add(w, w);
-    vf vv = v_mul(v_mul(sc, sc), z); /* |v|^2 of the half turn */
-    for (int e = 0; e < 3; e++) q[e] = v_mul(w2, v_mul(sc, h[e]));
-    q[3] = v_sub(v_mul(w, w), vv);
-}
-
-/* QB_INTERP_SPLINE at fraction u of the segment whose records are A (w1 w2 w3 P1) and B (P2
- * S1 S2), from key records k0, k1 (src/anim/spline.c has the maths) */
+/* QB_INTERP_SPLINE for lanes [i, i + m): src/simd/sample.h's evaluation, stored */
 QB_INLINE void spline_block(const qb_sample_job *j, size_t i, size_t m, vf u, const vf *k0, const vf *k1,
                             const vf *A, const vf *B)
 {
     const qb_clip *c = j->clip;
-    vf one = v_set1(1.0f), v = v_sub(one, u), u2 = v_mul(u, u), v2 = v_mul(v, v);
-    vf b[3] = {v_fnma(v2, v, one), v_mul(u2, v_fnma(v_set1(2.0f), u, v_set1(3.0f))), v_mul(u2, u)};
-    vf q[8];
-    for (int e = 0; e < 4; e++) q[e] = k0[e];
-    for (int s = 0; s < 3; s++) {
-        vf r[3];
-        for (int e = 0; e < 3; e++) r[e] = v_mul(b[s], A[3 * s + e]);
-        v_exp_rotvec(r, q + 4);
-        vf t[4];
-        quat_mul_body(q, t);
-        for (int e = 0; e < 4; e++) q[e] = t[e];
-    }
-    vf inv = v_rsqrt(v_dot4(q, q));
-    for (int e = 0; e < 4; e++) st_n(j->out_r[e], i, m, v_mul(q[e], inv));
-    /* Bernstein weights of the translation and scale cubics */
-    vf three = v_set1(3.0f);
-    vf B0 = v_mul(v2, v), B1 = v_mul(three, v_mul(u, v2)), B2 = v_mul(three, v_mul(u2, v)), B3 = v_mul(u2, u);
+    vf r[4], t[3], sc;
+    sample_spline(u, k0, k1, A, B, c->has_t, c->has_s, r, t, &sc);
+    for (int e = 0; e < 4; e++) st_n(j->out_r[e], i, m, r[e]);
     if (j->out_t[0])
-        for (int e = 0; e < 3; e++) {
-            vf r = v_fma(B0, k0[4 + e], v_fma(B1, A[9 + e], v_fma(B2, B[e], v_mul(B3, k1[4 + e]))));
-            st_n(j->out_t[e], i, m, c->has_t ? r : v_set1(0.0f));
-        }
-    if (j->out_s)
-        st_n(j->out_s, i, m,
-             c->has_s ? v_fma(B0, k0[7], v_fma(B1, B[3], v_fma(B2, B[4], v_mul(B3, k1[7])))) : one);
+        for (int e = 0; e < 3; e++) st_n(j->out_t[e], i, m, t[e]);
+    if (j->out_s) st_n(j->out_s, i, m, sc);
 }
 
 QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P, float *const *scr,
@@ -107,13 +70,7 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
     vf off = ld_s(j->off, j->track_stride, i, m), last = ld_s(j->last, j->track_stride, i, m);
     vf lo = ld_s(j->t_lo, j->track_stride, i, m), hi = ld_s(j->t_hi, j->track_stride, i, m);
     vf t = ld_s(j->time, j->time_stride, i, m);
-    if (j->loop) {
-        vf D = v_set1(j->duration);
-        vf u = v_sub(t, v_mul(v_floor(v_div(t, D)), D));
-        t = v_sel(v_le_(D, u), zero, u);
-    }
-    t = v_sel(v_lt(t, lo), lo, t);
-    t = v_sel(v_gt(t, hi), hi, t);
+    t = sample_wrap(t, lo, hi, j->loop, j->duration);
     unsigned lanes = m >= 32 ? ~0u : (1u << m) - 1u;
 
     vf pos, ct0 = zero, ct1 = zero;
@@ -166,15 +123,13 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
     } else {
         /* nlerp: keys are pre-flipped into one hemisphere at build time */
         vf r[4];
-        for (int k = 0; k < 4; k++) r[k] = v_fma(a, v_sub(q1[k], q0[k]), q0[k]);
-        vf inv = v_rsqrt(v_dot4(r, r));
-        for (int k = 0; k < 4; k++) st_n(j->out_r[k], i, m, v_mul(r[k], inv));
+        sample_nlerp(a, q0, q1, r);
+        for (int k = 0; k < 4; k++) st_n(j->out_r[k], i, m, r[k]);
     }
     /* translations and scale: records hold 0 0 0 1 where a clip has none */
     if (j->out_t[0])
-        for (int k = 0; k < 3; k++)
-            st_n(j->out_t[k], i, m, c->has_t ? v_fma(a, v_sub(k1[4 + k], k0[4 + k]), k0[4 + k]) : zero);
-    if (j->out_s) st_n(j->out_s, i, m, c->has_s ? v_fma(a, v_sub(k1[7], k0[7]), k0[7]) : one);
+        for (int k = 0; k < 3; k++) st_n(j->out_t[k], i, m, c->has_t ? sample_lerp(a, k0[4 + k], k1[4 + k]) : zero);
+    if (j->out_s) st_n(j->out_s, i, m, c->has_s ? sample_lerp(a, k0[7], k1[7]) : one);
 }
 
 void QB_FN(anim_sample)(const qb_sample_job *j, size_t n)
