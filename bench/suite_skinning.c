@@ -108,6 +108,23 @@ static qb_const_pose_soa cpose(qb_pose_soa p)
                                {p.translation.x, p.translation.y, p.translation.z}, p.scale};
 }
 
+/* a crowd of one clip, nlerp, rotations only */
+typedef struct {
+    qb_context *ctx;
+    qb_clip *clip;
+    const float *times;
+    size_t n;
+    qb_pose_soa out;
+} crowd_arg;
+
+static void run_crowd(void *p)
+{
+    crowd_arg *a = p;
+    qb_pose_soa o = a->out;
+    o.translation.x = o.translation.y = o.translation.z = NULL, o.scale = NULL;
+    qb_sample_clip_instances(a->ctx, a->clip, a->times, a->n, (qb_sample_mode){QB_INTERP_NLERP, QB_WRAP_LOOP}, o);
+}
+
 /* ---- local to model ---- */
 typedef struct {
     qb_context *ctx;
@@ -242,7 +259,7 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
     if (qb_context_create(&o, &ctx) != QB_OK) return;
     qb_opencl_stats st;
     qb_context_opencl_stats(ctx, &st);
-    printf("\nOpenCL (kernels/skin.cl, l2m.cl) on %s, whole device, %zu vertices a call: median (min)\n"
+    printf("\nOpenCL (kernels/skin.cl, sample.cl, l2m.cl) on %s, whole device, %zu vertices a call: median (min)\n"
            "ns per vertex end to end, and the kernel's own time in the last call:\n", st.device_name, B->nv);
     for (int r = 6; r <= 10; r++) {
         skin_arg a = skin_row(ctx, r, B, mat, dq, PJ);
@@ -251,8 +268,31 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
         qb_context_opencl_stats(ctx, &st);
         printf("  %-40s %6.2f (%.2f)   kernel %.2f\n", rows[r], med, mn, st.last_kernel_seconds * 1e9 / (double)B->nv);
     }
-    /* batched local to model: ns per joint and instance */
+    /* a crowd sampled: ns per joint and instance */
     const size_t N = 1024;
+    {
+        enum { KEYS = 30 };
+        static float times[KEYS], rot[128][4 * KEYS];
+        for (int k = 0; k < KEYS; k++) times[k] = (float)k / (KEYS - 1);
+        for (int j = 0; j < 128; j++)
+            for (int k = 0; k < KEYS; k++) rquat(&rot[j][4 * k]);
+        qb_track_desc d[128];
+        for (size_t j = 0; j < 128; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], NULL, NULL};
+        qb_clip *clip;
+        float *when = falloc(N);
+        for (size_t i = 0; i < N; i++) when[i] = (float)uni();
+        if (qb_clip_create(ctx, d, 128, 1.0f, &clip) == QB_OK) {
+            crowd_arg c = {ctx, clip, when, N, pose(128 * N)};
+            double med, mn;
+            timeit(run_crowd, &c, 3, reps, 128.0 * (double)N, &med, &mn);
+            qb_context_opencl_stats(ctx, &st);
+            printf("  %-40s %6.2f (%.2f)   kernel %.2f   (per joint)\n", "sample a crowd, 128 joints, 1024 instances",
+                   med, mn, st.last_kernel_seconds * 1e9 / (128.0 * (double)N));
+            qb_clip_destroy(clip);
+        }
+        qb_aligned_free(when);
+    }
+    /* batched local to model: ns per joint and instance */
     l2m_arg a = {ctx, par, 128, N, cpose(pose(128 * N)), pose(128 * N)};
     double med, mn;
     timeit(run_l2m, &a, 3, reps, 128.0 * (double)N, &med, &mn);
