@@ -884,8 +884,8 @@ static void test_tube(void **state)
     qb_context_destroy(ctx);
 }
 
-/* Batches beyond the caches take other stores (software prefetch from 65,536 vertices,
- * streaming stores of aligned SoA outputs from 2^20): the same bits as small calls over the
+/* Batches beyond the caches take another path (software prefetch, and streaming stores of
+ * aligned SoA outputs, from 2^20 vertices): the same bits as small calls over the
  * same vertices, and the oracle's values on a sample of them */
 static void test_skin_big(void **state)
 {

@@ -19,8 +19,10 @@
 
 /* below this many vertices (instances) per thread a parallel region costs more than it saves */
 #define QB_ANIM_PAR_MIN 4096
-/* from this many vertices on, skinning prefetches its streams in software */
-#define QB_SKIN_PREFETCH_MIN 65536
+/* from this many vertices on (72 MB of SoA streams with 4 influences and normals, beyond the
+ * last-level cache), skinning prefetches its streams in software; below, the prefetches only
+ * cost issue slots (AoS vertices at 100,000: 6.3 -> 7.3 ns a vertex with them) */
+#define QB_SKIN_PREFETCH_MIN (1u << 20)
 /* from this many vertices on, aligned SoA outputs take streaming stores (24 MB of outputs) */
 #define QB_SKIN_STREAM_MIN (1u << 20)
 

@@ -47,7 +47,9 @@ QB_INLINE void st_attr(float *p, size_t stride, size_t v, size_t m, vf a, int nt
 }
 
 /* Software prefetch of the streams SKIN_AHEAD vertices ahead of block v (every line of that
- * block's span in each stream; a prefetch never faults, past the end included) */
+ * block's span in each stream; a prefetch never faults, past the end included). With AoS
+ * vertices the span of one field covers the others only roughly (their lines may differ by
+ * one at the ends); the hardware prefetcher covers that much. */
 #define SKIN_AHEAD 512
 QB_INLINE void pf_span(const void *p, size_t stride, size_t v)
 {
@@ -56,12 +58,13 @@ QB_INLINE void pf_span(const void *p, size_t stride, size_t v)
 }
 QB_INLINE void skin_prefetch(const qb_skin_job *j, size_t v)
 {
-    pf_span(j->jidx, j->jstride, v);
-    pf_span(j->w, j->wstride, v);
-    for (int c = 0; c < 3; c++) {
-        pf_span(j->p[c], j->pstride, v);
-        if (j->nrm[0]) pf_span(j->nrm[c], j->nstride, v);
-    }
+    /* packed index and weight streams; in an interleaved vertex they share the positions' lines */
+    if (j->jstride == 2 * (size_t)j->k) pf_span(j->jidx, j->jstride, v);
+    if (j->wstride == 4 * (size_t)j->k) pf_span(j->w, j->wstride, v);
+    /* SoA: three streams an attribute; interleaved: the x stream's lines hold y and z */
+    for (int c = 0; c < (j->pstride == sizeof(float) ? 3 : 1); c++) pf_span(j->p[c], j->pstride, v);
+    if (j->nrm[0])
+        for (int c = 0; c < (j->nstride == sizeof(float) ? 3 : 1); c++) pf_span(j->nrm[c], j->nstride, v);
 }
 
 QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off)
