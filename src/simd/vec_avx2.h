@@ -195,7 +195,7 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
 {
     __m256 lo[8];
     __m128 hi[8];
-    for (int l = 0; l < 8; l++) {
+    _Pragma("GCC unroll 8") for (int l = 0; l < 8; l++) {
         lo[l] = _mm256_setzero_ps(), hi[l] = _mm_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
