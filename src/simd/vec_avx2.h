@@ -151,14 +151,8 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, i, _mm256_castsi256_ps(v_lanes_(n)), 4);
 }
 
-/*
- * off[l K + k] = rstride min(idx[l istride + k], maxj), lanes l < n, influences k < K: the
- * offsets (in floats) of the records v_blend_records sums, clamped so that no index reads
- * outside the records. Packed indices (istride == K: SoA skinning streams) are one
- * elementwise map, 8 at a time. The skinning loops fill one table for a chunk of vertices
- * ahead of its blocks: the scalar zero-extend, compare, cmov and multiply per record that it
- * replaces are four integer ops, and they bounded the blend loop (LBS 2.8 -> 2.2 ns a vertex).
- */
+/* the record offsets of v_blend_records (the AVX-512 layer says why): packed indices 8 at a
+ * time, strided ones element by element */
 QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
                              size_t n, uint32_t *off)
 {
