@@ -191,33 +191,12 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
 QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
                              size_t n, uint32_t *off)
 {
-    const __m512i mx = _mm512_set1_epi32((int)maxj), sc = _mm512_set1_epi32((int)rstride);
     if (istride != (size_t)K) {
-        /* Strided uint16 indices (fields of interleaved vertices) with K = 2 or 4: each
-         * vertex's K indices are one 32- or 64-bit word, gathered for 16 or 8 vertices at a
-         * time (reading exactly those 2K bytes) and widened in order, lane-major as the table
-         * wants; the rest element by element */
-        size_t l = 0;
-        if (!idx32 && (K == 2 || K == 4) && 16 * istride * sizeof(uint16_t) < ((size_t)1 << 31)) {
-            const __m512i step = _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                                                    _mm512_set1_epi32((int)(istride * sizeof(uint16_t))));
-            const size_t per = K == 2 ? 16 : 8; /* vertices a gather */
-            for (; l + per <= n; l += per) {
-                const char *b = (const char *)((const uint16_t *)idx + l * istride);
-                __m512i g = K == 2 ? _mm512_i32gather_epi32(step, b, 1)
-                                   : _mm512_i32gather_epi64(_mm512_castsi512_si256(step), b, 1);
-                __m512i lo = _mm512_cvtepu16_epi32(_mm512_castsi512_si256(g));
-                __m512i hi = _mm512_cvtepu16_epi32(_mm512_extracti64x4_epi64(g, 1));
-                _mm512_storeu_si512((void *)(off + l * (size_t)K), _mm512_mullo_epi32(_mm512_min_epu32(lo, mx), sc));
-                _mm512_storeu_si512((void *)(off + l * (size_t)K + 16), _mm512_mullo_epi32(_mm512_min_epu32(hi, mx), sc));
-            }
-        }
-        if (l < n)
-            qb_rec_offsets_scalar((const uint16_t *)idx + (idx32 ? 0 : l * istride), istride, idx32, maxj, K, rstride,
-                                  n - l, off + l * (size_t)K);
+        qb_rec_offsets_scalar(idx, istride, idx32, maxj, K, rstride, n, off);
         return;
     }
     const size_t len = n * (size_t)K;
+    const __m512i mx = _mm512_set1_epi32((int)maxj), sc = _mm512_set1_epi32((int)rstride);
     for (size_t i = 0; i < len; i += 16) {
         const __mmask16 lm = len - i >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (len - i)) - 1u);
         __m512i v = idx32 ? _mm512_maskz_loadu_epi32(lm, (const uint32_t *)idx + i)
