@@ -1,6 +1,7 @@
 /*
  * The animation paths on the OpenCL device: skinning (kernels/skin.cl, one vertex a
- * work-item) and batched local to model (kernels/l2m.cl, one instance a work-item).
+ * work-item), batched local to model (kernels/l2m.cl, one instance a work-item) and clip
+ * sampling (kernels/sample.cl, one lane a work-item).
  *
  * The caller's streams (joint indices, weights, positions, normals and their outputs; the
  * pose arrays) become as few buffers as the byte ranges they span: overlapping ranges merge,
@@ -161,6 +162,8 @@ static int by_lo(const void *a, const void *b)
 
 /* A set of host byte ranges bound to device buffers for one launch. */
 enum { MAX_RANGES = 18 };
+_Static_assert(MAX_RANGES <= QB_MAX_IN + QB_MAX_OUT && SLOT_PALETTE < QB_MAX_IN + QB_MAX_OUT,
+               "the ranges and the palette take the context's staging-pool slots");
 typedef struct {
     range rg[MAX_RANGES];
     cl_mem buf[MAX_RANGES];
