@@ -12,8 +12,9 @@
  *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)
  *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
  *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)
- *   v_rec_offsets v_rec_offsets_v v_blend_records (per-lane records: skinning palettes and
- *   clip keys, found by clamped index and summed lane by lane; records.h is their scalar part)
+ *   v_rec_map v_rec_offsets_v v_blend_records (per-lane records: skinning palettes and clip
+ *   keys, found by clamped index and summed lane by lane; v_rec_offsets below and records.h
+ *   are the shared parts)
  * To add an ISA: write vec_<isa>.h with these, add a branch below and a line to the ISA
  * list in src/meson.build, a table entry in src/dispatch.c and a backend enum value.
  */
@@ -40,5 +41,16 @@
 #define QB_UNROLL _Pragma("GCC unroll 16")
 
 #include "vec_common.h"
+
+/* The offsets, in floats, of the records v_blend_records sums: off[l K + k] =
+ * rstride min(idx[l istride + k], maxj) for lanes l < n, influences k < K, clamped so that no
+ * index reads outside the records; packed indices through the layer's v_rec_map, strided
+ * ones (fields of interleaved vertices) element by element (records.h). */
+QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
+                             size_t n, uint32_t *off)
+{
+    if (istride == (size_t)K) v_rec_map(idx, idx32, maxj, rstride, n * (size_t)K, off);
+    else qb_rec_offsets_scalar(idx, istride, idx32, maxj, K, rstride, n, off);
+}
 
 #endif /* QBATCH_VEC_H */

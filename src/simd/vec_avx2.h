@@ -151,16 +151,9 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, i, _mm256_castsi256_ps(v_lanes_(n)), 4);
 }
 
-/* the record offsets of v_blend_records (the AVX-512 layer says why): packed indices 8 at a
- * time, strided ones element by element */
-QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
-                             size_t n, uint32_t *off)
+/* off[i] = rstride min(idx[i], maxj), i < len, 8 at a time (the AVX-512 layer says why) */
+QB_INLINE void v_rec_map(const void *idx, int idx32, unsigned maxj, size_t rstride, size_t len, uint32_t *off)
 {
-    if (istride != (size_t)K) {
-        qb_rec_offsets_scalar(idx, istride, idx32, maxj, K, rstride, n, off);
-        return;
-    }
-    const size_t len = n * (size_t)K;
     const __m256i mx = _mm256_set1_epi32((int)maxj), sc = _mm256_set1_epi32((int)rstride);
     size_t i = 0;
     for (; i + 8 <= len; i += 8) {

@@ -180,22 +180,13 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), (__mmask16)((1u << n) - 1u), i, base, 4);
 }
 
-/*
- * off[l K + k] = rstride min(idx[l istride + k], maxj), lanes l < n, influences k < K: the
- * offsets (in floats) of the records v_blend_records sums, clamped so that no index reads
- * outside the records. Packed indices (istride == K: SoA skinning streams) are one
- * elementwise map, 16 at a time. The skinning loops fill one table for a chunk of vertices
- * ahead of its blocks: the scalar zero-extend, compare, cmov and multiply per record that it
- * replaces are four integer ops, and they bounded the blend loop (LBS 2.8 -> 2.2 ns a vertex).
- */
-QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
-                             size_t n, uint32_t *off)
+/* off[i] = rstride min(idx[i], maxj), i < len: packed record indices (SoA skinning streams)
+ * zero-extended, clamped and scaled 16 at a time, for v_rec_offsets (vec.h). The skinning
+ * loops fill one table for a chunk of vertices ahead of its blocks: the scalar zero-extend,
+ * compare, cmov and multiply per record that it replaces are four integer ops, and they
+ * bounded the blend loop (LBS 2.8 -> 2.2 ns a vertex). */
+QB_INLINE void v_rec_map(const void *idx, int idx32, unsigned maxj, size_t rstride, size_t len, uint32_t *off)
 {
-    if (istride != (size_t)K) {
-        qb_rec_offsets_scalar(idx, istride, idx32, maxj, K, rstride, n, off);
-        return;
-    }
-    const size_t len = n * (size_t)K;
     const __m512i mx = _mm512_set1_epi32((int)maxj), sc = _mm512_set1_epi32((int)rstride);
     for (size_t i = 0; i < len; i += 16) {
         const __mmask16 lm = len - i >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (len - i)) - 1u);

@@ -159,16 +159,9 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
     return _mm_loadu_ps(r);
 }
 
-/* the record offsets of v_blend_records (the AVX-512 layer says why): packed indices 4 at a
- * time, strided ones element by element */
-QB_INLINE void v_rec_offsets(const void *idx, size_t istride, int idx32, unsigned maxj, int K, size_t rstride,
-                             size_t n, uint32_t *off)
+/* off[i] = rstride min(idx[i], maxj), i < len, 4 at a time (the AVX-512 layer says why) */
+QB_INLINE void v_rec_map(const void *idx, int idx32, unsigned maxj, size_t rstride, size_t len, uint32_t *off)
 {
-    if (istride != (size_t)K) {
-        qb_rec_offsets_scalar(idx, istride, idx32, maxj, K, rstride, n, off);
-        return;
-    }
-    const size_t len = n * (size_t)K;
     const __m128i mx = _mm_set1_epi32((int)maxj), sc = _mm_set1_epi32((int)rstride);
     size_t i = 0;
     for (; i + 4 <= len; i += 4) {
