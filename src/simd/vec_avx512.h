@@ -237,12 +237,14 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
             u[i] = _mm512_shuffle_ps(t[i], t[i + 2], 0x44), u[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], 0xEE);
             u[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0x44), u[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
         }
-        /* u[i + j], block q: entry 4 (q % 2) + j of rows i..i+3 of half q / 2 */
+        /* u[i + j], block q: entry 4 (q % 2) + j of rows i..i+3 of half q / 2; entry j is
+         * [u_j.0, u_4j.0, u_j.2, u_4j.2] and entry 4 + j the odd blocks: one two-source
+         * permute each (two block shuffles each before) */
+        const __m512i ev = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
+        const __m512i od = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
         for (int j = 0; j < 4; j++) {
-            __m512 s0 = _mm512_shuffle_f32x4(u[j], u[4 + j], 0x88); /* entry j: [u_j.0, u_j.2, u_4j.0, u_4j.2] */
-            __m512 s1 = _mm512_shuffle_f32x4(u[j], u[4 + j], 0xDD); /* entry 4 + j */
-            out[j] = _mm512_shuffle_f32x4(s0, s0, 0xD8);
-            out[4 + j] = _mm512_shuffle_f32x4(s1, s1, 0xD8);
+            out[j] = _mm512_permutex2var_ps(u[j], ev, u[4 + j]);
+            out[4 + j] = _mm512_permutex2var_ps(u[j], od, u[4 + j]);
         }
         return;
     }
