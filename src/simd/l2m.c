@@ -97,8 +97,85 @@ static void l2m_single(const qb_l2m_job *jb, size_t i)
     }
 }
 
+/*
+ * One instance of at most QB_L2M_X4_MAX joints with a joint's quaternion and translation each
+ * in one 4-lane register (x86's 128-bit registers, which every ISA here has): the scalar form
+ * above is bound by its ~31 multiplies and FMAs a joint on two FMA pipes, this one needs 11,
+ * the rest are shuffles on other pipes. The pose is copied into 4-float records first (the
+ * layer's AoS stores: rotation; translation and scale) and back at the end.
+ *   p (x) l = pw l + px (lw, -lz, ly, -lx) + py (lz, lw, -lx, -ly) + pz (-ly, lx, lw, -lz),
+ * the signed shuffles of l made before the parent is known (off the serial chain), summed as
+ * two pairs so the chain is a multiply, an FMA and an add; a x b = (a b.yzx - a.yzx b).yzx.
+ */
+#define QB_L2M_X4_MAX 256
+#if defined(QB_ISA_SSE41)
+#define X4_FMA(a, b, c) _mm_add_ps(_mm_mul_ps(a, b), c)
+#define X4_FMS(a, b, c) _mm_sub_ps(_mm_mul_ps(a, b), c)
+#else
+#define X4_FMA(a, b, c) _mm_fmadd_ps(a, b, c)
+#define X4_FMS(a, b, c) _mm_fmsub_ps(a, b, c)
+#endif
+#define X4_SH(a, i) _mm_shuffle_ps(a, a, i)
+#define X4_YZX _MM_SHUFFLE(3, 0, 2, 1)
+
+QB_INLINE __m128 x4_cross(__m128 a, __m128 a_yzx, __m128 b) /* lane 3: 0 for finite inputs */
+{
+    return X4_SH(X4_FMS(a, X4_SH(b, X4_YZX), _mm_mul_ps(a_yzx, b)), X4_YZX);
+}
+
+static void l2m_single_x4(const qb_l2m_job *jb)
+{
+    const size_t J = jb->joints;
+    float lq[QB_L2M_X4_MAX][4] __attribute__((aligned(64))), lt[QB_L2M_X4_MAX][4] __attribute__((aligned(64)));
+    float mq[QB_L2M_X4_MAX][4] __attribute__((aligned(64))), mt[QB_L2M_X4_MAX][4] __attribute__((aligned(64)));
+    for (size_t j = 0; j < J; j += QB_W) {
+        size_t m = J - j < QB_W ? J - j : QB_W;
+        v_store_aos4(lq[j], m, ldm(jb->lr[0], j, m), ldm(jb->lr[1], j, m), ldm(jb->lr[2], j, m), ldm(jb->lr[3], j, m));
+        v_store_aos4(lt[j], m, ldm(jb->lt[0], j, m), ldm(jb->lt[1], j, m), ldm(jb->lt[2], j, m),
+                     jb->ls ? ldm(jb->ls, j, m) : v_set1(1.0f));
+    }
+    const __m128 sa = _mm_setr_ps(0.0f, -0.0f, 0.0f, -0.0f), sb = _mm_setr_ps(0.0f, 0.0f, -0.0f, -0.0f);
+    const __m128 sc = _mm_setr_ps(-0.0f, 0.0f, 0.0f, -0.0f);
+    __m128 q = _mm_setr_ps(0, 0, 0, 1), t = _mm_setr_ps(0, 0, 0, 1); /* the previous joint's model */
+    for (size_t j = 0; j < J; j++) {
+        int p = jb->parents[j];
+        __m128 l = _mm_load_ps(lq[j]), tl = _mm_load_ps(lt[j]);
+        if (p < 0) {
+            q = l, t = tl;
+        } else {
+            if ((size_t)p + 1 != j) q = _mm_load_ps(mq[p]), t = _mm_load_ps(mt[p]);
+            __m128 A = _mm_xor_ps(X4_SH(l, _MM_SHUFFLE(0, 1, 2, 3)), sa); /* lw -lz  ly -lx */
+            __m128 B = _mm_xor_ps(X4_SH(l, _MM_SHUFFLE(1, 0, 3, 2)), sb); /* lz  lw -lx -ly */
+            __m128 C = _mm_xor_ps(X4_SH(l, _MM_SHUFFLE(2, 3, 0, 1)), sc); /* -ly lx  lw -lz */
+            __m128 px = X4_SH(q, 0x00), py = X4_SH(q, 0x55), pz = X4_SH(q, 0xAA), pw = X4_SH(q, 0xFF);
+            __m128 o = _mm_add_ps(X4_FMA(px, A, _mm_mul_ps(pw, l)), X4_FMA(pz, C, _mm_mul_ps(py, B)));
+            /* t' = tp + sp R(qp) tl: u = 2 qv x tl, R tl = tl + w u + qv x u; lane 3: scales */
+            __m128 q_yzx = X4_SH(q, X4_YZX), ps = X4_SH(t, 0xFF);
+            __m128 u = x4_cross(q, q_yzx, tl);
+            u = _mm_add_ps(u, u);
+            __m128 r = _mm_add_ps(X4_FMA(pw, u, tl), x4_cross(q, q_yzx, u));
+            t = _mm_blend_ps(X4_FMA(ps, r, t), _mm_mul_ps(ps, tl), 8);
+            q = o;
+        }
+        _mm_store_ps(mq[j], q), _mm_store_ps(mt[j], t);
+    }
+    for (size_t j = 0; j < J; j += QB_W) {
+        size_t m = J - j < QB_W ? J - j : QB_W;
+        vf r[4], tr[4];
+        v_load_aos4(mq[j], m, &r[0], &r[1], &r[2], &r[3]);
+        v_load_aos4(mt[j], m, &tr[0], &tr[1], &tr[2], &tr[3]);
+        for (int k = 0; k < 4; k++) stm(jb->mr[k], j, m, r[k]);
+        for (int k = 0; k < 3; k++) stm(jb->mt[k], j, m, tr[k]);
+        if (jb->ms) stm(jb->ms, j, m, tr[3]);
+    }
+}
+
 void QB_FN(anim_l2m)(const qb_l2m_job *jb, size_t i0, size_t i1)
 {
+    if (jb->stride == 1 && jb->joints <= QB_L2M_X4_MAX) {
+        l2m_single_x4(jb);
+        return;
+    }
     size_t i = i0;
     /* one instance: scalar; a batch always runs in lanes (masked at its end), so that an
      * instance's bits do not depend on how threads split the batch */
