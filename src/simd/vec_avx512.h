@@ -5,6 +5,7 @@
 #include <immintrin.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "records.h"
 
@@ -254,8 +255,16 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
         r[l] = _mm512_setzero_ps();
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
-            const float *p = base + off[(size_t)l * ostride + (size_t)k];
-            r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[l * wstride + (size_t)k]), _mm512_maskz_loadu_ps(rm, p), r[l]);
+            /* two offsets a load where they pair up (the loads, not the FMAs, bound this loop) */
+            uint32_t o;
+            if ((K & 1) == 0 && ostride == (size_t)K) {
+                uint64_t pair;
+                memcpy(&pair, off + (size_t)l * ostride + (size_t)(k & ~1), sizeof pair);
+                o = (uint32_t)(k & 1 ? pair >> 32 : pair);
+            } else {
+                o = off[(size_t)l * ostride + (size_t)k];
+            }
+            r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[l * wstride + (size_t)k]), _mm512_maskz_loadu_ps(rm, base + o), r[l]);
         }
     }
     for (int i = 0; i < 16; i += 2) a[i] = _mm512_unpacklo_ps(r[i], r[i + 1]), a[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
