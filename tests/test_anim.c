@@ -514,14 +514,16 @@ static void test_l2m(void **state)
     qb_backend b = (qb_backend)(intptr_t)*state;
     if (!qb_backend_available(b)) skip();
     qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 1);
-    const size_t J = 71;
-    int16_t par[71];
+    enum { JMAX = 600 };
+    int16_t par[JMAX];
     uint64_t s = 99;
-    random_skeleton(&s, par, J);
-    static const size_t Ns[] = {1, 2, 3, 5, 15, 16, 17, 31, 33, 40};
-    long double (*ref)[8] = malloc(J * sizeof *ref);
+    /* 71 joints: every batch size; 600 (single instance): parents in an earlier chunk of the
+     * single-instance kernel's 256-joint records */
+    static const size_t Ns[] = {1, 2, 3, 5, 15, 16, 17, 31, 33, 40, 1, 3};
+    long double (*ref)[8] = malloc(JMAX * sizeof *ref);
     for (size_t ni = 0; ni < sizeof Ns / sizeof Ns[0]; ni++) {
-        size_t N = Ns[ni];
+        const size_t N = Ns[ni], J = ni < 10 ? 71 : JMAX;
+        if (ni == 0 || ni == 10) random_skeleton(&s, par, J);
         for (int scale = 0; scale < 2; scale++) {
             pose_buf l = pose_alloc(J * N, 0), m = pose_alloc(J * N, 1);
             random_pose(&s, &l, J * N);

@@ -288,12 +288,13 @@ qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track, co
                 return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
                                (double)times[i]);
     int loop = mode.wrap == QB_WRAP_LOOP;
+    /* lane i samples the track at times[i] */
+    qb_sample_job j = {.clip = clip, .off = clip->off + track, .last = clip->last + track,
+                       .t_lo = clip->t_lo + track, .t_hi = clip->t_hi + track, .track_stride = 0,
+                       .time = times, .time_stride = 1, .loop = loop, .duration = clip->duration,
+                       .interp = mode.interp, .accuracy = ctx->accuracy, .cursor = NULL};
     if (ctx->backend == QB_BACKEND_OPENCL) {
         /* one launch, a binary search a lane (the hints below only save CPU time) */
-        qb_sample_job j = {.clip = clip, .off = clip->off + track, .last = clip->last + track,
-                           .t_lo = clip->t_lo + track, .t_hi = clip->t_hi + track, .track_stride = 0,
-                           .time = times, .time_stride = 1, .loop = loop, .duration = clip->duration,
-                           .interp = mode.interp, .accuracy = ctx->accuracy, .cursor = NULL};
         fill_out(&j, &out, 0);
         return qb_opencl_sample(ctx, &j, n, 1, 0);
     }
@@ -316,11 +317,7 @@ qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track, co
             prev = t == t ? t : -INFINITY;
             hint[i] = (float)k;
         }
-        qb_sample_job j = {.clip = clip, .off = clip->off + track, .last = clip->last + track,
-                           .t_lo = clip->t_lo + track, .t_hi = clip->t_hi + track,
-                           .track_stride = 0, .time = times + at, .time_stride = 1, .loop = loop,
-                           .duration = clip->duration, .interp = mode.interp,
-                           .accuracy = ctx->accuracy, .cursor = hint};
+        j.time = times + at, j.cursor = hint;
         fill_out(&j, &out, at);
         tab->sample(&j, m);
     }

@@ -31,36 +31,42 @@ typedef struct {
     size_t elem[S_COUNT];     /* bytes read or written at each vertex */
 } skin_streams;
 
+/* A kernel's arguments set in order; the first failure is kept and the rest skipped. */
+typedef struct {
+    cl_kernel k;
+    cl_uint n;
+    cl_int err;
+} arglist;
+static void arg(arglist *a, size_t size, const void *p)
+{
+    if (a->err == CL_SUCCESS) a->err = clSetKernelArg(a->k, a->n++, size, p);
+}
+static void arg_mem(arglist *a, const cl_mem *m) { arg(a, sizeof(cl_mem), *m ? m : NULL); } /* NULL: a null buffer */
+
 /* Sets every argument of kernel k (see QB_SKIN_ARGS in kernels/skin.cl). */
 static cl_int set_args(cl_kernel k, cl_mem pal, cl_uint pal_stride, cl_uint maxj, cl_int K, cl_ulong n,
                        const cl_mem *mem, const cl_ulong *off, const size_t *stride, cl_int has_n)
 {
-    cl_int err = CL_SUCCESS;
-    cl_uint a = 0;
-#define ARG(size, p) \
-    if (err == CL_SUCCESS) err = clSetKernelArg(k, a++, size, p)
-#define MEM(s) ARG(sizeof(cl_mem), mem[s] ? &mem[s] : NULL)
-    ARG(sizeof(cl_mem), pal ? &pal : NULL);
-    ARG(sizeof pal_stride, &pal_stride);
-    ARG(sizeof maxj, &maxj);
-    ARG(sizeof K, &K);
-    ARG(sizeof n, &n);
+    arglist a = {k, 0, CL_SUCCESS};
+    arg_mem(&a, &pal);
+    arg(&a, sizeof pal_stride, &pal_stride);
+    arg(&a, sizeof maxj, &maxj);
+    arg(&a, sizeof K, &K);
+    arg(&a, sizeof n, &n);
     for (int s = S_J; s <= S_W; s++) {
         cl_ulong2 v = {{off[s], stride[s]}};
-        MEM(s);
-        ARG(sizeof v, &v);
+        arg_mem(&a, &mem[s]);
+        arg(&a, sizeof v, &v);
     }
     for (int g = S_P; g < S_COUNT; g += 3) {
         cl_ulong4 v = {{off[g], off[g + 1], off[g + 2], stride[g]}};
-        MEM(g);
-        MEM(g + 1);
-        MEM(g + 2);
-        ARG(sizeof v, &v);
-        if (g == S_N) ARG(sizeof has_n, &has_n);
+        arg_mem(&a, &mem[g]);
+        arg_mem(&a, &mem[g + 1]);
+        arg_mem(&a, &mem[g + 2]);
+        arg(&a, sizeof v, &v);
+        if (g == S_N) arg(&a, sizeof has_n, &has_n);
     }
-#undef MEM
-#undef ARG
-    return err;
+    return a.err;
 }
 
 /* empty launches (n = 0) of a kernel whose arguments are set, at both of PoCL's grid sizes */
@@ -83,29 +89,59 @@ static qb_status warm(qb_context *ctx, cl_kernel k, const char *name, size_t loc
 static cl_int set_l2m_args(cl_kernel k, cl_mem par, cl_uint J, cl_ulong N, const cl_mem *mem, const cl_ulong *off,
                            cl_int has_s)
 {
-    cl_int err = CL_SUCCESS;
-    cl_uint a = 0;
-#define ARG(size, p) \
-    if (err == CL_SUCCESS) err = clSetKernelArg(k, a++, size, p)
-    ARG(sizeof(cl_mem), par ? &par : NULL);
-    ARG(sizeof J, &J);
-    ARG(sizeof N, &N);
+    arglist a = {k, 0, CL_SUCCESS};
+    arg_mem(&a, &par);
+    arg(&a, sizeof J, &J);
+    arg(&a, sizeof N, &N);
     for (int g = 0; g < 16; g += 8) {
         cl_ulong8 o;
         for (int q = 0; q < 8; q++) {
-            ARG(sizeof(cl_mem), mem[g + q] ? &mem[g + q] : NULL);
+            arg_mem(&a, &mem[g + q]);
             o.s[q] = off[g + q];
         }
-        ARG(sizeof o, &o);
+        arg(&a, sizeof o, &o);
     }
-    ARG(sizeof has_s, &has_s);
-#undef ARG
-    return err;
+    arg(&a, sizeof has_s, &has_s);
+    return a.err;
 }
+
+_Static_assert(QB_INTERP_SLERP == 1 && QB_INTERP_SPLINE == 2 && QB_ACCURACY_FAST == 1 && QB_KEY_RECORD == 8 &&
+                   QB_SPLINE_RECORD == 24,
+               "kernels/sample.cl repeats these constants");
 
 static cl_int set_sample_args(cl_kernel k, const qb_sample_job *j, cl_mem clip, const cl_ulong *co, cl_uint tbase,
                               cl_ulong n, cl_mem times, cl_float P, cl_mem cursor, const cl_mem *om, const cl_ulong *oo,
-                              cl_ulong ostride);
+                              cl_ulong ostride)
+{
+    const qb_clip *c = j->clip;
+    arglist a = {k, 0, CL_SUCCESS};
+    cl_ulong8 co8, oo8;
+    for (int q = 0; q < 8; q++) co8.s[q] = co[q], oo8.s[q] = oo[q];
+    cl_int ts = j->track_stride, tms = j->time_stride, loop = j->loop, interp = j->interp, acc = j->accuracy;
+    cl_float dur = j->duration;
+    cl_uint maxk = (cl_uint)(c->keys ? c->keys - 1 : 0);
+    cl_int cflags = (c->has_t ? 1 : 0) | (c->has_s ? 2 : 0), has_out = (j->out_t[0] ? 1 : 0) | (j->out_s ? 2 : 0);
+    arg_mem(&a, &clip);
+    arg(&a, sizeof co8, &co8);
+    arg(&a, sizeof tbase, &tbase);
+    arg(&a, sizeof ts, &ts);
+    arg(&a, sizeof n, &n);
+    arg_mem(&a, &times);
+    arg(&a, sizeof tms, &tms);
+    arg(&a, sizeof loop, &loop);
+    arg(&a, sizeof dur, &dur);
+    arg(&a, sizeof interp, &interp);
+    arg(&a, sizeof acc, &acc);
+    arg(&a, sizeof P, &P);
+    arg(&a, sizeof maxk, &maxk);
+    arg(&a, sizeof cflags, &cflags);
+    arg_mem(&a, &cursor);
+    for (int q = 0; q < 8; q++) arg_mem(&a, &om[q]);
+    arg(&a, sizeof oo8, &oo8);
+    arg(&a, sizeof ostride, &ostride);
+    arg(&a, sizeof has_out, &has_out);
+    return a.err;
+}
 
 qb_status qb_cl_anim_setup(qb_context *ctx)
 {
@@ -376,50 +412,6 @@ qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N)
 }
 
 /* ---- sampling ------------------------------------------------------------------------------ */
-
-_Static_assert(QB_INTERP_SLERP == 1 && QB_INTERP_SPLINE == 2 && QB_ACCURACY_FAST == 1 && QB_KEY_RECORD == 8 &&
-                   QB_SPLINE_RECORD == 24,
-               "kernels/sample.cl repeats these constants");
-
-static cl_int set_sample_args(cl_kernel k, const qb_sample_job *j, cl_mem clip, const cl_ulong *co, cl_uint tbase,
-                              cl_ulong n, cl_mem times, cl_float P, cl_mem cursor, const cl_mem *om, const cl_ulong *oo,
-                              cl_ulong ostride)
-{
-    const qb_clip *c = j->clip;
-    cl_int err = CL_SUCCESS;
-    cl_uint a = 0;
-    cl_ulong8 co8, oo8;
-    for (int q = 0; q < 8; q++) co8.s[q] = co[q], oo8.s[q] = oo[q];
-    cl_int ts = j->track_stride, tms = j->time_stride, loop = j->loop, interp = j->interp, acc = j->accuracy;
-    cl_float dur = j->duration;
-    cl_uint maxk = (cl_uint)(c->keys ? c->keys - 1 : 0);
-    cl_int cflags = (c->has_t ? 1 : 0) | (c->has_s ? 2 : 0), has_out = (j->out_t[0] ? 1 : 0) | (j->out_s ? 2 : 0);
-#define ARG(size, p) \
-    if (err == CL_SUCCESS) err = clSetKernelArg(k, a++, size, p)
-#define MEM(m) ARG(sizeof(cl_mem), (m) ? &(m) : NULL)
-    MEM(clip);
-    ARG(sizeof co8, &co8);
-    ARG(sizeof tbase, &tbase);
-    ARG(sizeof ts, &ts);
-    ARG(sizeof n, &n);
-    MEM(times);
-    ARG(sizeof tms, &tms);
-    ARG(sizeof loop, &loop);
-    ARG(sizeof dur, &dur);
-    ARG(sizeof interp, &interp);
-    ARG(sizeof acc, &acc);
-    ARG(sizeof P, &P);
-    ARG(sizeof maxk, &maxk);
-    ARG(sizeof cflags, &cflags);
-    MEM(cursor);
-    for (int q = 0; q < 8; q++) MEM(om[q]);
-    ARG(sizeof oo8, &oo8);
-    ARG(sizeof ostride, &ostride);
-    ARG(sizeof has_out, &has_out);
-#undef MEM
-#undef ARG
-    return err;
-}
 
 qb_status qb_opencl_sample(qb_context *ctx, const qb_sample_job *j, size_t n, size_t n2, size_t ostride)
 {
