@@ -85,11 +85,19 @@ QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     }
 }
 
-QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off)
+/* whole blocks from v to e (a multiple of QB_W apart): one after the other (running the loads
+ * of the next block beside this one's maths, as DQS does below, made LBS 10-20 % slower) */
+QB_INLINE void lbs_blocks(const qb_skin_job *j, size_t v, size_t e, const int K, const uint32_t *off)
+{
+    for (; v < e; v += QB_W, off += QB_W * (size_t)K) lbs_block(j, v, QB_W, K, off);
+}
+
+/* DQS in two halves, so that the loop can run the record loads and transposes of one block
+ * beside the maths of the block before it, one long dependency chain (DQS 4.2 -> 3.7 ns a
+ * vertex on AVX-512, alternating runs; docs/skinning.md) */
+QB_INLINE void dqs_load(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off, vf (*D)[8], vf *w)
 {
     static const float one = 1.0f;
-    vf D[8][8], w[8];
-    if (K < 1 || K > 8) return; /* the API allows 1..8 */
     if (j->prefetch) skin_prefetch(j, v);
     const float *wt = AT(j->w, v, j->wstride);
     const size_t wsd = j->wstride / sizeof(float);
@@ -103,6 +111,10 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     } else {
         for (int k = 0; k < K; k++) w[k] = v_gather_n(wt + k, v_mul(v_load(qb_iota), v_set1((float)wsd)), m);
     }
+}
+
+QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, vf (*D)[8], const vf *w)
+{
     /* best: the largest-weight influence (strict >: the first wins ties, as in the reference) */
     vf B[4], bw = w[0], b[8], r[4], tr[3];
     for (int e = 0; e < 4; e++) B[e] = D[0][e];
@@ -125,10 +137,41 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     }
 }
 
+QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off)
+{
+    vf D[8][8], w[8];
+    if (K < 1 || K > 8) return; /* the API allows 1..8 */
+    dqs_load(j, v, m, K, off, D, w);
+    dqs_apply(j, v, m, K, D, w);
+}
+
+/* whole blocks from v to e (a multiple of QB_W apart), pipelined one block deep: the loads of
+ * block i + 1 are issued before the maths of block i */
+QB_INLINE void dqs_blocks(const qb_skin_job *j, size_t v, size_t e, const int K, const uint32_t *off)
+{
+    vf D0[8][8], w0[8], D1[8][8], w1[8];
+    const size_t ob = QB_W * (size_t)K;
+    if (K < 1 || K > 8 || v >= e) return;
+    dqs_load(j, v, QB_W, K, off, D0, w0);
+    for (; v + 2 * QB_W < e; v += 2 * QB_W, off += 2 * ob) {
+        dqs_load(j, v + QB_W, QB_W, K, off + ob, D1, w1);
+        dqs_apply(j, v, QB_W, K, D0, w0);
+        dqs_load(j, v + 2 * QB_W, QB_W, K, off + 2 * ob, D0, w0);
+        dqs_apply(j, v + QB_W, QB_W, K, D1, w1);
+    }
+    if (v + QB_W < e) {
+        dqs_load(j, v + QB_W, QB_W, K, off + ob, D1, w1);
+        dqs_apply(j, v, QB_W, K, D0, w0);
+        dqs_apply(j, v + QB_W, QB_W, K, D1, w1);
+    } else {
+        dqs_apply(j, v, QB_W, K, D0, w0);
+    }
+}
+
 /* Chunks of SKIN_CHUNK vertices: the palette offsets of a whole chunk first (v_rec_offsets),
- * then its blocks of QB_W vertices */
+ * then its whole blocks of QB_W vertices (blocks) and its last, partial one (block) */
 #define SKIN_CHUNK 256
-#define SKIN_LOOP(block, K, rstride)                                                                  \
+#define SKIN_LOOP(blocks, block, K, rstride)                                                          \
     do {                                                                                              \
         uint32_t off[SKIN_CHUNK * 8];                                                                 \
         const size_t is = j->jstride / sizeof(uint16_t);                                              \
@@ -136,8 +179,8 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
             const size_t ce = v1 - c < SKIN_CHUNK ? v1 : c + SKIN_CHUNK;                              \
             v_rec_offsets((const char *)j->jidx + c * j->jstride, is, 0, (unsigned)(j->joints - 1), K, \
                           rstride, ce - c, off);                                                      \
-            size_t v = c;                                                                             \
-            for (; v + QB_W <= ce; v += QB_W) block(j, v, QB_W, K, off + (v - c) * (size_t)(K));      \
+            const size_t v = c + (ce - c) / QB_W * QB_W;                                              \
+            blocks(j, c, v, K, off);                                                                  \
             if (v < ce) block(j, v, ce - v, K, off + (v - c) * (size_t)(K));                          \
         }                                                                                             \
         if (j->stream) v_sfence();                                                                    \
@@ -146,19 +189,19 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
 void QB_FN(anim_skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1)
 {
     switch (j->k) {
-    case 1: SKIN_LOOP(lbs_block, 1, j->pal_stride); break;
-    case 2: SKIN_LOOP(lbs_block, 2, j->pal_stride); break;
-    case 4: SKIN_LOOP(lbs_block, 4, j->pal_stride); break;
-    default: SKIN_LOOP(lbs_block, j->k, j->pal_stride); break;
+    case 1: SKIN_LOOP(lbs_blocks, lbs_block, 1, j->pal_stride); break;
+    case 2: SKIN_LOOP(lbs_blocks, lbs_block, 2, j->pal_stride); break;
+    case 4: SKIN_LOOP(lbs_blocks, lbs_block, 4, j->pal_stride); break;
+    default: SKIN_LOOP(lbs_blocks, lbs_block, j->k, j->pal_stride); break;
     }
 }
 
 void QB_FN(anim_skin_dqs)(const qb_skin_job *j, size_t v0, size_t v1)
 {
     switch (j->k) {
-    case 1: SKIN_LOOP(dqs_block, 1, 8); break;
-    case 2: SKIN_LOOP(dqs_block, 2, 8); break;
-    case 4: SKIN_LOOP(dqs_block, 4, 8); break;
-    default: SKIN_LOOP(dqs_block, j->k, 8); break;
+    case 1: SKIN_LOOP(dqs_blocks, dqs_block, 1, 8); break;
+    case 2: SKIN_LOOP(dqs_blocks, dqs_block, 2, 8); break;
+    case 4: SKIN_LOOP(dqs_blocks, dqs_block, 4, 8); break;
+    default: SKIN_LOOP(dqs_blocks, dqs_block, j->k, 8); break;
     }
 }
