@@ -99,21 +99,20 @@ QB_INLINE void sample_block(const qb_sample_job *j, size_t i, size_t m, float P,
     vf a = v_sel(v_gt(t1, t0), v_div(v_sub(t, t0), v_sub(t1, t0)), zero);
 
     /* the two keys, each one record load a lane, transposed into lane order (v_blend_records
-     * with one weight of 1: exact), instead of gathering each component: a 16-lane gather
+     * unweighted), instead of gathering each component: a 16-lane gather
      * costs about 14 cycles on Zen 5, and a key has 8 components */
     uint32_t r0[QB_W], r1[QB_W], rs[QB_W];
     const unsigned maxk = (unsigned)(c->keys - 1); /* clamped: no index reads outside the records */
     v_rec_offsets_v(i0, maxk, QB_KEY_RECORD, r0), v_rec_offsets_v(i1, maxk, QB_KEY_RECORD, r1);
-    static const float unit = 1.0f;
     vf k0[QB_KEY_RECORD], k1[QB_KEY_RECORD];
-    v_blend_records(c->rec, r0, 1, &unit, 0, 1, QB_KEY_RECORD, m, k0);
-    v_blend_records(c->rec, r1, 1, &unit, 0, 1, QB_KEY_RECORD, m, k1);
+    v_blend_records(c->rec, r0, 1, NULL, 0, 1, QB_KEY_RECORD, m, k0);
+    v_blend_records(c->rec, r1, 1, NULL, 0, 1, QB_KEY_RECORD, m, k1);
     const vf *q0 = k0, *q1 = k1;
     if (j->interp == QB_INTERP_SPLINE) {
         vf A[12], B[12]; /* i0's segment record */
         v_rec_offsets_v(i0, maxk, QB_SPLINE_RECORD, rs);
-        v_blend_records(c->spl, rs, 1, &unit, 0, 1, 12, m, A);
-        v_blend_records(c->spl + 12, rs, 1, &unit, 0, 1, 12, m, B);
+        v_blend_records(c->spl, rs, 1, NULL, 0, 1, 12, m, A);
+        v_blend_records(c->spl + 12, rs, 1, NULL, 0, 1, 12, m, B);
         spline_block(j, i, m, a, k0, k1, A, B);
         return;
     }

@@ -174,7 +174,8 @@ QB_INLINE void v_rec_offsets_v(vf idx, unsigned maxj, size_t rstride, uint32_t *
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
  *     out[e][l] = sum_{k < K} w[l wstride + k] base[off[l ostride + k] + e],   e < R (8 or 12),
  * (off from v_rec_offsets, weights straight from the vertex stream, strides in elements),
- * lanes >= m are 0. Each lane's record is blended in registers first (floats 0..7 in a ymm,
+ * lanes >= m are 0; w == NULL: unweighted, the records themselves (no multiply-add by 1).
+ * Each lane's record is blended in registers first (floats 0..7 in a ymm,
  * 8..11 in an xmm), then transposed into lane order once (8x8 and 4x8), instead of gathering
  * every entry. Reads base[off + e], e < R, only. */
 QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t ostride, const float *w, size_t wstride,
@@ -187,8 +188,12 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
             const float *p = base + off[(size_t)l * ostride + (size_t)k];
-            lo[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(&w[l * wstride + (size_t)k]), _mm256_loadu_ps(p), lo[l]);
-            if (R > 8) hi[l] = _mm_fmadd_ps(_mm_broadcast_ss(&w[l * wstride + (size_t)k]), _mm_loadu_ps(p + 8), hi[l]);
+            const __m256 x = _mm256_loadu_ps(p);
+            lo[l] = w ? _mm256_fmadd_ps(_mm256_broadcast_ss(&w[l * wstride + (size_t)k]), x, lo[l]) : k ? _mm256_add_ps(lo[l], x) : x;
+            if (R > 8) {
+                const __m128 y = _mm_loadu_ps(p + 8);
+                hi[l] = w ? _mm_fmadd_ps(_mm_broadcast_ss(&w[l * wstride + (size_t)k]), y, hi[l]) : k ? _mm_add_ps(hi[l], y) : y;
+            }
         }
     }
     /* 8x8: lanes (rows) x entries 0..7 */

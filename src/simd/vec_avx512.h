@@ -207,7 +207,8 @@ QB_INLINE void v_rec_offsets_v(vf idx, unsigned maxj, size_t rstride, uint32_t *
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
  *     out[e][l] = sum_{k < K} w[l wstride + k] base[off[l ostride + k] + e],   e < R (8 or 12),
  * (off from v_rec_offsets, weights straight from the vertex stream, strides in elements),
- * lanes >= m are 0. Each lane's record is blended in one zmm first (a masked load of R
+ * lanes >= m are 0; w == NULL: unweighted, the records themselves (K == 1: loads and the
+ * transpose, no multiply-add by 1). Each lane's record is blended in one zmm first (a masked load of R
  * floats: nothing past the record is read), then the 16 records are transposed into lane
  * order once (a 16x16 transpose, 4 shuffles a lane), instead of gathering every entry. */
 QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t ostride, const float *w, size_t wstride,
@@ -225,8 +226,8 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
                 if (L >= m) continue;
                 __m256 acc = _mm256_setzero_ps();
                 for (int k = 0; k < K; k++) {
-                    const float *p = base + off[L * ostride + (size_t)k];
-                    acc = _mm256_fmadd_ps(_mm256_set1_ps(w[L * wstride + (size_t)k]), _mm256_loadu_ps(p), acc);
+                    const __m256 x = _mm256_loadu_ps(base + off[L * ostride + (size_t)k]);
+                    acc = w ? _mm256_fmadd_ps(_mm256_set1_ps(w[L * wstride + (size_t)k]), x, acc) : k ? _mm256_add_ps(acc, x) : x;
                 }
                 if (h) hi = acc;
                 else lo = acc;
@@ -264,7 +265,8 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
             } else {
                 o = off[(size_t)l * ostride + (size_t)k];
             }
-            r[l] = _mm512_fmadd_ps(_mm512_set1_ps(w[l * wstride + (size_t)k]), _mm512_maskz_loadu_ps(rm, base + o), r[l]);
+            const __m512 x = _mm512_maskz_loadu_ps(rm, base + o);
+            r[l] = w ? _mm512_fmadd_ps(_mm512_set1_ps(w[l * wstride + (size_t)k]), x, r[l]) : k ? _mm512_add_ps(r[l], x) : x;
         }
     }
     for (int i = 0; i < 16; i += 2) a[i] = _mm512_unpacklo_ps(r[i], r[i + 1]), a[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);

@@ -182,7 +182,8 @@ QB_INLINE void v_rec_offsets_v(vf idx, unsigned maxj, size_t rstride, uint32_t *
 /* Weighted sums of per-lane records (skinning palettes): for lanes l < m,
  *     out[e][l] = sum_{k < K} w[l wstride + k] base[off[l ostride + k] + e],   e < R (8 or 12),
  * (off from v_rec_offsets, weights straight from the vertex stream, strides in elements),
- * lanes >= m are 0. Each lane's record is blended in registers first (quads of 4 floats), and
+ * lanes >= m are 0; w == NULL: unweighted, the records themselves (no multiply by 1). Each
+ * lane's record is blended in registers first (quads of 4 floats), and
  * transposed into lane order once, instead of gathering every entry. Reads base[off + e],
  * e < R, only. */
 QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t ostride, const float *w, size_t wstride,
@@ -194,8 +195,10 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
         if ((size_t)l >= m) continue;
         for (int k = 0; k < K; k++) {
             const float *p = base + off[(size_t)l * ostride + (size_t)k];
-            __m128 wk = _mm_set1_ps(w[l * wstride + (size_t)k]);
-            for (int q = 0; q < R / 4; q++) acc[l][q] = _mm_add_ps(acc[l][q], _mm_mul_ps(wk, _mm_loadu_ps(p + 4 * q)));
+            for (int q = 0; q < R / 4; q++) {
+                const __m128 x = _mm_loadu_ps(p + 4 * q);
+                acc[l][q] = w ? _mm_add_ps(acc[l][q], _mm_mul_ps(_mm_set1_ps(w[l * wstride + (size_t)k]), x)) : k ? _mm_add_ps(acc[l][q], x) : x;
+            }
         }
     }
     for (int q = 0; q < R / 4; q++) {
