@@ -67,22 +67,22 @@ kernel void qb_skin_dqs(QB_SKIN_ARGS)
     for (int k = 1; k < K; k++)
         if (w[k] > w[best]) best = k;
     global const float *P = pal + (size_t)min((uint)ix[best], maxj) * pal_stride;
-    vf B[4] = {P[0], P[1], P[2], P[3]}, b[8], D[8], r[4], tr[3];
+    vf B[4] = {P[0], P[1], P[2], P[3]}, b[8], D[8], tr[3];
     QB_UNROLL for (int e = 0; e < 8; e++) b[e] = 0.0f;
     for (int k = 0; k < K; k++) {
         P = pal + (size_t)min((uint)ix[k], maxj) * pal_stride;
         QB_UNROLL for (int e = 0; e < 8; e++) D[e] = P[e];
         skin_dqs_add(D, w[k], B, b);
     }
-    skin_dqs_finish(b, r, tr);
+    const vf kq = skin_dqs_finish(b, tr);
     vf p[3], o[3];
     skin_load3(p0, p1, p2, ps, v, p);
-    skin_rotate(r, p, o);
+    skin_rotate(b, kq, p, o);
     QB_UNROLL for (int c = 0; c < 3; c++) o[c] = v_add(o[c], tr[c]);
     skin_store3(o0, o1, o2, os, v, o);
     if (has_n) {
         skin_load3(n0, n1, n2, ns, v, p);
-        skin_rotate(r, p, o);
+        skin_rotate(b, kq, p, o);
         skin_store3(m0, m1, m2, ms, v, o);
     }
 }

@@ -115,7 +115,7 @@ QB_INLINE void dqs_load(const qb_skin_job *j, size_t v, size_t m, const int K, c
 QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, vf (*D)[8], const vf *w)
 {
     /* best: the largest-weight influence (strict >: the first wins ties, as in the reference) */
-    vf B[4], bw = w[0], b[8], r[4], tr[3];
+    vf B[4], bw = w[0], b[8], tr[3];
     for (int e = 0; e < 4; e++) B[e] = D[0][e];
     for (int k = 1; k < K; k++) {
         vm gt = v_gt(w[k], bw);
@@ -124,14 +124,14 @@ QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, 
     }
     for (int e = 0; e < 8; e++) b[e] = v_set1(0.0f);
     for (int k = 0; k < K; k++) skin_dqs_add(D[k], w[k], B, b);
-    skin_dqs_finish(b, r, tr);
+    const vf kq = skin_dqs_finish(b, tr);
     vf p[3], o[3];
     for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
-    skin_rotate(r, p, o);
+    skin_rotate(b, kq, p, o);
     for (int c = 0; c < 3; c++) st_attr(j->op[c], j->opstride, v, m, v_add(o[c], tr[c]), j->stream);
     if (j->nrm[0]) {
         for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
-        skin_rotate(r, p, o);
+        skin_rotate(b, kq, p, o);
         for (int c = 0; c < 3; c++) st_attr(j->on[c], j->onstride, v, m, o[c], j->stream);
     }
 }

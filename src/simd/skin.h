@@ -9,6 +9,8 @@
  * dot(real_k, real_best), best the largest-weight influence (first on ties); with
  * c = b / |b_real| = (r, d), r = (v, w), d = (dv, dw):
  *     p' = R(r) p + 2 (w dv - dw v + v x dv),   n' = R(r) n.
+ * Both terms are quadratic in c, so b is never normalised: with b = (r, d) unnormalised and
+ * k = 2 / |r|^2 the same formulas take k where they had 2 (one division for eight multiplies).
  */
 #ifndef QBATCH_SIMD_SKIN_H
 #define QBATCH_SIMD_SKIN_H
@@ -24,13 +26,13 @@ QB_INLINE void skin_lbs_apply(const vf *M, const vf *p, int point, vf *o)
     }
 }
 
-/* R(q) p = p + w u + q_v x u, u = 2 q_v x p */
-QB_INLINE void skin_rotate(const vf *q, const vf *p, vf *o)
+/* R(q / |q|) p = p + w u + q_v x u, u = k q_v x p, k = 2 / |q|^2 (2 for a unit q) */
+QB_INLINE void skin_rotate(const vf *q, vf k, const vf *p, vf *o)
 {
     vf x = q[0], y = q[1], z = q[2], w = q[3];
     vf ux = v_fms(y, p[2], v_mul(z, p[1])), uy = v_fms(z, p[0], v_mul(x, p[2]));
     vf uz = v_fms(x, p[1], v_mul(y, p[0]));
-    ux = v_add(ux, ux), uy = v_add(uy, uy), uz = v_add(uz, uz);
+    ux = v_mul(ux, k), uy = v_mul(uy, k), uz = v_mul(uz, k);
     o[0] = v_add(v_fma(w, ux, p[0]), v_fms(y, uz, v_mul(z, uy)));
     o[1] = v_add(v_fma(w, uy, p[1]), v_fms(z, ux, v_mul(x, uz)));
     o[2] = v_add(v_fma(w, uz, p[2]), v_fms(x, uy, v_mul(y, ux)));
@@ -46,16 +48,17 @@ QB_INLINE void skin_dqs_add(const vf *D, vf w, const vf *B, vf *b)
     QB_UNROLL for (int e = 0; e < 8; e++) b[e] = v_fma(sw, D[e], b[e]);
 }
 
-/* From the blend b: c = b / |b_real| = (r, d), its rotation r[4] and the translation it
- * applies, tr = 2 (w dv - dw v + v x dv) (the vector part of 2 d r̄) */
-QB_INLINE void skin_dqs_finish(const vf *b, vf *r, vf *tr)
+/* From the blend b = (r, d), unnormalised: k = 2 / |r|^2 and the translation that
+ * c = b / |r| applies, tr = 2 (w dv - dw v + v x dv) of c = k (w dv - dw v + v x dv) of b (the
+ * vector part of 2 d r̄); the rotation is skin_rotate(b, k, ...) */
+QB_INLINE vf skin_dqs_finish(const vf *b, vf *tr)
 {
-    vf inv = v_rsqrt(v_dot4(b, b)), dq[4];
-    QB_UNROLL for (int e = 0; e < 4; e++) r[e] = v_mul(b[e], inv), dq[e] = v_mul(b[4 + e], inv);
-    vf two = v_set1(2.0f);
-    tr[0] = v_mul(two, v_add(v_fms(r[3], dq[0], v_mul(dq[3], r[0])), v_fms(r[1], dq[2], v_mul(r[2], dq[1]))));
-    tr[1] = v_mul(two, v_add(v_fms(r[3], dq[1], v_mul(dq[3], r[1])), v_fms(r[2], dq[0], v_mul(r[0], dq[2]))));
-    tr[2] = v_mul(two, v_add(v_fms(r[3], dq[2], v_mul(dq[3], r[2])), v_fms(r[0], dq[1], v_mul(r[1], dq[0]))));
+    const vf *r = b, *dq = b + 4;
+    vf k = v_div(v_set1(2.0f), v_dot4(b, b));
+    tr[0] = v_mul(k, v_add(v_fms(r[3], dq[0], v_mul(dq[3], r[0])), v_fms(r[1], dq[2], v_mul(r[2], dq[1]))));
+    tr[1] = v_mul(k, v_add(v_fms(r[3], dq[1], v_mul(dq[3], r[1])), v_fms(r[2], dq[0], v_mul(r[0], dq[2]))));
+    tr[2] = v_mul(k, v_add(v_fms(r[3], dq[2], v_mul(dq[3], r[2])), v_fms(r[0], dq[1], v_mul(r[1], dq[0]))));
+    return k;
 }
 
 #endif /* QBATCH_SIMD_SKIN_H */
