@@ -231,5 +231,7 @@ void timer_init_opencl_unpinned(void);
 
 /* suite_skinning.c: --suite skinning (its own rows and report) */
 int bench_skinning_suite(int reps);
+/* isa_rates.c: --suite isa (instruction rates at each vector width) */
+int bench_isa_suite(void);
 
 #endif

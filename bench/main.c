@@ -20,7 +20,7 @@ static const char *g_help =
     "With no options: the default suite (about a minute).\n"
     "\n"
     "What to run:\n"
-    "  --suite NAME       quick | default | full | skinning                    (default: default)\n"
+    "  --suite NAME       quick | default | full | skinning | isa              (default: default)\n"
     "  --op LIST          operations, comma separated: %s, all\n"
     "  --backend LIST     scalar, sse41, avx2, avx512, opencl, peer:cglm, peer:eigen, peer:lie, peers, all\n"
     "  --n LIST           batch sizes (elements; suffixes k, M, G = 10^3, 10^6, 10^9)\n"
@@ -167,7 +167,7 @@ static int parse_args(int argc, char **argv, bench_config *c)
         else if (!strcmp(key, "--list")) c->list = 1;
         else if (!strcmp(key, "--no-progress")) c->progress = 0;
         else if (!strcmp(key, "--suite")) {
-            if (!suite_known(val)) return usage_error("unknown suite '%s'; valid suites: quick, default, full, skinning%s", val, "");
+            if (!suite_known(val)) return usage_error("unknown suite '%s'; valid suites: quick, default, full, skinning, isa%s", val, "");
             c->suite = val;
         } else if (!strcmp(key, "--min-time")) {
             if (parse_double(val, &c->min_time) || !(c->min_time > 0) || c->min_time > 60)
@@ -306,7 +306,8 @@ static void list_all(void)
     const bench_peer *p;
     int np = bench_peers(&p);
     for (int i = 0; i < np; i++) printf("  peer:%-15s %-8s %s\n", p[i].name, p[i].op, p[i].what);
-    printf("suites: quick, default, full, skinning (clip sampling, local to model, LBS and DQS skinning)\n");
+    printf("suites: quick, default, full, skinning (clip sampling, local to model, LBS and DQS skinning),\n"
+           "        isa (instruction rates at each vector width)\n");
     int nd = qb_opencl_device_count();
     printf("OpenCL devices: %d\n", nd);
     for (int i = 0; i < nd; i++) {
@@ -528,6 +529,7 @@ int main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(c->suite, "skinning")) return bench_skinning_suite(c->repeat > 31 ? c->repeat : 31);
+    if (!strcmp(c->suite, "isa")) return bench_isa_suite();
     machine_probe(&r.machine);
     timer_pin_setup(&r.machine, argv); /* may re-execute this program once (OpenMP pinning) */
     /* sizes too large for memory: refuse before allocating anything */

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const g_suites[] = {"quick", "default", "full", "skinning"};
+static const char *const g_suites[] = {"quick", "default", "full", "skinning", "isa"};
 
 int suite_known(const char *name)
 {
