@@ -2,7 +2,8 @@
  * `qbatch-bench --suite isa`: how many instructions of each kind this CPU retires per second at
  * each vector width (SSE 128-bit, AVX2 256-bit, AVX-512 512-bit), one thread. Each rate is
  * measured on 12 independent chains of the instruction (enough to cover its latency on every
- * x86 core we know), so it is the throughput, not the latency.
+ * x86 core we know), so it is the throughput, not the latency; loads and stores go to 12
+ * different 64-byte slots of an L1-resident buffer.
  *
  * Why it is in the benchmark: the speed of a wider path over a narrower one is at most the
  * ratio of their lane rates. Where a 512-bit instruction issues as often as a 256-bit one
@@ -74,6 +75,28 @@ static double now(void)
         return best;                                                                           \
     }
 
+/* loads and stores, L1-resident: 12 different 64-byte slots of buf (address in %0) */
+#define RATE_MEM_FN(name, attr, fini, op)                                                      \
+    attr static double name(long iters)                                                        \
+    {                                                                                          \
+        static float buf[12 * 16] __attribute__((aligned(64)));                                \
+        double best = 1e30;                                                                    \
+        for (int r = 0; r < 5; r++) {                                                          \
+            double t0 = now();                                                                 \
+            for (long i = 0; i < iters; i++) __asm__ volatile(R12(op) ::"r"(buf) : CLOB, "memory"); \
+            double t = (now() - t0) / ((double)iters * 12) * 1e9;                              \
+            __asm__ volatile(fini ::: CLOB);                                                   \
+            if (t < best) best = t;                                                            \
+        }                                                                                      \
+        return best;                                                                           \
+    }
+#define S_LOAD(r) "movups " r "*64(%0), %%xmm" r "\n\t"
+#define S_STORE(r) "movups %%xmm" r ", " r "*64(%0)\n\t"
+#define Y_LOAD(r) "vmovups " r "*64(%0), %%ymm" r "\n\t"
+#define Y_STORE(r) "vmovups %%ymm" r ", " r "*64(%0)\n\t"
+#define Z_LOAD(r) "vmovups " r "*64(%0), %%zmm" r "\n\t"
+#define Z_STORE(r) "vmovups %%zmm" r ", " r "*64(%0)\n\t"
+
 /* every register of the chains and the operand set to 1.0f (fma and add count up from it,
  * mul and div keep it: normal values throughout, no microcode assists) */
 #define COPY(mov, W) mov " %%" W "15, %%" W "0\n\t" mov " %%" W "15, %%" W "1\n\t" mov " %%" W "15, %%" W "2\n\t" \
@@ -109,14 +132,22 @@ RATE_FN(z_shuf, AVX512_ATTR, INIT_Z, FINI_V, Z_SHUF)
 RATE_FN(z_sqrt, AVX512_ATTR, INIT_Z, FINI_V, Z_SQRT)
 RATE_FN(z_div, AVX512_ATTR, INIT_Z, FINI_V, Z_DIV)
 
+RATE_MEM_FN(s_load, SSE_ATTR, FINI_X, S_LOAD)
+RATE_MEM_FN(s_store, SSE_ATTR, FINI_X, S_STORE)
+RATE_MEM_FN(y_load, AVX2_ATTR, FINI_V, Y_LOAD)
+RATE_MEM_FN(y_store, AVX2_ATTR, FINI_V, Y_STORE)
+RATE_MEM_FN(z_load, AVX512_ATTR, FINI_V, Z_LOAD)
+RATE_MEM_FN(z_store, AVX512_ATTR, FINI_V, Z_STORE)
+
 typedef double (*rate_fn)(long);
 
 int bench_isa_suite(void)
 {
-    static const char *const names[] = {"fma", "mul", "add", "shuffle", "sqrt", "div"};
-    static const rate_fn fns[3][6] = {{NULL, s_mul, s_add, s_shuf, s_sqrt, s_div},
-                                      {y_fma, y_mul, y_add, y_shuf, y_sqrt, y_div},
-                                      {z_fma, z_mul, z_add, z_shuf, z_sqrt, z_div}};
+    enum { NI = 8 };
+    static const char *const names[NI] = {"fma", "mul", "add", "shuffle", "sqrt", "div", "load", "store"};
+    static const rate_fn fns[3][NI] = {{NULL, s_mul, s_add, s_shuf, s_sqrt, s_div, s_load, s_store},
+                                       {y_fma, y_mul, y_add, y_shuf, y_sqrt, y_div, y_load, y_store},
+                                       {z_fma, z_mul, z_add, z_shuf, z_sqrt, z_div, z_load, z_store}};
     static const int lanes[3] = {4, 8, 16};
     /* the library's own detection (cpuid and the OS's register support, xgetbv) */
     const int have[3] = {qb_backend_available(QB_BACKEND_SSE41), qb_backend_available(QB_BACKEND_AVX2),
@@ -128,10 +159,10 @@ int bench_isa_suite(void)
            "instructions.\n\n");
     printf("%-8s %10s %10s %10s   %8s %8s %8s   %11s %11s\n", "instr", "sse ns", "avx2 ns", "avx512 ns",
            "sse f/ns", "avx2", "avx512", "avx2/avx512", "sse/avx512");
-    for (int i = 0; i < 6; i++) {
+    for (int i = 0; i < NI; i++) {
         double ns[3] = {0, 0, 0};
         /* about 30 ms a rate: long enough for the clock to settle, short enough for a test */
-        const long iters = (i >= 4 ? 100000L : 500000L);
+        const long iters = (i == 4 || i == 5 ? 100000L : 500000L);
         for (int w = 0; w < 3; w++)
             if (have[w] && fns[w][i]) ns[w] = fns[w][i](iters);
         printf("%-8s", names[i]);

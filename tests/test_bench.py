@@ -78,9 +78,9 @@ check("skinning suite: exit 0, every row reported", rc == 0 and "LBS 4 infl, pos
 # ---- isa suite: instruction rates at each width ----------------------------------------------
 rc, so, se = run(["--suite", "isa"])
 rows = {l.split()[0]: l.split()[1:] for l in so.splitlines() if l.split() and l.split()[0] in
-        ("fma", "mul", "add", "shuffle", "sqrt", "div")}
+        ("fma", "mul", "add", "shuffle", "sqrt", "div", "load", "store")}
 check("isa suite: exit 0, a row per instruction with its width ratios",
-      rc == 0 and len(rows) == 6 and all(len(v) == 8 for v in rows.values()), so + se)
+      rc == 0 and len(rows) == 8 and all(len(v) == 8 for v in rows.values()), so + se)
 # a measured ratio is a positive number, or '-' where the ISA is missing (SSE has no FMA)
 check("isa suite: ratios are positive where measured",
       all(x == "-" or float(x) > 0 for v in rows.values() for x in v[6:]), so)
