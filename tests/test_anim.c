@@ -1235,6 +1235,69 @@ static void test_spline_c1(void **state)
     qb_context_destroy(ctx);
 }
 
+/* A tight interleaved vertex with the position last: the strided field loads must read
+ * nothing past z (the last vertex ends flush against a guard page), write nothing but the
+ * output fields (the rest of each output vertex keeps its bytes), and give the bits of the
+ * same vertices in SoA streams; 3 and 4 influences (weights read as 3 or 4 fields). */
+typedef struct {
+    float nrm[3];
+    uint16_t j[4];
+    float w[4], pos[3];
+} tight_vertex; /* 48 bytes */
+
+static void test_skin_tight_aos(void **state)
+{
+    qb_backend b = (qb_backend)(intptr_t)*state;
+    if (!qb_backend_available(b)) skip();
+    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
+    uint64_t s = 99;
+    float mat[12 * SK_JOINTS], dq[8 * SK_JOINTS];
+    random_palettes(&s, mat, dq);
+    for (int k = 3; k <= 4; k++)
+        for (size_t n = 1; n <= 300; n += (n < 40 ? 1 : 37)) {
+            skin_data d;
+            make_skin(&s, &d, n, k);
+            tight_vertex *t = malloc(n * sizeof *t);
+            memset(t, 0, n * sizeof *t);
+            for (size_t v = 0; v < n; v++) {
+                t[v].pos[0] = d.px[v], t[v].pos[1] = d.py[v], t[v].pos[2] = d.pz[v];
+                t[v].nrm[0] = d.nx[v], t[v].nrm[1] = d.ny[v], t[v].nrm[2] = d.nz[v];
+                for (int i = 0; i < k; i++) t[v].j[i] = d.jx[v * (size_t)k + i], t[v].w[i] = d.wt[v * (size_t)k + i];
+            }
+            for (int dqs = 0; dqs < 2; dqs++) {
+                guarded g[2];
+                tight_vertex *va = gcopy(&g[0], t, n * sizeof *t, 1);
+                tight_vertex *vo = gcopy(&g[1], NULL, n * sizeof *t, 1);
+                memset(vo, 0xA5, n * sizeof *vo);
+                qb_skin_desc ad = {.vertex_count = n, .influences = k, .joints = va->j, .joint_stride = sizeof *va,
+                                   .weights = va->w, .weight_stride = sizeof *va,
+                                   .positions = {&va->pos[0], &va->pos[1], &va->pos[2], sizeof *va},
+                                   .normals = {&va->nrm[0], &va->nrm[1], &va->nrm[2], sizeof *va},
+                                   .out_positions = {&vo->pos[0], &vo->pos[1], &vo->pos[2], sizeof *vo},
+                                   .out_normals = {&vo->nrm[0], &vo->nrm[1], &vo->nrm[2], sizeof *vo}};
+                const float *pal = dqs ? dq : mat;
+                assert_int_equal(dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &ad) : qb_skin_lbs(ctx, pal, SK_JOINTS, &ad), QB_OK);
+                float *o[6];
+                for (int c = 0; c < 6; c++) o[c] = malloc(n * sizeof(float));
+                qb_skin_desc sd = skin_desc(&d, 0, n, 0, 1, o, NULL);
+                assert_int_equal(dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &sd) : qb_skin_lbs(ctx, pal, SK_JOINTS, &sd), QB_OK);
+                for (size_t v = 0; v < n; v++) {
+                    float a[6] = {vo[v].pos[0], vo[v].pos[1], vo[v].pos[2], vo[v].nrm[0], vo[v].nrm[1], vo[v].nrm[2]};
+                    float e[6] = {o[0][v], o[1][v], o[2][v], o[3][v], o[4][v], o[5][v]};
+                    if (!same_bits(a, e, 6)) fail_msg("%s k=%d n=%zu vertex %zu: AoS differs from SoA", dqs ? "dqs" : "lbs", k, n, v);
+                    const unsigned char *u = (const unsigned char *)&vo[v].j;
+                    for (size_t i = 0; i < sizeof vo[v].j + sizeof vo[v].w; i++)
+                        if (u[i] != 0xA5) fail_msg("%s k=%d n=%zu vertex %zu: byte %zu of the joints and weights written", dqs ? "dqs" : "lbs", k, n, v, i);
+                }
+                for (int c = 0; c < 6; c++) free(o[c]);
+                guarded_free(g[0]), guarded_free(g[1]);
+            }
+            free(t);
+            free_skin(&d);
+        }
+    qb_context_destroy(ctx);
+}
+
 /* argv[1], optional: a cmocka test-name filter (meson's anim-opencl-copy-path runs "*opencl") */
 int main(int argc, char **argv)
 {
@@ -1253,6 +1316,7 @@ int main(int argc, char **argv)
         PER_BACKEND("threads", test_threads),
         PER_BACKEND("tube", test_tube),
         PER_BACKEND("guard", test_guard),
+        PER_BACKEND("skin_tight_aos", test_skin_tight_aos),
         /* OPENCL: sampling, batched local to model and skinning on the device (kernels/sample.cl,
          * l2m.cl, skin.cl), guard pages around the zero-copy buffers included; single-instance
          * local to model runs the best CPU kernel (documented). Skips without OpenCL. */
@@ -1266,6 +1330,7 @@ int main(int argc, char **argv)
         {"tube/opencl", test_tube, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"skin/opencl", test_skin, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"guard/opencl", test_guard, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        {"skin_tight_aos/opencl", test_skin_tight_aos, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         {"skin_big/opencl", test_skin_big, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
         cmocka_unit_test(test_validation),
     };

@@ -46,6 +46,26 @@ QB_INLINE void st_attr(float *p, size_t stride, size_t v, size_t m, vf a, int nt
     for (size_t l = 0; l < m; l++) *(float *)((char *)p + (v + l) * stride) = b[l];
 }
 
+/* An attribute's three components: SoA streams (vector loads), interleaved x, y, z (fields of
+ * an AoS vertex: v_load_fields, one masked load a vertex and an in-register transpose), or three
+ * strided fields anywhere (gathers, element-by-element stores) */
+QB_INLINE int xyz_adjacent(const float *const *p, size_t stride)
+{
+    return stride != sizeof(float) && p[1] == p[0] + 1 && p[2] == p[0] + 2;
+}
+QB_INLINE void ld_attr3(const float *const *p, size_t stride, size_t v, size_t m, vf *o)
+{
+    if (xyz_adjacent(p, stride)) v_load_fields(AT(p[0], v, stride), stride, m, 3, o);
+    else
+        for (int c = 0; c < 3; c++) o[c] = ld_attr(p[c], stride, v, m);
+}
+QB_INLINE void st_attr3(float *const *p, size_t stride, size_t v, size_t m, const vf *a, int nt)
+{
+    if (xyz_adjacent((const float *const *)p, stride)) v_store_xyz((float *)AT(p[0], v, stride), stride, m, a[0], a[1], a[2]);
+    else
+        for (int c = 0; c < 3; c++) st_attr(p[c], stride, v, m, a[c], nt);
+}
+
 /* Software prefetch of the streams SKIN_AHEAD vertices ahead of block v (every line of that
  * block's span in each stream; a prefetch never faults, past the end included). With AoS
  * vertices the span of one field covers the others only roughly (their lines may differ by
@@ -75,13 +95,13 @@ QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     /* palette offsets from the chunk's table, weights straight from the vertex stream */
     v_blend_records(j->palette, off, (size_t)K, AT(j->w, v, j->wstride), j->wstride / sizeof(float), K, 12, m, M);
     vf p[3], o[3];
-    for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
+    ld_attr3(j->p, j->pstride, v, m, p);
     skin_lbs_apply(M, p, 1, o);
-    for (int r = 0; r < 3; r++) st_attr(j->op[r], j->opstride, v, m, o[r], j->stream);
+    st_attr3(j->op, j->opstride, v, m, o, j->stream);
     if (j->nrm[0]) {
-        for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
+        ld_attr3(j->nrm, j->nstride, v, m, p);
         skin_lbs_apply(M, p, 0, o);
-        for (int r = 0; r < 3; r++) st_attr(j->on[r], j->onstride, v, m, o[r], j->stream);
+        st_attr3(j->on, j->onstride, v, m, o, j->stream);
     }
 }
 
@@ -104,11 +124,13 @@ QB_INLINE void dqs_load(const qb_skin_job *j, size_t v, size_t m, const int K, c
      * than a blend with weight 1), and its weight */
     for (int k = 0; k < K; k++) v_blend_records(j->palette, off + k, (size_t)K, NULL, 0, 1, 8, m, D[k]);
     if (K == 4 && wsd == 4) {
-        /* four packed weights a vertex: the deinterleaving load of AoS quaternions (a 16-lane
-         * gather costs about 14 cycles on Zen 5, four of them ~1 ns a vertex) */
+        /* four packed weights a vertex: the deinterleaving load of AoS quaternions */
         v_load_aos4(wt, m, &w[0], &w[1], &w[2], &w[3]);
     } else {
-        for (int k = 0; k < K; k++) w[k] = v_gather_n(wt + k, v_mul(v_load(qb_iota), v_set1((float)wsd)), m);
+        /* strided (fields of interleaved vertices) or fewer: up to four a vertex a masked load
+         * (a 16-lane gather costs about 14 cycles on Zen 5, four of them ~1 ns a vertex) */
+        v_load_fields(wt, j->wstride, m, K < 4 ? K : 4, w);
+        if (K > 4) v_load_fields(wt + 4, j->wstride, m, K - 4, w + 4);
     }
 }
 
@@ -126,13 +148,14 @@ QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, 
     for (int k = 0; k < K; k++) skin_dqs_add(D[k], w[k], B, b);
     const vf kq = skin_dqs_finish(b, tr);
     vf p[3], o[3];
-    for (int c = 0; c < 3; c++) p[c] = ld_attr(j->p[c], j->pstride, v, m);
+    ld_attr3(j->p, j->pstride, v, m, p);
     skin_rotate(b, kq, p, o);
-    for (int c = 0; c < 3; c++) st_attr(j->op[c], j->opstride, v, m, v_add(o[c], tr[c]), j->stream);
+    for (int c = 0; c < 3; c++) o[c] = v_add(o[c], tr[c]);
+    st_attr3(j->op, j->opstride, v, m, o, j->stream);
     if (j->nrm[0]) {
-        for (int c = 0; c < 3; c++) p[c] = ld_attr(j->nrm[c], j->nstride, v, m);
+        ld_attr3(j->nrm, j->nstride, v, m, p);
         skin_rotate(b, kq, p, o);
-        for (int c = 0; c < 3; c++) st_attr(j->on[c], j->onstride, v, m, o[c], j->stream);
+        st_attr3(j->on, j->onstride, v, m, o, j->stream);
     }
 }
 

@@ -12,6 +12,8 @@
  *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)
  *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
  *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)
+ *   v_load_fields v_store_xyz (up to 4 consecutive floats a lane at a byte stride: fields of
+ *   interleaved vertices, nothing else read or written)
  *   v_rec_map v_rec_offsets_v v_blend_records (per-lane records: skinning palettes and clip
  *   keys, found by clamped index and summed lane by lane; v_rec_offsets below and records.h
  *   are the shared parts)

@@ -218,4 +218,40 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
     }
 }
 
+/* Strided fields (interleaved vertices): out[f][l] = ((const float *)((const char *)p + l *
+ * stride))[f] for f < nf <= 4 and lanes l < m; lanes >= m are 0 and read nothing: one masked
+ * load a lane (nothing past its nf floats is touched), lanes g and g + 4 in one register, a
+ * 4x4 transpose within the 128-bit halves (the AVX-512 layer says more). */
+QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf *out)
+{
+    const __m128i fm = _mm_cmpgt_epi32(_mm_set1_epi32(nf), _mm_setr_epi32(0, 1, 2, 3));
+    __m256 r[4];
+    _Pragma("GCC unroll 4") for (int g = 0; g < 4; g++) {
+        __m128 q[2];
+        _Pragma("GCC unroll 2") for (int b = 0; b < 2; b++) {
+            const size_t l = (size_t)(4 * b + g);
+            q[b] = l < m ? _mm_maskload_ps((const float *)((const char *)p + l * stride), fm) : _mm_setzero_ps();
+        }
+        r[g] = _mm256_insertf128_ps(_mm256_castps128_ps256(q[0]), q[1], 1);
+    }
+    __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+    __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+    out[0] = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
+    if (nf > 1) out[1] = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
+    if (nf > 2) out[2] = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
+    if (nf > 3) out[3] = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
+}
+
+/* The inverse: lane l < m writes its x, y, z to the three floats at (char *)p + l * stride;
+ * the rest of each vertex is left as it was. */
+QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
+{
+    float b[3][8];
+    _mm256_storeu_ps(b[0], x), _mm256_storeu_ps(b[1], y), _mm256_storeu_ps(b[2], z);
+    for (size_t l = 0; l < m; l++) {
+        float *q = (float *)((char *)p + l * stride);
+        q[0] = b[0][l], q[1] = b[1][l], q[2] = b[2][l];
+    }
+}
+
 #endif /* QBATCH_VEC_AVX2_H */

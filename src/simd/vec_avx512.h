@@ -286,4 +286,57 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
     }
 }
 
+/* Strided fields (interleaved vertices): out[f][l] = ((const float *)((const char *)p + l *
+ * stride))[f] for f < nf <= 4 and lanes l < m; lanes >= m are 0 and read nothing. Each lane is
+ * one masked load of its nf floats (nothing past them is touched); lanes g, g + 4, g + 8,
+ * g + 12 share a register, one lane a 128-bit block, and a 4x4 transpose within the blocks
+ * puts the fields in lane order (block b, element g: lane 4b + g). 16 loads and 20 shuffles
+ * for what took nf gathers (about 14 cycles each on Zen 5). */
+QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf *out)
+{
+    const __mmask8 fm = (__mmask8)((1u << nf) - 1u);
+    __m512 r[4];
+    _Pragma("GCC unroll 4") for (int g = 0; g < 4; g++) {
+        __m128 q[4];
+        _Pragma("GCC unroll 4") for (int b = 0; b < 4; b++) {
+            const size_t l = (size_t)(4 * b + g);
+            q[b] = _mm_maskz_loadu_ps(l < m ? fm : 0, l < m ? (const float *)((const char *)p + l * stride) : p);
+        }
+        __m512 a = _mm512_insertf32x4(_mm512_castps128_ps512(q[0]), q[1], 1);
+        a = _mm512_insertf32x4(a, q[2], 2);
+        r[g] = _mm512_insertf32x4(a, q[3], 3);
+    }
+    __m512 t0 = _mm512_unpacklo_ps(r[0], r[1]), t1 = _mm512_unpackhi_ps(r[0], r[1]);
+    __m512 t2 = _mm512_unpacklo_ps(r[2], r[3]), t3 = _mm512_unpackhi_ps(r[2], r[3]);
+    out[0] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2)));
+    if (nf > 1) out[1] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2)));
+    if (nf > 2) out[2] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)));
+    if (nf > 3) out[3] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)));
+}
+
+/* The inverse: lane l < m writes its x, y, z to the three floats at (char *)p + l * stride
+ * (masked 3-float stores: the rest of each vertex is left as it was). */
+QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
+{
+    const __m512 w = _mm512_setzero_ps();
+    __m512 t0 = _mm512_unpacklo_ps(x, y), t1 = _mm512_unpackhi_ps(x, y);
+    __m512 t2 = _mm512_unpacklo_ps(z, w), t3 = _mm512_unpackhi_ps(z, w);
+    __m512 r[4] = {_mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2))),
+                   _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2))),
+                   _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3))),
+                   _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)))};
+    _Pragma("GCC unroll 4") for (int g = 0; g < 4; g++) {
+        const __m128 q[4] = {_mm512_castps512_ps128(r[g]), _mm512_extractf32x4_ps(r[g], 1),
+                             _mm512_extractf32x4_ps(r[g], 2), _mm512_extractf32x4_ps(r[g], 3)};
+        _Pragma("GCC unroll 4") for (int b = 0; b < 4; b++) {
+            const size_t l = (size_t)(4 * b + g);
+            /* the empty asm keeps the extract in a register: fused into a masked
+             * vextractf32x4 to memory, Zen 5 faults on the masked-off float past the end */
+            __m128 e = q[b];
+            __asm__("" : "+v"(e));
+            if (l < m) _mm_mask_storeu_ps((float *)((char *)p + l * stride), 0x7, e);
+        }
+    }
+}
+
 #endif /* QBATCH_VEC_AVX512_H */
