@@ -16,6 +16,10 @@
 #include "bench.h"
 #include "qbatch/qbatch_anim.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 static double now(void)
 {
     struct timespec ts;
@@ -157,6 +161,46 @@ static void run_skin(void *p)
     else qb_skin_lbs(a->ctx, a->pal, a->J, &a->d);
 }
 
+/* The skinning rows' own roof: their fourteen streams (positions and normals, three arrays
+ * each, indices and weights read; six output arrays written with streaming stores, as the
+ * kernels write them at this size) moved by a loop with no arithmetic to speak of, on all
+ * cores; the best of `passes`. STREAM's three streams are more than the memory system
+ * sustains with fourteen, so this says how much of what is reachable the kernels reach.
+ * GB/s as STREAM counts them (72 bytes a vertex). */
+static double skin_streams_gbps(const float *in, const uint16_t *jx, float *out, size_t NV, int threads, int passes)
+{
+    double best = 1e30;
+    const long long nb = (long long)(NV / 4);
+    for (int r = 0; r < passes; r++) {
+        double t0 = now();
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (long long b = 0; b < nb; b++) {
+            const size_t v = (size_t)b * 4;
+#if defined(__SSE2__)
+            __m128 s = _mm_load_ps(in + v);
+            for (int c = 1; c < 6; c++) s = _mm_add_ps(s, _mm_load_ps(in + c * NV + v));
+            const __m128i j0 = _mm_load_si128((const __m128i *)(jx + 4 * v)), j1 = _mm_load_si128((const __m128i *)(jx + 4 * v + 8));
+            s = _mm_add_ps(s, _mm_castsi128_ps(_mm_xor_si128(j0, j1)));
+            for (int k = 0; k < 4; k++) s = _mm_add_ps(s, _mm_load_ps(in + 6 * NV + 4 * v + 4 * (size_t)k));
+            for (int c = 0; c < 6; c++) _mm_stream_ps(out + c * NV + v, s);
+#else
+            for (size_t e = v; e < v + 4; e++) {
+                float s = (float)jx[4 * e];
+                for (int c = 0; c < 6; c++) s += in[c * NV + e];
+                for (int k = 0; k < 4; k++) s += in[6 * NV + 4 * e + (size_t)k];
+                for (int c = 0; c < 6; c++) out[c * NV + e] = s;
+            }
+#endif
+        }
+#if defined(__SSE2__)
+        _mm_sfence();
+#endif
+        double t = now() - t0;
+        if (t < best) best = t;
+    }
+    return 72.0 * (double)(nb * 4) / best * 1e-9;
+}
+
 /* DRAM-sized batches on all cores with the best CPU backend, against the STREAM roof measured
  * just before, with the suite's palettes (PJ joints): LBS and DQS with 4 influences, positions and normals, SoA. Bytes per vertex as
  * STREAM counts them: 12 + 12 (position, normal) + 8 (indices) + 16 (weights) read, 24 written. */
@@ -188,9 +232,11 @@ static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
     roof_measure(&roof, 512u << 20, 0.3);
     int th = qb_context_threads(ctx);
     double gb = roof_gbps(&roof, th);
+    double sg = skin_streams_gbps(in, jx, out, NV, th, 5);
     printf("\nDRAM-sized batches, all cores (%d threads, %s), %zu vertices, 4 influences, positions +\n"
-           "normals, SoA, 72 bytes a vertex; STREAM roof in the same run %.1f GB/s:\n", th,
-           qb_backend_name(be), NV, gb);
+           "normals, SoA, 72 bytes a vertex; STREAM roof in the same run %.1f GB/s; the same fourteen\n"
+           "streams moved without arithmetic (8 read, 6 written with streaming stores) %.1f GB/s:\n", th,
+           qb_backend_name(be), NV, gb, sg);
     for (int dqs = 0; dqs < 2; dqs++) {
         skin_arg a = {ctx, dqs ? dq : mat, PJ, {.vertex_count = NV, .influences = 4}, dqs};
         a.d.joints = jx, a.d.joint_stride = 8, a.d.weights = in + 6 * NV, a.d.weight_stride = 16;
@@ -201,8 +247,8 @@ static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
         double med, mn;
         timeit(run_skin, &a, 1, reps < 5 ? reps : 5, (double)NV, &med, &mn);
         double gbps = 72.0 / med;
-        printf("  %s  %6.2f ns a vertex (min %.2f)  %6.1f GB/s  %3.0f %% of the roof\n", dqs ? "DQS" : "LBS", med,
-               mn, gbps, gb > 0 ? 100.0 * gbps / gb : 0.0);
+        printf("  %s  %6.2f ns a vertex (min %.2f)  %6.1f GB/s  %3.0f %% of the roof, %3.0f %% of the fourteen streams\n",
+               dqs ? "DQS" : "LBS", med, mn, gbps, gb > 0 ? 100.0 * gbps / gb : 0.0, sg > 0 ? 100.0 * gbps / sg : 0.0);
     }
 done:
     qb_aligned_free(in), qb_aligned_free(out), qb_aligned_free(jx);
