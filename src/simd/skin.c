@@ -7,8 +7,8 @@
  * offsets made for a chunk of vertices at a time (v_rec_offsets: indices clamped to the last
  * joint, so that no input makes it read outside the palette). 1, 2 and 4 influences are
  * specialised (the influence loop is unrolled with a constant count); 3 and 5..8 run the
- * generic loop. SoA attributes (stride 4) use plain vector loads and stores; strided (AoS)
- * attributes use gathers and a scalar scatter.
+ * generic loop. SoA attributes (stride 4) use plain vector loads and stores; interleaved (AoS)
+ * ones masked field loads and stores with an in-register transpose (ld_attr3, st_attr3).
  *
  * The maths (src/simd/skin.h) is shared with the OpenCL animation kernels.
  */
