@@ -658,6 +658,17 @@ static void random_palettes(uint64_t *s, float *mat, float *dq)
     }
 }
 
+/* the skinning tests' start: the backend of the test's state (skipped where the machine
+ * lacks it), a HIGH context on it, and random palettes from seed s */
+static qb_context *skin_setup(void **state, uint64_t *s, float *mat, float *dq)
+{
+    qb_backend b = (qb_backend)(intptr_t)*state;
+    if (!qb_backend_available(b)) skip();
+    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
+    random_palettes(s, mat, dq);
+    return ctx;
+}
+
 /* long-double skinning of one vertex: out[0..2] position, out[3..5] normal */
 static void oracle_skin(int dqs, const float *pal, const uint16_t *jx, const float *w, int k, const float *p,
                         const float *nrm, long double *out)
@@ -709,12 +720,9 @@ static void read_out(int aos, float *const *o, const aos_vertex *oa, size_t v, f
 
 static void test_skin(void **state)
 {
-    qb_backend b = (qb_backend)(intptr_t)*state;
-    if (!qb_backend_available(b)) skip();
-    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
     uint64_t s = 4242;
     float mat[12 * SK_JOINTS], dq[8 * SK_JOINTS];
-    random_palettes(&s, mat, dq);
+    qb_context *ctx = skin_setup(state, &s, mat, dq);
     const size_t N = 900; /* >= 16 x joints: the padded-palette path of qb_skin_lbs */
     float *obuf = calloc(6 * (N + 8), sizeof(float)), *tbuf = calloc(6 * (N + 8), sizeof(float));
     float *o[6], *to[6];
@@ -891,12 +899,9 @@ static void test_tube(void **state)
  * same vertices, and the oracle's values on a sample of them */
 static void test_skin_big(void **state)
 {
-    qb_backend b = (qb_backend)(intptr_t)*state;
-    if (!qb_backend_available(b)) skip();
-    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
     uint64_t s = 99;
     float mat[12 * SK_JOINTS], dq[8 * SK_JOINTS];
-    random_palettes(&s, mat, dq);
+    qb_context *ctx = skin_setup(state, &s, mat, dq);
     const size_t N = ((size_t)1 << 20) + 37, PIECE = 4093;
     skin_data d;
     make_skin(&s, &d, N, 4);
@@ -963,12 +968,9 @@ static void *gcopy(guarded *g, const void *src, size_t bytes, int at_end)
  * sampling and local-to-model outputs lies flush against an inaccessible page. */
 static void test_guard(void **state)
 {
-    qb_backend b = (qb_backend)(intptr_t)*state;
-    if (!qb_backend_available(b)) skip();
-    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
     uint64_t s = 7;
     float mat[12 * SK_JOINTS], dq[8 * SK_JOINTS];
-    random_palettes(&s, mat, dq);
+    qb_context *ctx = skin_setup(state, &s, mat, dq);
     for (int at_end = 0; at_end < 2; at_end++)
         for (size_t n = 0; n <= 40; n += (n < 20 ? 1 : 7)) {
             skin_data d;
@@ -1247,12 +1249,9 @@ typedef struct {
 
 static void test_skin_tight_aos(void **state)
 {
-    qb_backend b = (qb_backend)(intptr_t)*state;
-    if (!qb_backend_available(b)) skip();
-    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
     uint64_t s = 99;
     float mat[12 * SK_JOINTS], dq[8 * SK_JOINTS];
-    random_palettes(&s, mat, dq);
+    qb_context *ctx = skin_setup(state, &s, mat, dq);
     for (int k = 3; k <= 4; k++)
         for (size_t n = 1; n <= 300; n += (n < 40 ? 1 : 37)) {
             skin_data d;

@@ -44,6 +44,32 @@
 
 #include "vec_common.h"
 
+/* Element-by-element forms of the strided field loads and stores, for layers without masked
+ * loads or stores of their own (SSE4.1 has neither, AVX2 no cheap masked store): lane l < m
+ * reads or writes the floats at (char *)p + l * stride, nothing else; lanes >= m load 0. */
+#ifndef QB_LAYER_LOAD_FIELDS
+QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf *out)
+{
+    float b[4][QB_W] = {{0}};
+    for (size_t l = 0; l < m; l++) {
+        const float *q = (const float *)((const char *)p + l * stride);
+        for (int f = 0; f < nf; f++) b[f][l] = q[f];
+    }
+    for (int f = 0; f < nf; f++) out[f] = v_load(b[f]);
+}
+#endif
+#ifndef QB_LAYER_STORE_XYZ
+QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
+{
+    float b[3][QB_W];
+    v_store(b[0], x), v_store(b[1], y), v_store(b[2], z);
+    for (size_t l = 0; l < m; l++) {
+        float *q = (float *)((char *)p + l * stride);
+        q[0] = b[0][l], q[1] = b[1][l], q[2] = b[2][l];
+    }
+}
+#endif
+
 /* The offsets, in floats, of the records v_blend_records sums: off[l K + k] =
  * rstride min(idx[l istride + k], maxj) for lanes l < n, influences k < K, clamped so that no
  * index reads outside the records; packed indices through the layer's v_rec_map, strided

@@ -222,6 +222,7 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
  * stride))[f] for f < nf <= 4 and lanes l < m; lanes >= m are 0 and read nothing: one masked
  * load a lane (nothing past its nf floats is touched), lanes g and g + 4 in one register, a
  * 4x4 transpose within the 128-bit halves (the AVX-512 layer says more). */
+#define QB_LAYER_LOAD_FIELDS
 QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf *out)
 {
     const __m128i fm = _mm_cmpgt_epi32(_mm_set1_epi32(nf), _mm_setr_epi32(0, 1, 2, 3));
@@ -240,18 +241,6 @@ QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf
     if (nf > 1) out[1] = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
     if (nf > 2) out[2] = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
     if (nf > 3) out[3] = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
-}
-
-/* The inverse: lane l < m writes its x, y, z to the three floats at (char *)p + l * stride;
- * the rest of each vertex is left as it was. */
-QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
-{
-    float b[3][8];
-    _mm256_storeu_ps(b[0], x), _mm256_storeu_ps(b[1], y), _mm256_storeu_ps(b[2], z);
-    for (size_t l = 0; l < m; l++) {
-        float *q = (float *)((char *)p + l * stride);
-        q[0] = b[0][l], q[1] = b[1][l], q[2] = b[2][l];
-    }
 }
 
 #endif /* QBATCH_VEC_AVX2_H */

@@ -304,6 +304,7 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
  * g + 12 share a register, one lane a 128-bit block, and a 4x4 transpose within the blocks
  * puts the fields in lane order (block b, element g: lane 4b + g). 16 loads and 20 shuffles
  * for what took nf gathers (about 14 cycles each on Zen 5). */
+#define QB_LAYER_LOAD_FIELDS
 QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf *out)
 {
     const __mmask8 fm = (__mmask8)((1u << nf) - 1u);
@@ -328,6 +329,7 @@ QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf
 
 /* The inverse: lane l < m writes its x, y, z to the three floats at (char *)p + l * stride
  * (masked 3-float stores: the rest of each vertex is left as it was). */
+#define QB_LAYER_STORE_XYZ
 QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
 {
     const __m512 w = _mm512_setzero_ps();

@@ -208,27 +208,4 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
     }
 }
 
-/* Strided fields (interleaved vertices): out[f][l] = ((const float *)((const char *)p + l *
- * stride))[f] for f < nf <= 4 and lanes l < m, lanes >= m 0 (nothing else read); v_store_xyz
- * writes three fields back, leaving the rest of each vertex as it was. Element by element:
- * SSE4.1 has no masked loads. */
-QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf *out)
-{
-    float b[4][4] = {{0}};
-    for (size_t l = 0; l < m; l++) {
-        const float *q = (const float *)((const char *)p + l * stride);
-        for (int f = 0; f < nf; f++) b[f][l] = q[f];
-    }
-    for (int f = 0; f < nf; f++) out[f] = _mm_loadu_ps(b[f]);
-}
-QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
-{
-    float b[3][4];
-    _mm_storeu_ps(b[0], x), _mm_storeu_ps(b[1], y), _mm_storeu_ps(b[2], z);
-    for (size_t l = 0; l < m; l++) {
-        float *q = (float *)((char *)p + l * stride);
-        q[0] = b[0][l], q[1] = b[1][l], q[2] = b[2][l];
-    }
-}
-
 #endif /* QBATCH_VEC_SSE41_H */
