@@ -113,8 +113,8 @@ QB_INLINE void lbs_blocks(const qb_skin_job *j, size_t v, size_t e, const int K,
 }
 
 /* DQS in two halves, so that the loop can run the record loads and transposes of one block
- * beside the maths of the block before it, one long dependency chain (DQS 4.2 -> 3.7 ns a
- * vertex on AVX-512, alternating runs; docs/skinning.md) */
+ * beside the maths of the blocks before it, one long dependency chain (DQS 4.2 -> 3.7 ns a
+ * vertex on AVX-512 one block deep, alternating runs; docs/skinning.md) */
 QB_INLINE void dqs_load(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off, vf (*D)[8], vf *w)
 {
     if (j->prefetch) skin_prefetch(j, v);
@@ -167,28 +167,34 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     dqs_apply(j, v, m, K, D, w);
 }
 
-/* whole blocks from v to e (a multiple of QB_W apart), pipelined one block deep: the loads of
- * block i + 1 are issued before the maths of block i */
+/* whole blocks from v to e (a multiple of QB_W apart), pipelined two blocks deep: the loads of
+ * block i + 2 are issued before the maths of block i, three buffers in turn (one block deep,
+ * 2.97 -> 2.90 ns a vertex AVX-512, 4.84 -> 4.42 AVX2, 9.95 -> 9.32 SSE4.1; a ring indexed
+ * at run time instead of the unrolled turn was slower than one block deep). Every buffer is
+ * loaded under the same condition as it is used, which gcc cannot see. */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 QB_INLINE void dqs_blocks(const qb_skin_job *j, size_t v, size_t e, const int K, const uint32_t *off)
 {
-    vf D0[8][8], w0[8], D1[8][8], w1[8];
-    const size_t ob = QB_W * (size_t)K;
+    vf D0[8][8], w0[8], D1[8][8], w1[8], D2[8][8], w2[8];
+    const size_t ob = QB_W * (size_t)K, nb = (e - v) / QB_W;
     if (K < 1 || K > 8 || v >= e) return;
-    dqs_load(j, v, QB_W, K, off, D0, w0);
-    for (; v + 2 * QB_W < e; v += 2 * QB_W, off += 2 * ob) {
-        dqs_load(j, v + QB_W, QB_W, K, off + ob, D1, w1);
-        dqs_apply(j, v, QB_W, K, D0, w0);
-        dqs_load(j, v + 2 * QB_W, QB_W, K, off + 2 * ob, D0, w0);
-        dqs_apply(j, v + QB_W, QB_W, K, D1, w1);
+#define DQS_LD(b, D, w) if ((b) < nb) dqs_load(j, v + (b) * QB_W, QB_W, K, off + (b) * ob, D, w)
+#define DQS_AP(b, D, w) if ((b) < nb) dqs_apply(j, v + (b) * QB_W, QB_W, K, D, w)
+    DQS_LD(0, D0, w0);
+    DQS_LD(1, D1, w1);
+    for (size_t b = 0; b < nb; b += 3) {
+        DQS_LD(b + 2, D2, w2);
+        DQS_AP(b, D0, w0);
+        DQS_LD(b + 3, D0, w0);
+        DQS_AP(b + 1, D1, w1);
+        DQS_LD(b + 4, D1, w1);
+        DQS_AP(b + 2, D2, w2);
     }
-    if (v + QB_W < e) {
-        dqs_load(j, v + QB_W, QB_W, K, off + ob, D1, w1);
-        dqs_apply(j, v, QB_W, K, D0, w0);
-        dqs_apply(j, v + QB_W, QB_W, K, D1, w1);
-    } else {
-        dqs_apply(j, v, QB_W, K, D0, w0);
-    }
+#undef DQS_LD
+#undef DQS_AP
 }
+#pragma GCC diagnostic pop
 
 /* Chunks of SKIN_CHUNK vertices: the palette offsets of a whole chunk first (v_rec_offsets),
  * then its whole blocks of QB_W vertices (blocks) and its last, partial one (block) */
