@@ -8,7 +8,8 @@
  * Why it is in the benchmark: the speed of a wider path over a narrower one is at most the
  * ratio of their lane rates. Where a 512-bit instruction issues as often as a 256-bit one
  * (Zen 5, Intel's big cores), AVX2 is at most half as fast as AVX-512 on compute-bound work
- * and SSE4.1 a quarter; where AVX-512 is split in two halves (Zen 4), AVX2 comes close to it.
+ * and SSE4.1 a quarter; where 512-bit instructions issue at half rate (as on Zen 4, not
+ * measured here), AVX2 can come close to AVX-512.
  * The table prints those ratios for the instructions the kernels are made of.
  */
 #include <stdio.h>

@@ -1126,6 +1126,7 @@ static void test_validation(void **state)
     qb_context_destroy(ctx);
 }
 
+#define ON_OPENCL(name, fn) {name "/opencl", fn, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL}
 #define PER_BACKEND(name, fn)                                                                  \
     {name "/scalar", fn, NULL, NULL, (void *)(intptr_t)QB_BACKEND_SCALAR},                     \
         {name "/sse41", fn, NULL, NULL, (void *)(intptr_t)QB_BACKEND_SSE41},                   \
@@ -1319,18 +1320,18 @@ int main(int argc, char **argv)
         /* OPENCL: sampling, batched local to model and skinning on the device (kernels/sample.cl,
          * l2m.cl, skin.cl), guard pages around the zero-copy buffers included; single-instance
          * local to model runs the best CPU kernel (documented). Skips without OpenCL. */
-        {"sample_clip/opencl", test_sample_clip, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"track_sample/opencl", test_track_sample, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"sample_instances/opencl", test_sample_instances, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"sample_clips_instances/opencl", test_sample_clips_instances, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"spline_closed_form/opencl", test_spline_closed_form, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"spline_c1/opencl", test_spline_c1, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"local_to_model/opencl", test_l2m, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"tube/opencl", test_tube, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"skin/opencl", test_skin, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"guard/opencl", test_guard, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"skin_tight_aos/opencl", test_skin_tight_aos, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-        {"skin_big/opencl", test_skin_big, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
+        ON_OPENCL("sample_clip", test_sample_clip),
+        ON_OPENCL("track_sample", test_track_sample),
+        ON_OPENCL("sample_instances", test_sample_instances),
+        ON_OPENCL("sample_clips_instances", test_sample_clips_instances),
+        ON_OPENCL("spline_closed_form", test_spline_closed_form),
+        ON_OPENCL("spline_c1", test_spline_c1),
+        ON_OPENCL("local_to_model", test_l2m),
+        ON_OPENCL("tube", test_tube),
+        ON_OPENCL("skin", test_skin),
+        ON_OPENCL("guard", test_guard),
+        ON_OPENCL("skin_tight_aos", test_skin_tight_aos),
+        ON_OPENCL("skin_big", test_skin_big),
         cmocka_unit_test(test_validation),
     };
     return cmocka_run_group_tests_name("anim", tests, NULL, NULL);

@@ -298,6 +298,18 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
     }
 }
 
+/* A 4x4 transpose within each 128-bit block of four registers: element g of block b of out[c]
+ * is element c of block b of in[g]. Its own inverse. */
+QB_INLINE void v_transpose4_blocks(const __m512 *in, __m512 *out)
+{
+    __m512 t0 = _mm512_unpacklo_ps(in[0], in[1]), t1 = _mm512_unpackhi_ps(in[0], in[1]);
+    __m512 t2 = _mm512_unpacklo_ps(in[2], in[3]), t3 = _mm512_unpackhi_ps(in[2], in[3]);
+    out[0] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2)));
+    out[1] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2)));
+    out[2] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)));
+    out[3] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)));
+}
+
 /* Strided fields (interleaved vertices): out[f][l] = ((const float *)((const char *)p + l *
  * stride))[f] for f < nf <= 4 and lanes l < m; lanes >= m are 0 and read nothing. Each lane is
  * one masked load of its nf floats (nothing past them is touched); lanes g, g + 4, g + 8,
@@ -319,12 +331,9 @@ QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf
         a = _mm512_insertf32x4(a, q[2], 2);
         r[g] = _mm512_insertf32x4(a, q[3], 3);
     }
-    __m512 t0 = _mm512_unpacklo_ps(r[0], r[1]), t1 = _mm512_unpackhi_ps(r[0], r[1]);
-    __m512 t2 = _mm512_unpacklo_ps(r[2], r[3]), t3 = _mm512_unpackhi_ps(r[2], r[3]);
-    out[0] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2)));
-    if (nf > 1) out[1] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2)));
-    if (nf > 2) out[2] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)));
-    if (nf > 3) out[3] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)));
+    __m512 t[4];
+    v_transpose4_blocks(r, t);
+    for (int f = 0; f < nf; f++) out[f] = t[f];
 }
 
 /* The inverse: lane l < m writes its x, y, z to the three floats at (char *)p + l * stride
@@ -332,13 +341,9 @@ QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf
 #define QB_LAYER_STORE_XYZ
 QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
 {
-    const __m512 w = _mm512_setzero_ps();
-    __m512 t0 = _mm512_unpacklo_ps(x, y), t1 = _mm512_unpackhi_ps(x, y);
-    __m512 t2 = _mm512_unpacklo_ps(z, w), t3 = _mm512_unpackhi_ps(z, w);
-    __m512 r[4] = {_mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2))),
-                   _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t0), _mm512_castps_pd(t2))),
-                   _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3))),
-                   _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t1), _mm512_castps_pd(t3)))};
+    const __m512 in[4] = {x, y, z, _mm512_setzero_ps()};
+    __m512 r[4];
+    v_transpose4_blocks(in, r);
     _Pragma("GCC unroll 4") for (int g = 0; g < 4; g++) {
         const __m128 q[4] = {_mm512_castps512_ps128(r[g]), _mm512_extractf32x4_ps(r[g], 1),
                              _mm512_extractf32x4_ps(r[g], 2), _mm512_extractf32x4_ps(r[g], 3)};
