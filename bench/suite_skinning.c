@@ -19,6 +19,11 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#ifdef _OPENMP
+#include <omp.h>
+#else
+static int omp_get_thread_num(void) { return 0; }
+#endif
 
 static double now(void)
 {
@@ -201,6 +206,50 @@ static double skin_streams_gbps(const float *in, const uint16_t *jx, float *out,
     return 72.0 * (double)(nb * 4) / best * 1e-9;
 }
 
+/* The kernels' own ceiling on all cores, memory aside: each thread skins its own slice of
+ * SKIN_SLICE vertices (72 bytes each, about 590 KB: it stays in that core's L2 from call to call)
+ * with a context of its own (one thread, backend be), all threads at once, `calls` calls a
+ * pass between two barriers; the best of `passes`. Nanoseconds a vertex over all threads, as
+ * the DRAM rows count them: what they would take if the memory system were free. */
+#define SKIN_SLICE 8192
+static double skin_cached_ns(const skin_arg *t, qb_backend be, int threads, int calls, int passes)
+{
+    double best = 1e30;
+    int ok = 1;
+#ifndef _OPENMP
+    threads = 1; /* no OpenMP: the one thread alone */
+#endif
+#pragma omp parallel num_threads(threads) reduction(min : ok)
+    {
+        const int id = omp_get_thread_num();
+        const size_t o = (size_t)id * SKIN_SLICE;
+        qb_options op = {.backend = be, .threads = 1};
+        skin_arg a = *t;
+        ok = qb_context_create(&op, &a.ctx) == QB_OK;
+        a.d.vertex_count = SKIN_SLICE;
+        a.d.joints = t->d.joints + o * 4, a.d.weights = t->d.weights + o * 4;
+        a.d.positions = (qb_attr3){t->d.positions.x + o, t->d.positions.y + o, t->d.positions.z + o, 4};
+        a.d.normals = (qb_attr3){t->d.normals.x + o, t->d.normals.y + o, t->d.normals.z + o, 4};
+        a.d.out_positions = (qb_attr3_out){t->d.out_positions.x + o, t->d.out_positions.y + o, t->d.out_positions.z + o, 4};
+        a.d.out_normals = (qb_attr3_out){t->d.out_normals.x + o, t->d.out_normals.y + o, t->d.out_normals.z + o, 4};
+        for (int pass = -1; pass < passes; pass++) { /* pass -1 warms the caches */
+            double t0 = 0;
+#pragma omp barrier
+#pragma omp master
+            t0 = now();
+            for (int c = 0; ok && c < calls; c++) run_skin(&a);
+#pragma omp barrier
+#pragma omp master
+            {
+                double dt = now() - t0;
+                if (pass >= 0 && dt < best) best = dt;
+            }
+        }
+        if (ok) qb_context_destroy(a.ctx);
+    }
+    return ok ? best * 1e9 / ((double)SKIN_SLICE * calls * threads) : 0.0;
+}
+
 /* DRAM-sized batches on all cores with the best CPU backend, against the STREAM roof measured
  * just before, with the suite's palettes (PJ joints): LBS and DQS with 4 influences, positions and normals, SoA. Bytes per vertex as
  * STREAM counts them: 12 + 12 (position, normal) + 8 (indices) + 16 (weights) read, 24 written. */
@@ -231,6 +280,7 @@ static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
     bench_roof roof = {0};
     roof_measure(&roof, 512u << 20, 0.3);
     int th = qb_context_threads(ctx);
+    double cached[2] = {0, 0}, cached1[2] = {0, 0}, dram[2] = {1, 1};
     double gb = roof_gbps(&roof, th);
     double sg = skin_streams_gbps(in, jx, out, NV, th, 5);
     printf("\nDRAM-sized batches, all cores (%d threads, %s), %zu vertices, 4 influences, positions +\n"
@@ -249,6 +299,20 @@ static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
         double gbps = 72.0 / med;
         printf("  %s  %6.2f ns a vertex (min %.2f)  %6.1f GB/s  %3.0f %% of the roof, %3.0f %% of the fourteen streams\n",
                dqs ? "DQS" : "LBS", med, mn, gbps, gb > 0 ? 100.0 * gbps / gb : 0.0, sg > 0 ? 100.0 * gbps / sg : 0.0);
+        cached[dqs] = skin_cached_ns(&a, be, th, 40, 7);
+        cached1[dqs] = skin_cached_ns(&a, be, 1, 40, 7);
+        dram[dqs] = med;
+    }
+    /* the roofline's other roof: at 72 bytes a vertex, the kernels' cache-resident rate says how
+     * much of the bandwidth they could use at most; a share of STREAM above it cannot be had */
+    printf("The same kernels on cache-resident slices (%d vertices a thread, all %d threads at once), the\n"
+           "most they could move were memory free, and how close the DRAM rows come to that:\n", SKIN_SLICE, th);
+    for (int dqs = 0; dqs < 2; dqs++) {
+        if (cached[dqs] <= 0) continue;
+        double gbps = 72.0 / cached[dqs];
+        printf("  %s  %6.2f ns a vertex  %6.1f GB/s  %3.0f %% of the roof (one thread alone %.2f ns, %.2fx); the DRAM row at %3.0f %% of this rate\n",
+               dqs ? "DQS" : "LBS", cached[dqs], gbps, gb > 0 ? 100.0 * gbps / gb : 0.0, cached1[dqs],
+               cached1[dqs] / cached[dqs], 100.0 * cached[dqs] / dram[dqs]);
     }
 done:
     qb_aligned_free(in), qb_aligned_free(out), qb_aligned_free(jx);

@@ -9,6 +9,7 @@ import csv
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -74,6 +75,12 @@ if not unavailable:
 rc, so, se = run(["--suite", "skinning", "--repeat", "1"])
 check("skinning suite: exit 0, every row reported", rc == 0 and "LBS 4 infl, positions + normals, SoA" in so
       and "local to model, 128 joints, 16 instances" in so, so + se)
+# the DRAM block: each kernel's row, then its cache-resident ceiling on the same threads (the
+# rate with memory free) and on one thread, both measured
+ceil = re.findall(r"^  (LBS|DQS) +([0-9.]+) ns a vertex +([0-9.]+) GB/s.*one thread alone ([0-9.]+) ns.*"
+                  r"the DRAM row at +([0-9]+) % of this rate", so, re.M)
+check("skinning suite: the DRAM block gives LBS's and DQS's cache-resident ceilings",
+      [c[0] for c in ceil] == ["LBS", "DQS"] and all(float(c[1]) > 0 and float(c[3]) > 0 for c in ceil), so)
 
 # ---- isa suite: instruction rates at each width ----------------------------------------------
 rc, so, se = run(["--suite", "isa"])
