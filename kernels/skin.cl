@@ -77,8 +77,7 @@ kernel void qb_skin_dqs(QB_SKIN_ARGS)
     const vf kq = skin_dqs_finish(b, tr);
     vf p[3], o[3];
     skin_load3(p0, p1, p2, ps, v, p);
-    skin_rotate(b, kq, p, o);
-    QB_UNROLL for (int c = 0; c < 3; c++) o[c] = v_add(o[c], tr[c]);
+    skin_transform(b, kq, p, tr, o);
     skin_store3(o0, o1, o2, os, v, o);
     if (has_n) {
         skin_load3(n0, n1, n2, ns, v, p);

@@ -149,8 +149,7 @@ QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, 
     const vf kq = skin_dqs_finish(b, tr);
     vf p[3], o[3];
     ld_attr3(j->p, j->pstride, v, m, p);
-    skin_rotate(b, kq, p, o);
-    for (int c = 0; c < 3; c++) o[c] = v_add(o[c], tr[c]);
+    skin_transform(b, kq, p, tr, o);
     st_attr3(j->op, j->opstride, v, m, o, j->stream);
     if (j->nrm[0]) {
         ld_attr3(j->nrm, j->nstride, v, m, p);

@@ -10,7 +10,9 @@
  * c = b / |b_real| = (r, d), r = (v, w), d = (dv, dw):
  *     p' = R(r) p + 2 (w dv - dw v + v x dv),   n' = R(r) n.
  * Both terms are quadratic in c, so b is never normalised: with b = (r, d) unnormalised and
- * k = 2 / |r|^2 the same formulas take k where they had 2 (one division for eight multiplies).
+ * k = 2 / |r|^2 the same formulas take k where they had 2 (one division for eight multiplies),
+ * and k is taken out of both: p' = p + k (X + t), X the rotation's quadratic part
+ * (skin_rot_x), t the translation's (skin_dqs_finish).
  */
 #ifndef QBATCH_SIMD_SKIN_H
 #define QBATCH_SIMD_SKIN_H
@@ -26,16 +28,33 @@ QB_INLINE void skin_lbs_apply(const vf *M, const vf *p, int point, vf *o)
     }
 }
 
-/* R(q / |q|) p = p + w u + q_v x u, u = k q_v x p, k = 2 / |q|^2 (2 for a unit q) */
-QB_INLINE void skin_rotate(const vf *q, vf k, const vf *p, vf *o)
+/* R(q / |q|) p = p + w u + q_v x u, u = k c, c = q_v x p, k = 2 / |q|^2 (2 for a unit q), is
+ * p + k X with X = w c + q_v x c: k taken out of both terms, so that the division for k runs
+ * beside the two cross products and meets them in the last multiply-add */
+QB_INLINE void skin_rot_x(const vf *q, const vf *p, vf *X)
 {
     vf x = q[0], y = q[1], z = q[2], w = q[3];
-    vf ux = v_fms(y, p[2], v_mul(z, p[1])), uy = v_fms(z, p[0], v_mul(x, p[2]));
-    vf uz = v_fms(x, p[1], v_mul(y, p[0]));
-    ux = v_mul(ux, k), uy = v_mul(uy, k), uz = v_mul(uz, k);
-    o[0] = v_add(v_fma(w, ux, p[0]), v_fms(y, uz, v_mul(z, uy)));
-    o[1] = v_add(v_fma(w, uy, p[1]), v_fms(z, ux, v_mul(x, uz)));
-    o[2] = v_add(v_fma(w, uz, p[2]), v_fms(x, uy, v_mul(y, ux)));
+    vf cx = v_fms(y, p[2], v_mul(z, p[1])), cy = v_fms(z, p[0], v_mul(x, p[2]));
+    vf cz = v_fms(x, p[1], v_mul(y, p[0]));
+    X[0] = v_fma(w, cx, v_fms(y, cz, v_mul(z, cy)));
+    X[1] = v_fma(w, cy, v_fms(z, cx, v_mul(x, cz)));
+    X[2] = v_fma(w, cz, v_fms(x, cy, v_mul(y, cx)));
+}
+
+/* o = R(q / |q|) p (normals) */
+QB_INLINE void skin_rotate(const vf *q, vf k, const vf *p, vf *o)
+{
+    vf X[3];
+    skin_rot_x(q, p, X);
+    QB_UNROLL for (int c = 0; c < 3; c++) o[c] = v_fma(k, X[c], p[c]);
+}
+
+/* o = R(q / |q|) p + k t (DQS positions: t the unscaled translation from skin_dqs_finish) */
+QB_INLINE void skin_transform(const vf *q, vf k, const vf *p, const vf *t, vf *o)
+{
+    vf X[3];
+    skin_rot_x(q, p, X);
+    QB_UNROLL for (int c = 0; c < 3; c++) o[c] = v_fma(k, v_add(X[c], t[c]), p[c]);
 }
 
 /* One influence of the dual-quaternion blend: b += s w D, with s the sign of
@@ -43,22 +62,21 @@ QB_INLINE void skin_rotate(const vf *q, vf k, const vf *p, vf *o)
  * 2007, section 4.2: antipodality) */
 QB_INLINE void skin_dqs_add(const vf *D, vf w, const vf *B, vf *b)
 {
-    vf d = v_add(v_fma(D[0], B[0], v_mul(D[1], B[1])), v_fma(D[2], B[2], v_mul(D[3], B[3])));
-    vf sw = v_xor(w, v_sel(v_lt(d, v_set1(0.0f)), v_signmask(), v_set1(0.0f)));
+    vf d = v_add(v_fma(D[0], B[0], v_mul(D[1], B[1])), v_fma(D[2], B[2], v_fma(D[3], B[3], v_set1(0.0f))));
+    vf sw = v_xor(w, v_and(d, v_signmask()));
     QB_UNROLL for (int e = 0; e < 8; e++) b[e] = v_fma(sw, D[e], b[e]);
 }
 
-/* From the blend b = (r, d), unnormalised: k = 2 / |r|^2 and the translation that
- * c = b / |r| applies, tr = 2 (w dv - dw v + v x dv) of c = k (w dv - dw v + v x dv) of b (the
- * vector part of 2 d r̄); the rotation is skin_rotate(b, k, ...) */
-QB_INLINE vf skin_dqs_finish(const vf *b, vf *tr)
+/* From the blend b = (r, d), unnormalised: k = 2 / |r|^2, and t with k t the translation that
+ * c = b / |r| applies, 2 (w dv - dw v + v x dv) of c = k (w dv - dw v + v x dv) of b (the
+ * vector part of 2 d r̄); skin_transform(b, k, p, t, ...) applies rotation and translation */
+QB_INLINE vf skin_dqs_finish(const vf *b, vf *t)
 {
     const vf *r = b, *dq = b + 4;
-    vf k = v_div(v_set1(2.0f), v_dot4(b, b));
-    tr[0] = v_mul(k, v_add(v_fms(r[3], dq[0], v_mul(dq[3], r[0])), v_fms(r[1], dq[2], v_mul(r[2], dq[1]))));
-    tr[1] = v_mul(k, v_add(v_fms(r[3], dq[1], v_mul(dq[3], r[1])), v_fms(r[2], dq[0], v_mul(r[0], dq[2]))));
-    tr[2] = v_mul(k, v_add(v_fms(r[3], dq[2], v_mul(dq[3], r[2])), v_fms(r[0], dq[1], v_mul(r[1], dq[0]))));
-    return k;
+    t[0] = v_add(v_fms(r[3], dq[0], v_mul(dq[3], r[0])), v_fms(r[1], dq[2], v_mul(r[2], dq[1])));
+    t[1] = v_add(v_fms(r[3], dq[1], v_mul(dq[3], r[1])), v_fms(r[2], dq[0], v_mul(r[0], dq[2])));
+    t[2] = v_add(v_fms(r[3], dq[2], v_mul(dq[3], r[2])), v_fms(r[0], dq[1], v_mul(r[1], dq[0])));
+    return v_div(v_set1(2.0f), v_dot4(b, b));
 }
 
 #endif /* QBATCH_SIMD_SKIN_H */
