@@ -59,7 +59,8 @@ QB_INLINE void skin_transform(const vf *q, vf k, const vf *p, const vf *t, vf *o
 
 /* One influence of the dual-quaternion blend: b += s w D, with s the sign of
  * dot(real(D), B) and B the real part of the vertex's largest-weight influence (Kavan et al.
- * 2007, section 4.2: antipodality) */
+ * 2007, section 4.2: antipodality). s w is w with the dot's sign bit: the dot's innermost
+ * addend is +0, so an exact zero comes out +0 and is not flipped, as `dot < 0` would not. */
 QB_INLINE void skin_dqs_add(const vf *D, vf w, const vf *B, vf *b)
 {
     vf d = v_add(v_fma(D[0], B[0], v_mul(D[1], B[1])), v_fma(D[2], B[2], v_fma(D[3], B[3], v_set1(0.0f))));
