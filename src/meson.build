@@ -8,7 +8,12 @@ ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c'
                 'anim/ref_table.c', 'anim/spline.c')
 simd_src = files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
                  'simd/slerp.c', 'simd/table.c',
-                 'simd/sample.c', 'simd/l2m.c', 'simd/skin.c', 'simd/anim_table.c')
+                 'simd/sample.c', 'simd/l2m.c', 'simd/skin_dqs.c', 'simd/anim_table.c')
+# Kernels built without gcc's pre-allocation scheduler (-fschedule-insns, which the others
+# take for their long FMA chains): the LBS blend loop is bound by its loads, and that
+# scheduler's order of them cost it 5 % (100,000 vertices, AVX-512: positions 2.04 -> 1.92 ns,
+# + normals 2.34 -> 2.24, alternating runs; DQS is 4 % slower without it).
+simd_src_unscheduled = files('simd/skin_lbs.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
 isa_libs = []
@@ -22,8 +27,12 @@ isas = [
 have_simd = host_machine.cpu_family() in ['x86_64', 'x86'] and not get_option('simd').disabled()
 if have_simd
   foreach isa : isas
+    isa_args = isa[1] + ['-DQB_ISA_' + isa[0].to_upper(), '-DQB_BUILDING_LIBRARY']
     isa_libs += static_library('qbatch_' + isa[0], simd_src,
-      c_args : isa[1] + ['-DQB_ISA_' + isa[0].to_upper(), '-DQB_BUILDING_LIBRARY', '-fschedule-insns', '-fsched-pressure'],
+      c_args : isa_args + ['-fschedule-insns', '-fsched-pressure'],
+      include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden')
+    isa_libs += static_library('qbatch_' + isa[0] + '_unscheduled', simd_src_unscheduled,
+      c_args : isa_args,
       include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden')
   endforeach
   lib_args += '-DQB_HAVE_X86_SIMD'

@@ -1,8 +1,9 @@
 /*
  * Skinning maths, written once against the vector layer (src/simd/vec.h) for the lanes of
- * one block, after each lane's palette records are in lane order: src/simd/skin.c builds the
- * CPU kernels from it once per ISA, and the OpenCL animation program embeds the same text
- * (kernels/skin.cl, one vertex a work-item, common.cl as its vector layer with QB_W = 1).
+ * one block, after each lane's palette records are in lane order: src/simd/skin_lbs.c and
+ * skin_dqs.c build the CPU kernels from it once per ISA, and the OpenCL animation program
+ * embeds the same text (kernels/skin.cl, one vertex a work-item, common.cl as its vector
+ * layer with QB_W = 1).
  *
  * LBS: M = sum_k w_k P[j_k] (3x4 rows), p' = M (p, 1), n' = M (n, 0).
  * DQS (Kavan, Collins, Zara, O'Sullivan 2007; 2008): b = sum_k s_k w_k D[j_k], s_k the sign of
