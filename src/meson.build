@@ -11,7 +11,7 @@ simd_src = files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rota
                  'simd/sample.c', 'simd/l2m.c', 'simd/skin_dqs.c', 'simd/anim_table.c')
 # Kernels built without gcc's pre-allocation scheduler (-fschedule-insns, which the others
 # take for their long FMA chains): the LBS blend loop is bound by its loads, and that
-# scheduler's order of them cost it 5 % (100,000 vertices, AVX-512: positions 2.04 -> 1.92 ns,
+X
 # + normals 2.34 -> 2.24, alternating runs; DQS is 4 % slower without it).
 simd_src_unscheduled = files('simd/skin_lbs.c')
 
