@@ -11,8 +11,9 @@ simd_src = files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rota
                  'simd/sample.c', 'simd/l2m.c', 'simd/skin_dqs.c', 'simd/anim_table.c')
 # Kernels built without gcc's pre-allocation scheduler (-fschedule-insns, which the others
 # take for their long FMA chains): the LBS blend loop is bound by its loads, and that
-X
-# + normals 2.34 -> 2.24, alternating runs; DQS is 4 % slower without it).
+# scheduler's order of them cost it 4 to 6 % (100,000 vertices, one thread, alternating runs:
+# AVX-512 positions 2.02 -> 1.94 ns, + normals 2.36 -> 2.23, AVX2 3.62 -> 3.45; DQS is 3 to
+# 4 % slower without it, so it keeps the scheduler).
 simd_src_unscheduled = files('simd/skin_lbs.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
