@@ -1,8 +1,8 @@
 /*
  * The internal contract of the animation paths: the clip layout, the jobs the API layer
  * (src/anim/api.c) hands the kernels, and the per-backend kernel table. The scalar reference
- * (src/anim/ref_*.c) and the SIMD kernels (src/simd/sample.c, l2m.c, skin_lbs.c, skin_dqs.c, compiled once per
- * ISA) implement the same table.
+ * (src/anim/ref_*.c) and the SIMD kernels (src/simd/sample.c, l2m.c, skin_lbs.c, skin_dqs.c,
+ * compiled once per ISA) implement the same table.
  */
 #ifndef QBATCH_ANIM_H
 #define QBATCH_ANIM_H

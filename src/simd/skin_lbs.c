@@ -39,4 +39,3 @@ void QB_FN(anim_skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1)
     default: SKIN_LOOP(lbs_blocks, lbs_block, j->k, j->pal_stride); break;
     }
 }
-

@@ -175,9 +175,9 @@ QB_INLINE void v_rec_offsets_v(vf idx, unsigned maxj, size_t rstride, uint32_t *
  *     out[e][l] = sum_{k < K} w[l wstride + k] base[off[l ostride + k] + e],   e < R (8 or 12),
  * (off from v_rec_offsets, weights straight from the vertex stream, strides in elements),
  * lanes >= m are 0; w == NULL: unweighted, the records themselves (no multiply-add by 1).
- * Each lane's record is blended in registers first (floats 0..7 in a ymm,
- * 8..11 in an xmm), then transposed into lane order once (8x8 and 4x8), instead of gathering
- * every entry. Reads base[off + e], e < R, only. */
+ * Each lane's record is blended in registers first (floats 0..7 in a ymm, 8..11 in an xmm),
+ * then transposed into lane order once (8x8 and 4x8), instead of gathering every entry.
+ * Reads base[off + e], e < R, only. */
 QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t ostride, const float *w, size_t wstride,
                                int K, int R, size_t m, vf *out)
 {

@@ -208,9 +208,9 @@ QB_INLINE void v_rec_offsets_v(vf idx, unsigned maxj, size_t rstride, uint32_t *
  *     out[e][l] = sum_{k < K} w[l wstride + k] base[off[l ostride + k] + e],   e < R (8 or 12),
  * (off from v_rec_offsets, weights straight from the vertex stream, strides in elements),
  * lanes >= m are 0; w == NULL: unweighted, the records themselves (K == 1: loads and the
- * transpose, no multiply-add by 1). Each lane's record is blended in one zmm first (a masked load of R
- * floats: nothing past the record is read), then the 16 records are transposed into lane
- * order once (a 16x16 transpose, 4 shuffles a lane), instead of gathering every entry. */
+ * transpose, no multiply-add by 1). Each lane's record is blended in one zmm first (a masked
+ * load of R floats: nothing past the record is read), then the 16 records are transposed into
+ * lane order once (a 16x16 transpose, 4 shuffles a lane), instead of gathering every entry. */
 QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t ostride, const float *w, size_t wstride,
                                int K, int R, size_t m, vf *out)
 {
