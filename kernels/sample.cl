@@ -11,7 +11,7 @@
  * translations, bit 1 scales (the clip's own: cflags bit 0 has_t, bit 1 has_s).
  */
 #define QB_CLIP(k) ((global const float *)(cb + co.s##k))
-/* the host's constants (src/anim/anim.h, include/qbatch; src/opencl/anim.c asserts them) */
+/* the host's constants (src/anim_jobs.h, include/qbatch; src/opencl/anim.c asserts them) */
 #define QB_KEY_RECORD 8
 #define QB_SPLINE_RECORD 24
 #define QB_CL_INTERP_SLERP 1

@@ -1,39 +1,11 @@
-/* Contexts: options, backend choice, error messages; plus names, versions and allocation. */
-#include <stdarg.h>
-#include <stdio.h>
+/* Contexts: options, the backend's tables (src/dispatch.c), names, versions, allocation. */
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <unistd.h>
 
 #include "context.h"
-#include "opencl/opencl.h"
-
-static _Thread_local char global_err[1024];
-
-qb_status qb_fail(qb_context *ctx, qb_status st, const char *fmt, ...)
-{
-    char buf[1024];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    if (ctx) {
-        pthread_mutex_lock(&ctx->err_lock);
-        memcpy(ctx->err, buf, sizeof buf);
-        pthread_mutex_unlock(&ctx->err_lock);
-    } else {
-        memcpy(global_err, buf, sizeof buf);
-    }
-    return st;
-}
-
-const char *qb_last_error_global(void) { return global_err; }
-
-const char *qb_context_last_error(const qb_context *ctx)
-{
-    return ctx ? ctx->err : "qb_context_last_error: ctx is NULL";
-}
+#include "dispatch.h"
 
 static const char *const backend_names[QB_BACKEND_COUNT] = {"auto", "scalar", "sse41",
                                                             "avx2", "avx512", "opencl"};
@@ -49,27 +21,6 @@ int qb_backend_from_name(const char *name)
     for (int i = 0; i < QB_BACKEND_COUNT; i++)
         if (!strcasecmp(name, backend_names[i])) return i;
     return -1;
-}
-
-int qb_backend_available(qb_backend b)
-{
-    if (b == QB_BACKEND_AUTO) return 1;
-    if (b == QB_BACKEND_OPENCL) return qb_opencl_available();
-    if ((unsigned)b >= QB_BACKEND_COUNT) return 0;
-    return qb_cpu_unavailable_reason(b) == NULL;
-}
-
-const char *qb_status_string(qb_status s)
-{
-    switch (s) {
-    case QB_OK: return "ok";
-    case QB_ERR_INVALID_ARGUMENT: return "invalid argument";
-    case QB_ERR_UNSUPPORTED: return "unsupported";
-    case QB_ERR_OUT_OF_MEMORY: return "out of memory";
-    case QB_ERR_OPENCL: return "OpenCL error";
-    case QB_ERR_INVALID_INPUT: return "invalid input";
-    }
-    return "unknown status";
 }
 
 static int online_cores(void)
@@ -114,8 +65,8 @@ qb_status qb_context_create(const qb_options *opts, qb_context **out)
         }
         if (b == QB_BACKEND_AUTO) b = qb_backend_best();
     }
-    if (b != QB_BACKEND_OPENCL) {
-        const char *why = qb_cpu_unavailable_reason(b);
+    if (b != QB_BACKEND_OPENCL) { /* OpenCL's create below says what it lacks */
+        const char *why = qb_backend_unavailable(b);
         if (why)
             return qb_fail(NULL, QB_ERR_UNSUPPORTED, "backend %s cannot run here: %s",
                            qb_backend_name(b), why);
@@ -129,15 +80,15 @@ qb_status qb_context_create(const qb_options *opts, qb_context **out)
     ctx->threads = o->threads == QB_THREADS_ALL ? online_cores() : (o->threads > 1 ? o->threads : 1);
     ctx->check_inputs = o->check_inputs != 0;
     ctx->unit_tolerance = o->unit_tolerance > 0.0f ? o->unit_tolerance : 1e-3f;
-    if (b == QB_BACKEND_OPENCL) {
-        qb_status st = qb_opencl_create(ctx, o);
+    qb_backend_tables tab = qb_backend_tables_of(b);
+    ctx->table = tab.kernels, ctx->anim = tab.anim, ctx->exec = tab.exec;
+    if (ctx->exec->create) {
+        qb_status st = ctx->exec->create(ctx, o);
         if (st != QB_OK) {
             qb_fail(NULL, st, "%s", ctx->err); /* keep the reason after ctx is gone */
             qb_context_destroy(ctx);
             return st;
         }
-    } else {
-        ctx->table = qb_cpu_table(b);
     }
     *out = ctx;
     return QB_OK;
@@ -146,7 +97,7 @@ qb_status qb_context_create(const qb_options *opts, qb_context **out)
 void qb_context_destroy(qb_context *ctx)
 {
     if (!ctx) return;
-    if (ctx->cl) qb_opencl_destroy(ctx);
+    if (ctx->exec && ctx->exec->destroy) ctx->exec->destroy(ctx);
     pthread_mutex_destroy(&ctx->err_lock);
     free(ctx);
 }

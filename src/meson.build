@@ -1,40 +1,50 @@
-# libqbatch: the API layer, the C reference, one build of src/simd/ per ISA, and OpenCL.
+# libqbatch: the API layers, the C reference, one build of src/simd/ per ISA, and OpenCL.
 
-core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'ops.c',
-                'anim/api.c')
+core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'exec_cpu.c',
+                 'ops.c', 'parallel.c',
+                 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
+                 'anim/skin.c', 'anim/spline.c')
 ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c',
                 'ref/slerp.c', 'ref/table.c',
-                'anim/ref_sample.c', 'anim/ref_l2m.c', 'anim/ref_skin.c', 'anim/ref_palette.c',
-                'anim/ref_table.c', 'anim/spline.c')
-simd_src = files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
-                 'simd/slerp.c', 'simd/table.c',
-                 'simd/sample.c', 'simd/l2m.c', 'simd/skin_dqs.c', 'simd/anim_table.c')
-# Kernels built without gcc's pre-allocation scheduler (-fschedule-insns, which the others
-# take for their long FMA chains): the LBS blend loop is bound by its loads, and that
-# scheduler's order of them cost it 4 to 6 % (100,000 vertices, one thread, alternating runs:
-# AVX-512 positions 2.02 -> 1.94 ns, + normals 2.36 -> 2.23, AVX2 3.62 -> 3.45; DQS is 3 to
-# 4 % slower without it, so it keeps the scheduler).
-simd_src_unscheduled = files('simd/skin_lbs.c')
+                'ref/anim_table.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
 isa_libs = []
 
-# Every ISA compiles the same kernel sources with its own flags (src/simd/vec.h).
-isas = [
-  ['sse41', ['-msse4.1']],
-  ['avx2', ['-mavx2', '-mfma']],
-  ['avx512', ['-mavx512f', '-mavx512vl', '-mavx512dq', '-mavx512bw', '-mfma']],
-]
+# Every ISA compiles the same kernel sources with its own flags (src/simd/vec.h); the sources
+# come in groups that take extra flags of their own. Every flag passes through
+# cc.get_supported_arguments, so a compiler without one (clang has no -fsched-pressure)
+# builds the same sources without it.
+isa_flags = {
+  'sse41' : ['-msse4.1'],
+  'avx2' : ['-mavx2', '-mfma'],
+  'avx512' : ['-mavx512f', '-mavx512vl', '-mavx512dq', '-mavx512bw', '-mfma'],
+}
+kernel_groups = {
+  # long FMA chains: gcc's pre-allocation scheduler (-fschedule-insns, register-pressure aware)
+  # interleaves independent chains
+  'latency' : {
+    'sources' : files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
+                      'simd/slerp.c', 'simd/table.c',
+                      'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
+                      'simd/anim/table.c'),
+    'flags' : ['-fschedule-insns', '-fsched-pressure'],
+  },
+  # bound by its loads: that scheduler orders them worse than the default (docs/skinning.md)
+  'loads' : {
+    'sources' : files('simd/anim/skin_lbs.c'),
+    'flags' : [],
+  },
+}
 have_simd = host_machine.cpu_family() in ['x86_64', 'x86'] and not get_option('simd').disabled()
 if have_simd
-  foreach isa : isas
-    isa_args = isa[1] + ['-DQB_ISA_' + isa[0].to_upper(), '-DQB_BUILDING_LIBRARY']
-    isa_libs += static_library('qbatch_' + isa[0], simd_src,
-      c_args : isa_args + ['-fschedule-insns', '-fsched-pressure'],
-      include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden')
-    isa_libs += static_library('qbatch_' + isa[0] + '_unscheduled', simd_src_unscheduled,
-      c_args : isa_args,
-      include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden')
+  foreach isa, flags : isa_flags
+    isa_args = cc.get_supported_arguments(flags, checked : 'require') + ['-DQB_ISA_' + isa.to_upper()]
+    foreach group, g : kernel_groups
+      isa_libs += static_library('qbatch_@0@_@1@'.format(isa, group), g['sources'],
+        c_args : lib_args + isa_args + cc.get_supported_arguments(g['flags']),
+        include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden')
+    endforeach
   endforeach
   lib_args += '-DQB_HAVE_X86_SIMD'
 endif
@@ -44,7 +54,7 @@ have_opencl = opencl_dep.found() and cc.has_header('CL/cl.h', dependencies : ope
 if get_option('opencl').enabled() and not have_opencl
   error('-Dopencl=enabled but CL/cl.h was not found: install opencl-headers')
 endif
-opencl_src = files('opencl/opencl_none.c')
+opencl_src = files('opencl/none.c')
 if have_opencl
   # kernels/*.cl, with src/poly.h's constants first, embedded into the library as one string
   # (src/opencl/embed_kernels.py; python3 only), so an installed library needs no .cl file.
@@ -59,7 +69,8 @@ if have_opencl
   # the animation program (skinning, local to model, sampling), built with QB_W = 1: one
   # vertex, instance or lane a work-item
   cl_anim_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/trig.h',
-                        'simd/slerp.h', 'simd/quat_mul.h', 'simd/sample.h', 'simd/skin.h', 'simd/l2m.h',
+                        'simd/slerp.h', 'simd/quat_mul.h', 'simd/anim/sample.h', 'simd/anim/skin.h',
+                        'simd/anim/l2m.h',
                         '../kernels/skin.cl', '../kernels/l2m.cl', '../kernels/sample.cl')
   cl_anim_c = custom_target('qbatch_cl_anim_kernels', input : cl_anim_files,
     output : 'qbatch_cl_anim_kernels.c',
@@ -67,8 +78,8 @@ if have_opencl
                '@OUTPUT@', '@INPUT@'])
   # the real backend, linked whole into libqbatch (OpenCL comes with it)
   isa_libs += static_library('qbatch_opencl',
-    files('opencl/opencl.c', 'opencl/devices.c', 'opencl/errors.c', 'opencl/interop.c',
-          'opencl/anim.c'),
+    files('opencl/anim.c', 'opencl/backend.c', 'opencl/devices.c', 'opencl/errors.c',
+          'opencl/interop.c', 'opencl/ops.c', 'opencl/runtime.c'),
     cl_kernels_c, cl_anim_c,
     c_args : ['-DQB_BUILDING_LIBRARY', '-DCL_TARGET_OPENCL_VERSION=120'],
     include_directories : inc, dependencies : [opencl_dep, thread_dep],

@@ -12,55 +12,19 @@
  * one constant vector the w_j are all dt v / 3 and q(u) = q_k exp(u dt v) exactly.
  * Translations and scales: the cubic Bezier with control points p_k + dt m_k / 3 and
  * p_k+1 - dt m_k+1 / 3 (cubic Hermite with the same kind of tangents).
- * Everything here is in double; the records are rounded to float once.
+ * Everything here is in double; the records are rounded to float once. The reference
+ * evaluation of a segment is src/ref/spline.c.
  */
-#include <math.h>
 #include <string.h>
 
-#include "anim.h"
+#include "../anim_jobs.h"
+#include "../ref/quat_double.h"
+#include "spline.h"
 
-typedef struct {
-    double v[3], w;
-} dq;
-
-static dq dq_mul(dq a, dq b)
+/* key o's rotation, as stored (unit, pre-flipped) */
+static void key_of(const qb_clip *c, size_t o, double *q)
 {
-    dq r;
-    r.v[0] = a.w * b.v[0] + b.w * a.v[0] + a.v[1] * b.v[2] - a.v[2] * b.v[1];
-    r.v[1] = a.w * b.v[1] + b.w * a.v[1] + a.v[2] * b.v[0] - a.v[0] * b.v[2];
-    r.v[2] = a.w * b.v[2] + b.w * a.v[2] + a.v[0] * b.v[1] - a.v[1] * b.v[0];
-    r.w = a.w * b.w - a.v[0] * b.v[0] - a.v[1] * b.v[1] - a.v[2] * b.v[2];
-    return r;
-}
-
-static dq dq_conj(dq a)
-{
-    for (int e = 0; e < 3; e++) a.v[e] = -a.v[e];
-    return a;
-}
-
-/* the turn by |r| about r */
-static dq dq_exp(const double *r)
-{
-    double th = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-    double k = th > 1e-12 ? sin(0.5 * th) / th : 0.5 - th * th / 48.0;
-    dq q = {{k * r[0], k * r[1], k * r[2]}, cos(0.5 * th)};
-    return q;
-}
-
-/* the rotation vector of unit q, the shorter way round (q and -q are one rotation) */
-static void dq_log(dq q, double *r)
-{
-    if (q.w < 0) q.w = -q.w, q.v[0] = -q.v[0], q.v[1] = -q.v[1], q.v[2] = -q.v[2];
-    double n = sqrt(q.v[0] * q.v[0] + q.v[1] * q.v[1] + q.v[2] * q.v[2]);
-    double k = n > 1e-12 ? 2.0 * atan2(n, q.w) / n : 2.0 / q.w;
-    for (int e = 0; e < 3; e++) r[e] = k * q.v[e];
-}
-
-static dq key_of(const qb_clip *c, size_t o)
-{
-    dq q = {{QB_KEY(c, o, 0), QB_KEY(c, o, 1), QB_KEY(c, o, 2)}, QB_KEY(c, o, 3)};
-    return q;
+    for (int e = 0; e < 4; e++) q[e] = QB_KEY(c, o, e);
 }
 
 /* the tangent at key k of keys [o, o + last]: rotation (rot != 0) or component e of
@@ -73,7 +37,9 @@ static void tangent(const qb_clip *c, size_t o, size_t last, size_t k, int rot, 
         size_t a = o + k - (side == 0), b = a + 1;
         double dt = (double)c->time[b] - c->time[a], *s = side ? sr : sl;
         if (rot) {
-            dq_log(dq_mul(dq_conj(key_of(c, a)), key_of(c, b)), s);
+            double qa[4], qb[4], d[4];
+            key_of(c, a, qa), key_of(c, b, qb), qb_dquat_conj(qa, qa), qb_dquat_mul(qa, qb, d);
+            qb_dquat_log(d, s);
             for (int i = 0; i < 3; i++) s[i] /= dt;
         } else {
             s[0] = ((double)QB_KEY(c, b, 4 + e) - QB_KEY(c, a, 4 + e)) / dt;
@@ -108,8 +74,10 @@ void qb_spline_build(qb_clip *c, size_t o, size_t last)
         double dt = (double)c->time[o + k + 1] - c->time[o + k], v1[3], w1[3], w3[3], w2[3];
         tangent(c, o, last, k + 1, 1, 0, v1);
         for (int i = 0; i < 3; i++) w1[i] = dt * v0[i] / 3.0, w3[i] = -dt * v1[i] / 3.0;
-        dq c1 = dq_mul(key_of(c, o + k), dq_exp(w1)), c2 = dq_mul(key_of(c, o + k + 1), dq_exp(w3));
-        dq_log(dq_mul(dq_conj(c1), c2), w2);
+        double k0[4], k1[4], e1[4], e3[4], c1[4], c2[4], d[4];
+        key_of(c, o + k, k0), key_of(c, o + k + 1, k1), qb_dquat_exp(w1, e1), qb_dquat_exp(w3, e3);
+        qb_dquat_mul(k0, e1, c1), qb_dquat_mul(k1, e3, c2), qb_dquat_conj(c1, c1);
+        qb_dquat_mul(c1, c2, d), qb_dquat_log(d, w2);
         for (int i = 0; i < 3; i++)
             rec[i] = (float)w1[i], rec[3 + i] = (float)w2[i], rec[6 + i] = (float)-w3[i];
         for (int e = 0; e < 4; e++) { /* tangents 0 where the clip has no such keys */
@@ -123,27 +91,3 @@ void qb_spline_build(qb_clip *c, size_t o, size_t last)
     }
 }
 
-/* The reference evaluation, in double from the float records: rotation (out_r, unit) and,
- * where asked, translation and scale at fraction u of the segment that starts at key a0 and
- * ends at a1 (a1 == a0 at a track's last key). */
-void qb_spline_eval_ref(const qb_clip *c, size_t a0, size_t a1, double u, double *out_r, double *out_t,
-                        double *out_s)
-{
-    const float *rec = c->spl + QB_SPLINE_RECORD * a0;
-    double v = 1.0 - u, b[3] = {1.0 - v * v * v, u * u * (3.0 - 2.0 * u), u * u * u};
-    dq q = key_of(c, a0);
-    for (int j = 0; j < 3; j++) {
-        double r[3];
-        for (int i = 0; i < 3; i++) r[i] = b[j] * rec[3 * j + i];
-        q = dq_mul(q, dq_exp(r));
-    }
-    double n = sqrt(q.v[0] * q.v[0] + q.v[1] * q.v[1] + q.v[2] * q.v[2] + q.w * q.w);
-    for (int e = 0; e < 3; e++) out_r[e] = q.v[e] / n;
-    out_r[3] = q.w / n;
-    /* Bernstein weights of the translation and scale cubics */
-    double B0 = v * v * v, B1 = 3.0 * u * v * v, B2 = 3.0 * u * u * v, B3 = u * u * u;
-    if (out_t)
-        for (int e = 0; e < 3; e++)
-            out_t[e] = B0 * QB_KEY(c, a0, 4 + e) + B1 * rec[9 + e] + B2 * rec[12 + e] + B3 * QB_KEY(c, a1, 4 + e);
-    if (out_s) *out_s = B0 * QB_KEY(c, a0, 7) + B1 * rec[15] + B2 * rec[16] + B3 * QB_KEY(c, a1, 7);
-}

@@ -9,7 +9,7 @@
  * the buffers are the caller's memory itself (CL_MEM_USE_HOST_PTR, no copy); on discrete
  * devices every range is staged to the device, outputs included (the bytes of an AoS vertex
  * the kernel does not write must come back unchanged), and the output ranges are read back.
- * Calls hold the context's lock, as the operations do (src/opencl/opencl.c).
+ * Calls hold the context's lock, as the operations do (src/opencl/ops.c).
  */
 #include <stdio.h>
 #include <stdlib.h>

@@ -76,15 +76,17 @@ extern const size_t qb_opencl_kernel_source_len;
 extern const char qb_opencl_anim_source[];
 extern const size_t qb_opencl_anim_source_len;
 
-/* opencl.c: runs op on device buffers in[] / out[] (n elements), under the lock held by the
+/* ops.c: creates the operations' kernels of the built program and warms them up */
+qb_status qb_cl_ops_setup(qb_context *ctx);
+/* ops.c: runs op on device buffers in[] / out[] (n elements), under the lock held by the
  * caller; fills the stats' kernel time. */
 qb_status qb_cl_launch(qb_context *ctx, qb_op op, cl_mem const *in, cl_mem const *out, size_t n,
                        double *kernel_seconds);
-double qb_cl_now(void);
-/* opencl.c: waits for a launched kernel (`what` names it in errors), reports its execution
+double qb_cl_now(void); /* runtime.c: monotonic seconds */
+/* runtime.c: waits for a launched kernel (`what` names it in errors), reports its execution
  * status and time, releases its event */
 qb_status qb_cl_wait_event(qb_context *ctx, cl_event ev, const char *what, double *kernel_seconds);
-/* opencl.c: a staging buffer of at least `bytes` in pool slot k (discrete devices) */
+/* runtime.c: a staging buffer of at least `bytes` in pool slot k (discrete devices) */
 qb_status qb_cl_pool_get(qb_context *ctx, int k, size_t bytes, cl_mem *out);
 /* anim.c: creates the kernels of the built animation program and warms them up */
 qb_status qb_cl_anim_setup(qb_context *ctx);

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "../check.h"
 #include "cl_internal.h"
 #include "qbatch/qbatch_opencl.h"
 

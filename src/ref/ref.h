@@ -5,13 +5,15 @@
  * double from the float inputs and round once at the end, so they are within about half a
  * float ulp of the exact result. The FAST slerp is the float polynomial algorithm itself
  * (src/poly.h), so that the FAST path has a reference with the same maths as the SIMD code.
- * Compiled without ISA flags and with -ffp-contract=off.
+ * Compiled without ISA flags and with -ffp-contract=off. The animation half (sample.c,
+ * spline.c, l2m.c, skin.c) implements src/anim_jobs.h's table the same way, in double.
  */
 #ifndef QBATCH_REF_H
 #define QBATCH_REF_H
 
 #include <math.h>
 
+#include "../anim_jobs.h"
 #include "../ops.h"
 
 /* One element: in[] holds the element's inputs in stream order (an AoS stream contributes its
@@ -65,5 +67,15 @@ void qb_ref_quat_to_mat3(const qb_streams *s, size_t n);
 void qb_ref_mat3_to_quat(const qb_streams *s, size_t n);
 void qb_ref_axis_angle_to_quat(const qb_streams *s, size_t n);
 void qb_ref_quat_normalize(const qb_streams *s, size_t n);
+
+/* the animation table's reference kernels (anim_table.c) */
+void qb_ref_anim_sample(const qb_sample_job *j, size_t n);
+void qb_ref_anim_l2m(const qb_l2m_job *j, size_t i0, size_t i1);
+void qb_ref_anim_skin_lbs(const qb_skin_job *j, size_t v0, size_t v1);
+void qb_ref_anim_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1);
+/* QB_INTERP_SPLINE: rotation (unit) and, where asked, translation and scale at fraction u of
+ * the segment from key a0 to a1 (a1 == a0 at a track's last key), in double (spline.c) */
+void qb_ref_spline_eval(const qb_clip *c, size_t a0, size_t a1, double u, double *out_r, double *out_t,
+                        double *out_s);
 
 #endif /* QBATCH_REF_H */

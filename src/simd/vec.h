@@ -3,22 +3,28 @@
  * folder is compiled once per ISA, with that ISA's flags and QB_ISA_<NAME> defined (see
  * src/meson.build); this header picks the matching layer and names the kernels after it.
  *
- * Each layer provides the same small set (vf: float vector of QB_W lanes, vm: lane mask):
- *   v_set1 v_load v_store v_load_n v_store_n (masked tail: lanes [0, n) only)
+ * The contract: every layer (vec_<isa>.h) provides the following, vf being a float vector of
+ * QB_W lanes and vm a lane mask, and begins with an #error guard for its compiler flags.
+ *   QB_W QB_INLINE vf vm
+ *   v_set1 v_load v_store v_load_n v_store_n (masked tail: lanes [0, n) only, n < QB_W)
  *   v_stream v_sfence (non-temporal stores to aligned p, and their fence)
  *   v_add v_sub v_mul v_div v_fma (ab+c) v_fms (ab-c) v_fnma (c-ab) v_sqrt v_rsqrt
- *   v_min v_max v_round v_and v_xor v_signmask
- *   v_lt v_gt v_eq v_mand v_mor v_mnot v_sel (m ? a : b)
+ *   v_min v_max v_round v_floor v_and v_xor v_signmask
+ *   v_lt v_gt v_eq v_mand v_mor v_mnot v_sel (m ? a : b) v_mask_bits (lane l's verdict at bit l)
  *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)
- *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
+ *   v_gather_n (lanes [0, n) from base[idx], idx integer-valued floats; the rest 0)
  *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)
- *   v_load_fields v_store_xyz (up to 4 consecutive floats a lane at a byte stride: fields of
- *   interleaved vertices, nothing else read or written)
  *   v_rec_map v_rec_offsets_v v_blend_records (per-lane records: skinning palettes and clip
  *   keys, found by clamped index and summed lane by lane; v_rec_offsets below and records.h
  *   are the shared parts)
- * To add an ISA: write vec_<isa>.h with these, add a branch below and a line to the ISA
- * list in src/meson.build, a table entry in src/dispatch.c and a backend enum value.
+ * and may provide its own versions of these, which vec_common.h and this header otherwise
+ * supply (each behind a QB_LAYER_<NAME> define):
+ *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
+ *   v_load_fields v_store_xyz (up to 4 consecutive floats a lane at a byte stride: fields of
+ *   interleaved vertices, nothing else read or written)
+ * To add an ISA: write vec_<isa>.h with these, add a branch below, a line to the ISA dict in
+ * src/meson.build, a row in src/dispatch.c's backend table and a backend enum value (README,
+ * "Adding a CPU backend").
  */
 #ifndef QBATCH_VEC_H
 #define QBATCH_VEC_H
@@ -27,16 +33,19 @@
 #include "vec_avx512.h"
 #define QB_FN(name) qb_##name##_avx512
 #define QB_TABLE qb_table_avx512
+#define QB_ANIM_TABLE qb_anim_table_avx512
 #elif defined(QB_ISA_AVX2)
 #include "vec_avx2.h"
 #define QB_FN(name) qb_##name##_avx2
 #define QB_TABLE qb_table_avx2
+#define QB_ANIM_TABLE qb_anim_table_avx2
 #elif defined(QB_ISA_SSE41)
 #include "vec_sse41.h"
 #define QB_FN(name) qb_##name##_sse41
 #define QB_TABLE qb_table_sse41
+#define QB_ANIM_TABLE qb_anim_table_sse41
 #else
-#error "compile src/simd/ with one of QB_ISA_AVX512, QB_ISA_AVX2, QB_ISA_SSE41"
+#error "compile src/simd/ with one of QB_ISA_AVX512, QB_ISA_AVX2, QB_ISA_SSE41 (src/meson.build)"
 #endif
 
 /* loops over components: unrolled, so arrays of vectors stay in registers */

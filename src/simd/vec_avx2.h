@@ -2,6 +2,10 @@
 #ifndef QBATCH_VEC_AVX2_H
 #define QBATCH_VEC_AVX2_H
 
+#if !(defined(__AVX2__) && defined(__FMA__))
+#error "vec_avx2.h needs -mavx2 -mfma (src/meson.build passes them to its ISA's build)"
+#endif
+
 #include <immintrin.h>
 #include <stddef.h>
 #include <stdint.h>

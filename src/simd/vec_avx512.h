@@ -2,6 +2,10 @@
 #ifndef QBATCH_VEC_AVX512_H
 #define QBATCH_VEC_AVX512_H
 
+#if !(defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__) && defined(__AVX512BW__) && defined(__FMA__))
+#error "vec_avx512.h needs -mavx512f -mavx512vl -mavx512dq -mavx512bw -mfma (src/meson.build passes them to its ISA's build)"
+#endif
+
 #include <immintrin.h>
 #include <stddef.h>
 #include <stdint.h>

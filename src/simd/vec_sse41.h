@@ -2,6 +2,10 @@
 #ifndef QBATCH_VEC_SSE41_H
 #define QBATCH_VEC_SSE41_H
 
+#if !(defined(__SSE4_1__))
+#error "vec_sse41.h needs -msse4.1 (src/meson.build passes them to its ISA's build)"
+#endif
+
 #include <smmintrin.h>
 #include <stddef.h>
 #include <stdint.h>

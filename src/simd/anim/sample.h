@@ -7,13 +7,13 @@
 #ifndef QBATCH_SIMD_SAMPLE_H
 #define QBATCH_SIMD_SAMPLE_H
 
-#include "quat_mul.h"
-#include "trig.h"
-#include "vec.h"
+#include "../quat_mul.h"
+#include "../trig.h"
+#include "../vec.h"
 
 QB_INLINE vm v_le_(vf a, vf b) { return v_mor(v_lt(a, b), v_eq(a, b)); }
 
-/* The time a lane samples at, as qb_anim_wrap_time (src/anim/anim.h) computes it, the same
+/* The time a lane samples at, as qb_anim_wrap_time (src/anim_jobs.h) computes it, the same
  * operations each rounded once: loop: u = t - D floor(t / D), u == D taken as 0; then clamped
  * to the track's first and last key times. */
 QB_INLINE vf sample_wrap(vf t, vf lo, vf hi, int loop, float duration)

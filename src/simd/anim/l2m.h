@@ -8,7 +8,7 @@
 #ifndef QBATCH_SIMD_L2M_H
 #define QBATCH_SIMD_L2M_H
 
-#include "vec.h"
+#include "../vec.h"
 
 typedef struct {
     vf r[4], t[3], s;

@@ -1,26 +1,13 @@
 /*
  * Reference clip sampling: per lane, the key segment by binary search (the largest key k
- * with time[k] <= t, t wrapped and clamped as in anim.h), the fraction in float (shared with
+ * with time[k] <= t, t wrapped and clamped as in src/anim_jobs.h), the fraction in float (shared with
  * the SIMD kernels, so that every backend interpolates the same two keys by the same
  * fraction), and the interpolation in double, rounded once (the spline's from its float
- * segment records, src/anim/spline.c).
+ * segment records, spline.c).
  */
 #include <math.h>
 
-#include "../ref/ref.h"
-#include "anim.h"
-
-/* The largest k in [0, last] with time[off + k] <= t, given time[off] <= t. */
-static size_t find_key(const float *time, size_t off, size_t last, float t)
-{
-    size_t lo = 0, hi = last; /* invariant: time[lo] <= t (or t is NaN and lo stays 0) */
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo + 1) / 2;
-        if (time[off + mid] <= t) lo = mid;
-        else hi = mid - 1;
-    }
-    return lo;
-}
+#include "ref.h"
 
 /* component e of keys a0 and a1 interpolated at a, in double, rounded once */
 static float lerp_key(const qb_clip *c, size_t a0, size_t a1, float a, int e)
@@ -29,7 +16,7 @@ static float lerp_key(const qb_clip *c, size_t a0, size_t a1, float a, int e)
     return (float)(p0 + (double)a * (p1 - p0));
 }
 
-static void sample_ref(const qb_sample_job *j, size_t n)
+void qb_ref_anim_sample(const qb_sample_job *j, size_t n)
 {
     const qb_clip *c = j->clip;
     for (size_t i = 0; i < n; i++) {
@@ -37,14 +24,14 @@ static void sample_ref(const qb_sample_job *j, size_t n)
         size_t off = (size_t)j->off[ti], last = (size_t)j->last[ti];
         float t = qb_anim_wrap_time(j->time[j->time_stride ? i : 0], j->loop, j->duration,
                                     j->t_lo[ti], j->t_hi[ti]);
-        size_t k0 = find_key(c->time, off, last, t);
+        size_t k0 = qb_anim_find_key(c->time, off, last, t);
         size_t k1 = k0 < last ? k0 + 1 : k0;
         if (j->cursor) j->cursor[i] = (float)k0;
         float a = qb_anim_alpha(t, c->time[off + k0], c->time[off + k1]);
         size_t a0 = off + k0, a1 = off + k1;
         if (j->interp == QB_INTERP_SPLINE) {
             double r[4], tr[3], sc;
-            qb_spline_eval_ref(c, a0, a1, a, r, tr, &sc);
+            qb_ref_spline_eval(c, a0, a1, a, r, tr, &sc);
             for (int k = 0; k < 4; k++) j->out_r[k][i] = (float)r[k];
             if (j->out_t[0])
                 for (int k = 0; k < 3; k++) j->out_t[k][i] = (float)tr[k];
@@ -76,5 +63,3 @@ static void sample_ref(const qb_sample_job *j, size_t n)
         if (j->out_s) j->out_s[i] = lerp_key(c, a0, a1, a, 7);
     }
 }
-
-void qb_anim_ref_sample(const qb_sample_job *j, size_t n) { sample_ref(j, n); }

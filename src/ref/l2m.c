@@ -4,9 +4,10 @@
  * backend does), rounded once per output:
  *   q = qp ql (Hamilton), t = tp + sp R(qp) tl, s = sp sl.
  */
-#include "anim.h"
+#include "quat_double.h"
+#include "ref.h"
 
-void qb_anim_ref_l2m(const qb_l2m_job *jb, size_t i0, size_t i1)
+void qb_ref_anim_l2m(const qb_l2m_job *jb, size_t i0, size_t i1)
 {
     for (size_t j = 0; j < jb->joints; j++) {
         int p = jb->parents[j];
@@ -25,13 +26,10 @@ void qb_anim_ref_l2m(const qb_l2m_job *jb, size_t i0, size_t i1)
             double q[4], pt[3], ps = jb->ms ? jb->ms[pe] : 1.0, r[3];
             for (int k = 0; k < 4; k++) q[k] = jb->mr[k][pe];
             for (int k = 0; k < 3; k++) pt[k] = jb->mt[k][pe];
-            double x = q[3] * l[0] + q[0] * l[3] + q[1] * l[2] - q[2] * l[1];
-            double y = q[3] * l[1] - q[0] * l[2] + q[1] * l[3] + q[2] * l[0];
-            double z = q[3] * l[2] + q[0] * l[1] - q[1] * l[0] + q[2] * l[3];
-            double w = q[3] * l[3] - q[0] * l[0] - q[1] * l[1] - q[2] * l[2];
-            qb_anim_ref_rot(q, lt, r);
-            jb->mr[0][e] = (float)x, jb->mr[1][e] = (float)y, jb->mr[2][e] = (float)z;
-            jb->mr[3][e] = (float)w;
+            double m[4];
+            qb_dquat_mul(q, l, m);
+            qb_dquat_rot(q, lt, r);
+            for (int k = 0; k < 4; k++) jb->mr[k][e] = (float)m[k];
             for (int k = 0; k < 3; k++) jb->mt[k][e] = (float)(pt[k] + ps * r[k]);
             if (jb->ms) jb->ms[e] = (float)(ps * ls);
         }

@@ -20,9 +20,9 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "../anim/anim.h"
+#include "../../anim_jobs.h"
 #include "skin.h"
-#include "vec.h"
+#include "../vec.h"
 
 #define AT(p, v, stride) ((const float *)((const char *)(p) + (v) * (stride)))
 

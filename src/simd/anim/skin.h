@@ -18,7 +18,7 @@
 #ifndef QBATCH_SIMD_SKIN_H
 #define QBATCH_SIMD_SKIN_H
 
-#include "vec.h"
+#include "../vec.h"
 
 /* p' = M (p, 1), or with point == 0 n' = M (n, 0); M holds 3 rows of 4 */
 QB_INLINE void skin_lbs_apply(const vf *M, const vf *p, int point, vf *o)

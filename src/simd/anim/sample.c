@@ -10,15 +10,15 @@
  *     pos += s where time[off + min(pos + s, last)] <= t, for s = P, P/2, ..., 1 with P the
  *     largest power of two <= the clip's longest track; the min() makes steps past a track's
  *     end land on its last key, which is the answer whenever they are taken.
- * The fraction is (t - t0) / (t1 - t0) as in anim.h, the two keys are read as records (one
+ * The fraction is (t - t0) / (t1 - t0) as in src/anim_jobs.h, the two keys are read as records (one
  * load a key and lane, then a transpose; key indices are exact floats), and the rotation is
  * nlerp'd here, evaluated as the spline (spline_block), or handed, through a small scratch
  * buffer, to this ISA's slerp kernel (src/simd/slerp.c).
  */
-#include "../anim/anim.h"
-#include "../ops.h"
+#include "../../anim_jobs.h"
+#include "../../ops.h"
 #include "sample.h"
-#include "vec.h"
+#include "../vec.h"
 
 void QB_FN(slerp_high)(const qb_streams *s, size_t n);
 void QB_FN(slerp_fast)(const qb_streams *s, size_t n);

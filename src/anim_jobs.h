@@ -1,29 +1,17 @@
 /*
- * The internal contract of the animation paths: the clip layout, the jobs the API layer
- * (src/anim/api.c) hands the kernels, and the per-backend kernel table. The scalar reference
- * (src/anim/ref_*.c) and the SIMD kernels (src/simd/sample.c, l2m.c, skin_lbs.c, skin_dqs.c,
- * compiled once per ISA) implement the same table.
+ * The animation job contract, as src/ops.h is the core's: the clip layout, the jobs the API
+ * layer (src/anim/) hands the kernels, and the per-backend kernel table. The C reference
+ * (src/ref/sample.c, l2m.c, skin.c) and the SIMD kernels (src/simd/anim/, compiled once per
+ * ISA) implement the same table; the executors (src/backend.h) run it.
  */
-#ifndef QBATCH_ANIM_H
-#define QBATCH_ANIM_H
+#ifndef QBATCH_ANIM_JOBS_H
+#define QBATCH_ANIM_JOBS_H
 
 #include <stddef.h>
 #include <stdint.h>
 
 #include "qbatch/qbatch.h"
 #include "qbatch/qbatch_anim.h"
-
-/* The references' rotation R(q) v for unit q, in double: v + w u + v_q x u with
- * u = 2 v_q x v (docs/maths.md, point 3). */
-static inline void qb_anim_ref_rot(const double *q, const double *v, double *o)
-{
-    double ux = 2.0 * (q[1] * v[2] - q[2] * v[1]);
-    double uy = 2.0 * (q[2] * v[0] - q[0] * v[2]);
-    double uz = 2.0 * (q[0] * v[1] - q[1] * v[0]);
-    o[0] = v[0] + q[3] * ux + (q[1] * uz - q[2] * uy);
-    o[1] = v[1] + q[3] * uy + (q[2] * ux - q[0] * uz);
-    o[2] = v[2] + q[3] * uz + (q[0] * uy - q[1] * ux);
-}
 
 /* Key indices travel as floats in the kernels (exact below 2^24), so the SIMD search and
  * gathers need no integer vectors. */
@@ -123,12 +111,6 @@ extern const qb_anim_table qb_anim_table_sse41;
 extern const qb_anim_table qb_anim_table_avx2;
 extern const qb_anim_table qb_anim_table_avx512;
 
-/* QB_INTERP_SPLINE (src/anim/spline.c): fills the spline records of the track whose keys are
- * [o, o + last] (rotations, times, translations and scales already in place); evaluates one
- * segment in double for the reference. */
-void qb_spline_build(qb_clip *c, size_t o, size_t last);
-void qb_spline_eval_ref(const qb_clip *c, size_t a0, size_t a1, double u, double *out_r, double *out_t,
-                        double *out_s);
 
 /*
  * The time a lane samples at, shared by every backend so that all pick the same key segment:
@@ -154,4 +136,17 @@ static inline float qb_anim_alpha(float t, float t0, float t1)
     return t1 > t0 ? (t - t0) / (t1 - t0) : 0.0f;
 }
 
-#endif /* QBATCH_ANIM_H */
+/* The largest k in [0, last] with time[off + k] <= t, given time[off] <= t (a NaN t gives
+ * 0): the key segment every backend and the CPU executor's hint walk agree on. */
+static inline size_t qb_anim_find_key(const float *time, size_t off, size_t last, float t)
+{
+    size_t lo = 0, hi = last; /* invariant: time[off + lo] <= t */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo + 1) / 2;
+        if (time[off + mid] <= t) lo = mid;
+        else hi = mid - 1;
+    }
+    return lo;
+}
+
+#endif /* QBATCH_ANIM_JOBS_H */

@@ -9,7 +9,8 @@
  */
 #include <math.h>
 
-#include "anim.h"
+#include "quat_double.h"
+#include "ref.h"
 
 #define AT(p, v, stride) (*(const float *)((const char *)(p) + (v) * (stride)))
 #define OUT(p, v, stride) (*(float *)((char *)(p) + (v) * (stride)))
@@ -26,7 +27,7 @@ static float weight_of(const qb_skin_job *j, size_t v, int k)
     return ((const float *)((const char *)j->w + v * j->wstride))[k];
 }
 
-void qb_anim_ref_skin_lbs(const qb_skin_job *j, size_t v0, size_t v1)
+void qb_ref_anim_skin_lbs(const qb_skin_job *j, size_t v0, size_t v1)
 {
     for (size_t v = v0; v < v1; v++) {
         double m[12] = {0};
@@ -49,7 +50,7 @@ void qb_anim_ref_skin_lbs(const qb_skin_job *j, size_t v0, size_t v1)
     }
 }
 
-void qb_anim_ref_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1)
+void qb_ref_anim_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1)
 {
     for (size_t v = v0; v < v1; v++) {
         int best = 0;
@@ -72,12 +73,12 @@ void qb_anim_ref_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1)
                         2.0 * (r[3] * dq[1] - dq[3] * r[1] + (r[2] * dq[0] - r[0] * dq[2])),
                         2.0 * (r[3] * dq[2] - dq[3] * r[2] + (r[0] * dq[1] - r[1] * dq[0]))};
         double p[3] = {AT(j->p[0], v, j->pstride), AT(j->p[1], v, j->pstride), AT(j->p[2], v, j->pstride)}, o[3];
-        qb_anim_ref_rot(r, p, o);
+        qb_dquat_rot(r, p, o);
         for (int c = 0; c < 3; c++) OUT(j->op[c], v, j->opstride) = (float)(o[c] + tr[c]);
         if (j->nrm[0]) {
             double n[3] = {AT(j->nrm[0], v, j->nstride), AT(j->nrm[1], v, j->nstride),
                            AT(j->nrm[2], v, j->nstride)};
-            qb_anim_ref_rot(r, n, o);
+            qb_dquat_rot(r, n, o);
             for (int c = 0; c < 3; c++) OUT(j->on[c], v, j->onstride) = (float)o[c];
         }
     }

@@ -7,9 +7,9 @@
  * (src/simd/l2m.h) is shared with the OpenCL kernel. A single instance runs a joint at a time
  * in 4-lane registers (l2m_single_x4 below).
  */
-#include "../anim/anim.h"
+#include "../../anim_jobs.h"
 #include "l2m.h"
-#include "vec.h"
+#include "../vec.h"
 
 QB_INLINE vf ldm(const float *p, size_t e, size_t m) { return m == QB_W ? v_load(p + e) : v_load_n(p + e, m); }
 QB_INLINE void stm(float *p, size_t e, size_t m, vf a)

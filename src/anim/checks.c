@@ -1,0 +1,92 @@
+/* The animation jobs' table-driven checks (checks.h). */
+#include <math.h>
+#include <stdio.h>
+
+#include "../check.h"
+#include "checks.h"
+
+qb_status qb_check_required(qb_context *ctx, const char *fn, const qb_required *r, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        if (!r[k].p) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s is NULL", fn, r[k].name);
+    return QB_OK;
+}
+
+#define AT(f, k, i) (*(const float *)((const char *)(f)->c[k] + (i) * (f)->stride))
+
+/* why element i of field f is refused (NULL: accepted); *shown gets the value to print */
+static const char *field_bad(const qb_field *f, size_t i, float tol, char *detail, size_t len)
+{
+    float v[4];
+    double measure = 0;
+    for (int k = 0; k < f->count; k++) v[k] = AT(f, k, i);
+    static const qb_in_kind as_core[] = {[QB_FIELD_UNIT_QUAT] = QB_IN_QUAT,
+                                         [QB_FIELD_NONZERO_QUAT] = QB_IN_QUAT_ANY,
+                                         [QB_FIELD_FINITE] = QB_IN_VEC3,
+                                         [QB_FIELD_POSITIVE] = QB_IN_SCALAR,
+                                         [QB_FIELD_INCREASING] = QB_IN_SCALAR};
+    const char *why = qb_check_element(as_core[f->kind], v, f->count, tol, &measure);
+    *detail = 0;
+    if (why) return why;
+    if (f->kind == QB_FIELD_POSITIVE && !(v[0] > 0)) {
+        snprintf(detail, len, " (%g)", (double)v[0]);
+        return "is not positive";
+    }
+    if (f->kind == QB_FIELD_INCREASING && i > 0 && !(v[0] > AT(f, 0, i - 1))) {
+        float p = AT(f, 0, i - 1);
+        snprintf(detail, len, " %.9g is %s the previous one, %.9g", (double)v[0],
+                 v[0] == p ? "equal to" : "before", (double)p);
+        return "";
+    }
+    return NULL;
+}
+
+qb_status qb_check_fields(qb_context *ctx, const char *fn, const qb_field *f, size_t nf, size_t n,
+                          qb_element_namer name, const void *arg)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = 0; k < nf; k++) {
+            if (!f[k].c[0]) continue;
+            char detail[96];
+            const char *why = field_bad(&f[k], i, ctx->unit_tolerance, detail, sizeof detail);
+            if (!why) continue;
+            char el[96];
+            name(el, sizeof el, i, arg);
+            return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s: %s%s%s%s", fn, el, f[k].name,
+                           *why ? " " : "", why, detail);
+        }
+    return QB_OK;
+}
+
+qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(times[i]))
+            return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: times[%zu] = %g is not finite", fn, i,
+                           (double)times[i]);
+    return QB_OK;
+}
+
+void qb_pose_fields(qb_const_pose_soa p, qb_field f[3])
+{
+    f[0] = (qb_field){"rotation", QB_FIELD_UNIT_QUAT, 4,
+                      {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w}, sizeof(float)};
+    f[1] = (qb_field){"translation", QB_FIELD_FINITE, 3,
+                      {p.translation.x, p.translation.y, p.translation.z}, sizeof(float)};
+    f[2] = (qb_field){"scale", QB_FIELD_FINITE, 1, {p.scale}, sizeof(float)};
+}
+
+size_t qb_pose_required(const char *what, qb_const_pose_soa p, int with_scale, char names[8][32],
+                        qb_required *r)
+{
+    static const char *const comp[] = {"rotation.x", "rotation.y", "rotation.z", "rotation.w",
+                                       "translation.x", "translation.y", "translation.z", "scale"};
+    const void *c[] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w,
+                       p.translation.x, p.translation.y, p.translation.z, p.scale};
+    size_t n = with_scale ? 8 : 7;
+    for (size_t k = 0; k < n; k++) {
+        snprintf(names[k], 32, "%s.%s", what, comp[k]);
+        r[k] = (qb_required){c[k], names[k]};
+    }
+    return n;
+}

@@ -1,0 +1,61 @@
+/*
+ * The animation jobs' checks, table-driven like the core's (src/check.c): each job lists
+ * the pointers it requires and the per-element fields it reads, and one loop of each kind
+ * checks them, so every message has one shape:
+ *   "<fn>: <name> is NULL"                       (qb_check_required)
+ *   "<fn>: <element>: <field> <reason>"          (qb_check_fields)
+ * where <element> names the track and key, the joint (and instance) or the vertex.
+ */
+#ifndef QBATCH_ANIM_CHECKS_H
+#define QBATCH_ANIM_CHECKS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "../context.h"
+
+typedef struct {
+    const void *p;
+    const char *name;
+} qb_required;
+
+/* QB_OK, or QB_ERR_INVALID_ARGUMENT naming the first NULL pointer of the list. */
+qb_status qb_check_required(qb_context *ctx, const char *fn, const qb_required *r, size_t n);
+
+typedef enum {
+    QB_FIELD_UNIT_QUAT,    /* finite, | |q| - 1 | within the context's unit tolerance */
+    QB_FIELD_NONZERO_QUAT, /* finite and not zero (the callee normalises it) */
+    QB_FIELD_FINITE,       /* every component finite */
+    QB_FIELD_POSITIVE,     /* finite and > 0 (a scale) */
+    QB_FIELD_INCREASING,   /* finite and > the previous element's (key times) */
+} qb_field_kind;
+
+/* One field of n elements: `count` floats an element, component k of element i at
+ * (const char *)c[k] + i * stride. A field whose c[0] is NULL is absent (not checked). */
+typedef struct {
+    const char *name; /* "rotation", "position", ... */
+    qb_field_kind kind;
+    int count;
+    const float *c[4];
+    size_t stride; /* bytes */
+} qb_field;
+
+/* Writes the name of element i ("track 3 key 7", "joint 2 instance 5", "vertex 9"). */
+typedef void (*qb_element_namer)(char *buf, size_t len, size_t i, const void *arg);
+
+/* QB_OK, or QB_ERR_INVALID_INPUT naming the first bad element (elements outer, fields in
+ * table order inner). */
+qb_status qb_check_fields(qb_context *ctx, const char *fn, const qb_field *f, size_t nf, size_t n,
+                          qb_element_namer name, const void *arg);
+
+/* Sampling times: QB_OK, or QB_ERR_INVALID_INPUT naming the first non-finite times[i]. */
+qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, size_t n);
+
+/* The fields of a pose: rotation (unit), translation (finite), scale (finite, if present). */
+void qb_pose_fields(qb_const_pose_soa p, qb_field f[3]);
+/* The 7 (8 with scale when with_scale) component pointers of a pose, named "<what>.rotation.x"
+ * and so on, for qb_check_required (names points at 8 buffers of 32 chars). */
+size_t qb_pose_required(const char *what, qb_const_pose_soa p, int with_scale, char names[8][32],
+                        qb_required *r);
+
+#endif /* QBATCH_ANIM_CHECKS_H */

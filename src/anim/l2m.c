@@ -1,0 +1,72 @@
+/*
+ * Local to model: model[j] = model[parent(j)] local[j] down the hierarchy, for one character
+ * or a batch of instances (element (j, i) at j N + i). The API checks, then the context's
+ * executor runs the job (src/backend.h).
+ */
+#include <stdint.h>
+#include <stdio.h>
+
+#include "checks.h"
+
+static void joint_instance(char *buf, size_t len, size_t e, const void *instances)
+{
+    size_t N = *(const size_t *)instances;
+    snprintf(buf, len, "joint %zu instance %zu", e / N, e % N);
+}
+
+static qb_status l2m(qb_context *ctx, const char *fn, const int16_t *parents, size_t J, size_t N,
+                     qb_const_pose_soa local, qb_pose_soa model)
+{
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    if (J == 0 || N == 0) return QB_OK;
+    qb_status st;
+    if (J > 32768)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints (int16 parents allow 32768)", fn, J);
+    if (N > SIZE_MAX / 64 / J)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
+    qb_const_pose_soa mc = {{model.rotation.x, model.rotation.y, model.rotation.z, model.rotation.w},
+                            {model.translation.x, model.translation.y, model.translation.z},
+                            model.scale};
+    char names[2][8][32];
+    qb_required req[17] = {{parents, "parents"}};
+    size_t nr = 1;
+    nr += qb_pose_required("local", local, 0, names[0], req + nr);
+    nr += qb_pose_required("model", mc, 0, names[1], req + nr);
+    if ((st = qb_check_required(ctx, fn, req, nr))) return st;
+    if (local.scale && !model.scale)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: local.scale is set but model.scale is NULL", fn);
+    for (size_t j = 0; j < J; j++)
+        if (parents[j] < -1 || parents[j] >= (int)j)
+            return qb_fail(ctx, QB_ERR_INVALID_INPUT,
+                           "%s: joint %zu: parent %d is not in [-1, %zu) (parents must come first)",
+                           fn, j, parents[j], j);
+    if (ctx->check_inputs) {
+        qb_field f[3];
+        qb_pose_fields(local, f);
+        if ((st = qb_check_fields(ctx, fn, f, 3, J * N, joint_instance, &N))) return st;
+    }
+    qb_l2m_job jb = {.parents = parents, .joints = J, .stride = N,
+                     .lr = {local.rotation.x, local.rotation.y, local.rotation.z, local.rotation.w},
+                     .lt = {local.translation.x, local.translation.y, local.translation.z},
+                     .ls = local.scale,
+                     .mr = {model.rotation.x, model.rotation.y, model.rotation.z, model.rotation.w},
+                     .mt = {model.translation.x, model.translation.y, model.translation.z},
+                     .ms = local.scale ? model.scale : NULL};
+    if ((st = ctx->exec->l2m(ctx, &jb, N)) != QB_OK) return st;
+    /* unit scales in, unit scales out */
+    if (!local.scale && model.scale)
+        for (size_t e = 0; e < J * N; e++) model.scale[e] = 1.0f;
+    return QB_OK;
+}
+
+qb_status qb_local_to_model(qb_context *ctx, const int16_t *parents, size_t joint_count,
+                            qb_const_pose_soa local, qb_pose_soa model)
+{
+    return l2m(ctx, "qb_local_to_model", parents, joint_count, 1, local, model);
+}
+
+qb_status qb_local_to_model_batch(qb_context *ctx, const int16_t *parents, size_t joint_count,
+                                  size_t instances, qb_const_pose_soa local, qb_pose_soa model)
+{
+    return l2m(ctx, "qb_local_to_model_batch", parents, joint_count, instances, local, model);
+}

@@ -1,0 +1,108 @@
+/*
+ * Skinning palettes from a model pose and the inverse bind pose, per joint (J is small:
+ * one scalar pass in double, rounded once, serves every backend):
+ *   composed transform  (q, t, s) = (qm qb, tm + sm R(qm) tb, sm sb)
+ *   LBS matrix          [s R(q) | t], R(q) the rotation matrix of docs/maths.md
+ *   DQS dual quaternion real = q, dual = (1/2) (t, 0) q (Kavan et al. 2007, section 3)
+ */
+#include <math.h>
+#include <stdio.h>
+
+#include "../ref/quat_double.h"
+#include "checks.h"
+
+typedef struct {
+    double q[4], t[3], s;
+} transform;
+
+static transform compose(const qb_const_pose_soa *m, const qb_const_pose_soa *b, size_t j)
+{
+    transform c;
+    double a[4] = {m->rotation.x[j], m->rotation.y[j], m->rotation.z[j], m->rotation.w[j]};
+    double r[4] = {b->rotation.x[j], b->rotation.y[j], b->rotation.z[j], b->rotation.w[j]};
+    double bt[3] = {b->translation.x[j], b->translation.y[j], b->translation.z[j]}, rt[3];
+    double sm = m->scale ? m->scale[j] : 1.0, sb = b->scale ? b->scale[j] : 1.0;
+    qb_dquat_mul(a, r, c.q);
+    qb_dquat_rot(a, bt, rt);
+    c.t[0] = m->translation.x[j] + sm * rt[0];
+    c.t[1] = m->translation.y[j] + sm * rt[1];
+    c.t[2] = m->translation.z[j] + sm * rt[2];
+    c.s = sm * sb;
+    return c;
+}
+
+static void emit_matrix(const transform *c, float *o)
+{
+    double x = c->q[0], y = c->q[1], z = c->q[2], w = c->q[3];
+    double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                   2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                   2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    for (int r = 0; r < 3; r++) {
+        for (int k = 0; k < 3; k++) o[4 * r + k] = (float)(c->s * R[3 * r + k]);
+        o[4 * r + 3] = (float)c->t[r];
+    }
+}
+
+/* dual = 1/2 (t, 0) q: vector part (w t + t x v) / 2, scalar part -(t . v) / 2 */
+static void emit_dual_quat(const transform *c, float *o)
+{
+    const double *q = c->q, *t = c->t;
+    for (int k = 0; k < 4; k++) o[k] = (float)q[k];
+    o[4] = (float)(0.5 * (q[3] * t[0] + t[1] * q[2] - t[2] * q[1]));
+    o[5] = (float)(0.5 * (q[3] * t[1] + t[2] * q[0] - t[0] * q[2]));
+    o[6] = (float)(0.5 * (q[3] * t[2] + t[0] * q[1] - t[1] * q[0]));
+    o[7] = (float)(-0.5 * (t[0] * q[0] + t[1] * q[1] + t[2] * q[2]));
+}
+
+static void model_joint(char *buf, size_t len, size_t j, const void *what)
+{
+    snprintf(buf, len, "%s joint %zu", (const char *)what, j);
+}
+
+/* the checks both palettes share, then a 3x4 matrix (12 floats) or, rigid, a dual
+ * quaternion (8 floats) a joint */
+static qb_status palette(qb_context *ctx, const char *fn, qb_const_pose_soa model,
+                         qb_const_pose_soa inverse_bind, size_t J, float *out, int rigid)
+{
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    if (J == 0) return QB_OK;
+    qb_status st;
+    char names[2][8][32];
+    qb_required req[15] = {{out, "out"}};
+    size_t nr = 1;
+    nr += qb_pose_required("model", model, 0, names[0], req + nr);
+    nr += qb_pose_required("inverse_bind", inverse_bind, 0, names[1], req + nr);
+    if ((st = qb_check_required(ctx, fn, req, nr))) return st;
+    if (ctx->check_inputs) {
+        qb_field f[3];
+        qb_pose_fields(model, f);
+        if ((st = qb_check_fields(ctx, fn, f, 3, J, model_joint, "model"))) return st;
+        qb_pose_fields(inverse_bind, f);
+        if ((st = qb_check_fields(ctx, fn, f, 3, J, model_joint, "inverse_bind"))) return st;
+    }
+    /* dual quaternions are rigid: checked up front, so that nothing is written on failure */
+    for (size_t j = 0; rigid && j < J; j++) {
+        double s = (model.scale ? model.scale[j] : 1.0) * (inverse_bind.scale ? inverse_bind.scale[j] : 1.0);
+        if (!(fabs(s - 1.0) <= 1e-3))
+            return qb_fail(ctx, QB_ERR_INVALID_INPUT,
+                           "%s: joint %zu: composed scale %g is not 1 (dual quaternions are rigid)", fn, j, s);
+    }
+    for (size_t j = 0; j < J; j++) {
+        transform c = compose(&model, &inverse_bind, j);
+        if (rigid) emit_dual_quat(&c, out + 8 * j);
+        else emit_matrix(&c, out + 12 * j);
+    }
+    return QB_OK;
+}
+
+qb_status qb_palette_matrices(qb_context *ctx, qb_const_pose_soa model, qb_const_pose_soa inverse_bind,
+                              size_t joint_count, float *out)
+{
+    return palette(ctx, "qb_palette_matrices", model, inverse_bind, joint_count, out, 0);
+}
+
+qb_status qb_palette_dual_quats(qb_context *ctx, qb_const_pose_soa model, qb_const_pose_soa inverse_bind,
+                                size_t joint_count, float *out)
+{
+    return palette(ctx, "qb_palette_dual_quats", model, inverse_bind, joint_count, out, 1);
+}

@@ -1,0 +1,176 @@
+/*
+ * Sampling: one clip at one time (lanes = tracks), one track at many times, and crowds
+ * (lanes = instances, one clip or one clip an instance). The API checks, then the context's
+ * executor runs the job (src/backend.h).
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "checks.h"
+
+qb_status qb_sample_cursor_create(const qb_clip *clip, qb_sample_cursor **out)
+{
+    if (!out) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_sample_cursor_create: out is NULL");
+    *out = NULL;
+    if (!clip) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_sample_cursor_create: clip is NULL");
+    qb_sample_cursor *c = calloc(1, sizeof *c);
+    float *pos = qb_aligned_alloc((clip->tracks + 16) * sizeof(float));
+    if (!c || !pos) {
+        free(c);
+        qb_aligned_free(pos);
+        return qb_fail(NULL, QB_ERR_OUT_OF_MEMORY, "qb_sample_cursor_create: out of memory");
+    }
+    memset(pos, 0, (clip->tracks + 16) * sizeof(float));
+    c->clip = clip, c->pos = pos;
+    *out = c;
+    return QB_OK;
+}
+
+void qb_sample_cursor_destroy(qb_sample_cursor *cursor)
+{
+    if (!cursor) return;
+    qb_aligned_free(cursor->pos);
+    free(cursor);
+}
+
+static qb_status check_mode(qb_context *ctx, const char *fn, qb_sample_mode m)
+{
+    if ((unsigned)m.interp > QB_INTERP_SPLINE)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: unknown interpolation %d", fn, (int)m.interp);
+    if ((unsigned)m.wrap > QB_WRAP_LOOP)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: unknown wrap mode %d", fn, (int)m.wrap);
+    return QB_OK;
+}
+
+/* the mode, the output pose (rotation required; translation all three or none) */
+static qb_status check_out(qb_context *ctx, const char *fn, qb_sample_mode m, const qb_pose_soa *o)
+{
+    qb_status st;
+    if ((st = check_mode(ctx, fn, m))) return st;
+    const qb_required req[] = {{o->rotation.x, "out.rotation.x"}, {o->rotation.y, "out.rotation.y"},
+                               {o->rotation.z, "out.rotation.z"}, {o->rotation.w, "out.rotation.w"}};
+    if ((st = qb_check_required(ctx, fn, req, 4))) return st;
+    if (o->translation.x && (!o->translation.y || !o->translation.z))
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                       "%s: out.translation.x is set but y or z is NULL (all three or none)", fn);
+    return QB_OK;
+}
+
+/* a job on `track` (lanes = instances or times: track arrays broadcast) or, with track
+ * SIZE_MAX, on every track (lanes = tracks) */
+static qb_sample_job make_job(const qb_context *ctx, const qb_clip *c, size_t track, const float *time,
+                              int time_stride, qb_sample_mode m, const qb_pose_soa *o, size_t at)
+{
+    size_t t0 = track == SIZE_MAX ? 0 : track;
+    qb_sample_job j = {.clip = c, .off = c->off + t0, .last = c->last + t0, .t_lo = c->t_lo + t0,
+                       .t_hi = c->t_hi + t0, .track_stride = track == SIZE_MAX, .time = time,
+                       .time_stride = time_stride, .loop = m.wrap == QB_WRAP_LOOP,
+                       .duration = c->duration, .interp = m.interp, .accuracy = ctx->accuracy};
+    j.out_r[0] = o->rotation.x + at, j.out_r[1] = o->rotation.y + at;
+    j.out_r[2] = o->rotation.z + at, j.out_r[3] = o->rotation.w + at;
+    if (o->translation.x)
+        j.out_t[0] = o->translation.x + at, j.out_t[1] = o->translation.y + at,
+        j.out_t[2] = o->translation.z + at;
+    j.out_s = o->scale ? o->scale + at : NULL;
+    return j;
+}
+
+qb_status qb_sample_clip(qb_context *ctx, const qb_clip *clip, float time, qb_sample_mode mode,
+                         qb_sample_cursor *cursor, qb_pose_soa out)
+{
+    static const char fn[] = "qb_sample_clip";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    qb_status st;
+    const qb_required req[] = {{clip, "clip"}};
+    if ((st = qb_check_required(ctx, fn, req, 1)) || (st = check_out(ctx, fn, mode, &out))) return st;
+    if (cursor && cursor->clip != clip)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: the cursor belongs to another clip", fn);
+    if (ctx->check_inputs && !isfinite(time))
+        return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: time %g is not finite", fn, (double)time);
+    qb_sample_job j = make_job(ctx, clip, SIZE_MAX, &time, 0, mode, &out, 0);
+    j.cursor = cursor ? cursor->pos : NULL;
+    return ctx->exec->sample(ctx, &j, clip->tracks, 1, 0);
+}
+
+qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track, const float *times,
+                          size_t n, qb_sample_mode mode, qb_pose_soa out)
+{
+    static const char fn[] = "qb_track_sample";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    qb_status st;
+    const qb_required req[] = {{clip, "clip"}};
+    if ((st = qb_check_required(ctx, fn, req, 1))) return st;
+    if (track >= clip->tracks)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: track %zu is out of range (the clip has %zu)",
+                       fn, track, clip->tracks);
+    if (n == 0) return QB_OK;
+    if (!times) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: times is NULL with n = %zu", fn, n);
+    if ((st = check_out(ctx, fn, mode, &out))) return st;
+    if (ctx->check_inputs && (st = qb_check_times(ctx, fn, times, n))) return st;
+    qb_sample_job j = make_job(ctx, clip, track, times, 1, mode, &out, 0);
+    return ctx->exec->sample_track(ctx, &j, n);
+}
+
+/* the checks the crowd entry points share: size, mode, outputs, finite times */
+static qb_status check_crowd(qb_context *ctx, const char *fn, size_t tracks, const float *times, size_t instances,
+                             qb_sample_mode mode, const qb_pose_soa *out)
+{
+    qb_status st;
+    if (instances > SIZE_MAX / 64 / tracks)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu instances is too many", fn, instances);
+    if ((st = check_out(ctx, fn, mode, out))) return st;
+    if (ctx->check_inputs && (st = qb_check_times(ctx, fn, times, instances))) return st;
+    return QB_OK;
+}
+
+/* instances [i0, i0 + n) of a crowd of `stride` instances playing one clip at times[0..n):
+ * lanes = instances, every track, into element (track j, instance i) at j * stride + i */
+static qb_status sample_instances(qb_context *ctx, const qb_clip *clip, const float *times, size_t i0, size_t n,
+                                  size_t stride, qb_sample_mode mode, const qb_pose_soa *out)
+{
+    qb_sample_job j = make_job(ctx, clip, 0, times, 1, mode, out, i0);
+    return ctx->exec->sample(ctx, &j, n, clip->tracks, stride);
+}
+
+qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const float *times,
+                                   size_t instances, qb_sample_mode mode, qb_pose_soa out)
+{
+    static const char fn[] = "qb_sample_clip_instances";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    qb_status st;
+    const qb_required req[] = {{clip, "clip"}};
+    if ((st = qb_check_required(ctx, fn, req, 1))) return st;
+    if (instances == 0) return QB_OK;
+    const qb_required req_t[] = {{times, "times"}};
+    if ((st = qb_check_required(ctx, fn, req_t, 1))) return st;
+    if ((st = check_crowd(ctx, fn, clip->tracks, times, instances, mode, &out))) return st;
+    return sample_instances(ctx, clip, times, 0, instances, instances, mode, &out);
+}
+
+qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const *clips, const float *times,
+                                    size_t instances, qb_sample_mode mode, qb_pose_soa out)
+{
+    static const char fn[] = "qb_sample_clips_instances";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    qb_status st;
+    if (instances == 0) return QB_OK;
+    const qb_required req[] = {{clips, "clips"}, {times, "times"}};
+    if ((st = qb_check_required(ctx, fn, req, 2))) return st;
+    for (size_t i = 0; i < instances; i++)
+        if (!clips[i] || clips[i]->tracks != clips[0]->tracks)
+            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                           clips[i] ? "%s: clips[%zu] has %zu tracks, clips[0] %zu (one skeleton)"
+                                    : "%s: clips[%zu] is NULL",
+                           fn, i, clips[i] ? clips[i]->tracks : 0, clips[0] ? clips[0]->tracks : 0);
+    if ((st = check_crowd(ctx, fn, clips[0]->tracks, times, instances, mode, &out))) return st;
+    /* runs of one clip share the lanes */
+    for (size_t i0 = 0, i1; i0 < instances; i0 = i1) {
+        for (i1 = i0 + 1; i1 < instances && clips[i1] == clips[i0]; i1++) {
+        }
+        if ((st = sample_instances(ctx, clips[i0], times + i0, i0, i1 - i0, instances, mode, &out)) != QB_OK)
+            return st;
+    }
+    return QB_OK;
+}
