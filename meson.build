@@ -9,6 +9,8 @@ cc = meson.get_compiler('c')
 # FMAs are written out where the maths wants them; the compiler must not add others, so each
 # backend's rounding is what its source says (and the reference is portable).
 add_project_arguments('-ffp-contract=off', '-D_GNU_SOURCE', language : 'c')
+# a kernel silences one of gcc's warnings by name; clang does not know that name
+add_project_arguments(cc.get_supported_arguments('-Wno-unknown-warning-option'), language : 'c')
 
 m_dep = cc.find_library('m', required : false)
 thread_dep = dependency('threads')

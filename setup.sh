@@ -4,8 +4,8 @@
 #
 #   ./setup.sh bench [qbatch-bench options]   build, then run the benchmark (default suite)
 #   ./setup.sh test                           build, then run the whole test suite: the release
-#                                             build and an ASan+UBSan build; last line
-#                                             'N passed, N failed, N skipped'
+#                                             build, an ASan+UBSan build and a clang build;
+#                                             last line 'N passed, N failed, N skipped'
 #   ./setup.sh build                          install and build only
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -13,7 +13,7 @@ cd "$(dirname "$0")"
 # Why each package is here: README.md, "Dependencies".
 PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev)
 PKGS_OPENCL=(ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo)
-PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy)
+PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy clang)
 PKGS_BENCH=(gnuplot-nox libcglm-dev libeigen3-dev)
 
 ensure_packages() {
@@ -75,9 +75,13 @@ test)
     ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
     LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan.supp:print_suppressions=0} \
         meson test -C build-san --print-errorlogs --num-processes 2 --timeout-multiplier 3 || true
+    # the same suite built by clang (the library must build and pass with either compiler)
+    CC=clang CXX=clang++ configure build-clang --buildtype=release -Dbench=false
+    ninja -C build-clang
+    meson test -C build-clang --print-errorlogs --num-processes 2 || true
     echo
-    echo "release build and ASan+UBSan build (per test case):"
-    exec python3 tests/count_results.py build build-san
+    echo "release build, ASan+UBSan build and clang build (per test case):"
+    exec python3 tests/count_results.py build build-san build-clang
     ;;
 *)
     sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'

@@ -116,8 +116,8 @@ static qb_status check_skin(qb_context *ctx, const char *fn, const float *palett
                        .pstride = d->positions.stride,
                        .op = {d->out_positions.x, d->out_positions.y, d->out_positions.z},
                        .opstride = d->out_positions.stride};
-    /* batches of several MB stream from DRAM, where the hardware prefetchers alone left a
-     * thread at ~17 GB/s with its dozen streams (docs/skinning.md) */
+    /* batches of several MB stream from DRAM, where the hardware prefetchers alone do not
+     * keep a thread's dozen streams ahead (docs/skinning.md) */
     j->prefetch = n >= QB_SKIN_PREFETCH_MIN;
     /* outputs of more than QB_SKIN_STREAM_MIN vertices cannot stay in cache: streaming stores
      * spare their read for ownership (a third of the write traffic), where every output is

@@ -16,7 +16,7 @@
 
 /*
  * Streaming (non-temporal) stores for calls whose outputs cannot stay in cache anyway: they
- * skip the read-for-ownership of every output line (20-30 % more throughput at DRAM sizes).
+ * skip the read-for-ownership of every output line (a third of the write traffic).
  * They need aligned addresses, so the first few elements are peeled off with the masked path;
  * outputs whose alignments differ keep ordinary stores. Returns the peel count, or SIZE_MAX
  * for ordinary stores.

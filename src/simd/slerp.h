@@ -65,8 +65,8 @@ QB_INLINE void slerp_high_angle(const vf *in, vf *S)
     vf st = v_sqrt(v_fnma(d, d, one));
     vf x = v_div(v_sel(big, v_xor(d, v_signmask()), ab), v_sel(big, v_add(one, st), aa));
     /* squares are floored at 1e-16 (invisible next to 1 in float) so that the polynomials'
-     * z^2 never goes subnormal: microcode assists, ~100 cycles a lane, made identical pairs
-     * 4x slower than random ones */
+     * z^2 never goes subnormal (a subnormal operand takes a microcode assist, ~100 cycles a
+     * lane, on identical pairs) */
     S[0] = x;
     S[1] = v_max(v_mul(x, x), v_set1(1e-16f));
     S[2] = v_sel(big, one, zero);

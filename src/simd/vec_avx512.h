@@ -189,7 +189,7 @@ QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
  * zero-extended, clamped and scaled 16 at a time, for v_rec_offsets (vec.h). The skinning
  * loops fill one table for a chunk of vertices ahead of its blocks: the scalar zero-extend,
  * compare, cmov and multiply per record that it replaces are four integer ops, and they
- * bounded the blend loop (LBS 2.8 -> 2.2 ns a vertex). */
+ * bounded the blend loop (docs/skinning.md). */
 QB_INLINE void v_rec_map(const void *idx, int idx32, unsigned maxj, size_t rstride, size_t len, uint32_t *off)
 {
     const __m512i mx = _mm512_set1_epi32((int)maxj), sc = _mm512_set1_epi32((int)rstride);
@@ -258,7 +258,7 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
     const __mmask16 rm = (__mmask16)((1u << R) - 1u);
     /* up to 4 weights a lane: one masked 128-bit load, broadcast to every block, each weight
      * then spread by an in-lane permute (a shuffle) where a broadcast load a record would add
-     * to the loads that bound this loop (LBS 2.01 -> 1.87 ns a vertex, positions) */
+     * to the loads that bound this loop (docs/skinning.md) */
     const int wreg = w && K <= 4;
     _Pragma("GCC unroll 16") for (int l = 0; l < 16; l++) {
         r[l] = _mm512_setzero_ps();

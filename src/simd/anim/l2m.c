@@ -49,7 +49,7 @@ QB_INLINE void l2m_block(const qb_l2m_job *jb, size_t i, size_t m)
  * 128-bit registers, which every ISA here has): the serial chain of parents leaves no lanes
  * to fill across joints, and the scalar form of the same maths was bound by its ~31
  * multiplies and FMAs a joint on two FMA pipes; this one needs 11, the rest are shuffles on
- * other pipes (6.9 -> 4.6 ns a joint on Zen 5, AVX-512 build). The pose goes through 4-float
+ * other pipes (docs/skinning.md). The pose goes through 4-float
  * records (the layer's AoS stores: rotation; translation and scale), a chunk of joints at a
  * time; a parent in an earlier chunk is read back from the model arrays.
  *   p (x) l = pw l + px (lw, -lz, ly, -lx) + py (lz, lw, -lx, -ly) + pz (-ly, lx, lw, -lz),

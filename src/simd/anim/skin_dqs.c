@@ -5,22 +5,21 @@
 #include "skin_io.h"
 
 /* DQS in two halves, so that the loop can run the record loads and transposes of one block
- * beside the maths of the blocks before it, one long dependency chain (DQS 4.2 -> 3.7 ns a
- * vertex on AVX-512 one block deep, alternating runs; docs/skinning.md) */
+ * beside the maths of the blocks before it, one long dependency chain (docs/skinning.md) */
 QB_INLINE void dqs_load(const qb_skin_job *j, size_t v, size_t m, const int K, const uint32_t *off, vf (*D)[8], vf *w)
 {
     if (j->prefetch) skin_prefetch(j, v);
     const float *wt = AT(j->w, v, j->wstride);
     const size_t wsd = j->wstride / sizeof(float);
-    /* each influence's dual quaternion in lane order (an unweighted record load, 9 % faster
-     * than a blend with weight 1), and its weight */
+    /* each influence's dual quaternion in lane order (an unweighted record load: no multiply
+     * by a weight of 1), and its weight */
     for (int k = 0; k < K; k++) v_blend_records(j->palette, off + k, (size_t)K, NULL, 0, 1, 8, m, D[k]);
     if (K == 4 && wsd == 4) {
         /* four packed weights a vertex: the deinterleaving load of AoS quaternions */
         v_load_aos4(wt, m, &w[0], &w[1], &w[2], &w[3]);
     } else {
         /* strided (fields of interleaved vertices) or fewer: up to four a vertex a masked load
-         * (a 16-lane gather costs about 14 cycles on Zen 5, four of them ~1 ns a vertex) */
+         * (where a 16-lane gather would cost about 14 cycles on Zen 5, four of them a vertex) */
         v_load_fields(wt, j->wstride, m, K < 4 ? K : 4, w);
         if (K > 4) v_load_fields(wt + 4, j->wstride, m, K - 4, w + 4);
     }
@@ -59,10 +58,9 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
 }
 
 /* whole blocks from v to e (a multiple of QB_W apart), pipelined two blocks deep: the loads of
- * block i + 2 are issued before the maths of block i, three buffers in turn (one block deep,
- * 2.97 -> 2.90 ns a vertex AVX-512, 4.84 -> 4.42 AVX2, 9.95 -> 9.32 SSE4.1; a ring indexed
- * at run time instead of the unrolled turn was slower than one block deep). Every buffer is
- * loaded under the same condition as it is used, which gcc cannot see. */
+ * block i + 2 are issued before the maths of block i, three buffers in turn, unrolled (a ring
+ * indexed at run time defeats register allocation; docs/skinning.md). Every buffer is loaded
+ * under the same condition as it is used, which gcc cannot see. */
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 QB_INLINE void dqs_blocks(const qb_skin_job *j, size_t v, size_t e, const int K, const uint32_t *off)

@@ -23,8 +23,9 @@ QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     }
 }
 
-/* whole blocks from v to e (a multiple of QB_W apart): one after the other (running the loads
- * of the next block beside this one's maths, as skin_dqs.c does, made LBS 10-20 % slower) */
+/* whole blocks from v to e (a multiple of QB_W apart): one after the other (LBS is bound by
+ * its loads, so running the next block's beside this one's maths, as skin_dqs.c does, only
+ * adds registers to spill; docs/skinning.md) */
 QB_INLINE void lbs_blocks(const qb_skin_job *j, size_t v, size_t e, const int K, const uint32_t *off)
 {
     for (; v < e; v += QB_W, off += QB_W * (size_t)K) lbs_block(j, v, QB_W, K, off);
