@@ -65,6 +65,10 @@ typedef struct {
 static void sample_range(void *arg, size_t b, size_t e)
 {
     const sample_range_arg *a = arg;
+    if (b == 0 && a->n2 == 1) { /* the whole job as it is (a clip at one time) */
+        a->ctx->anim->sample(a->j, e);
+        return;
+    }
     for (size_t k = 0; k < a->n2; k++) {
         qb_sample_job p = sample_part(a->j, b, k, a->ostride);
         a->ctx->anim->sample(&p, e - b);

@@ -140,19 +140,24 @@ static qb_status check_skin(qb_context *ctx, const char *fn, const float *palett
     return QB_OK;
 }
 
-qb_status qb_skin_lbs(qb_context *ctx, const float *palette, size_t joint_count, const qb_skin_desc *desc)
+static qb_status skin(qb_context *ctx, const char *fn, int dqs, const float *palette, size_t J,
+                      const qb_skin_desc *desc)
 {
-    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_skin_lbs: ctx is NULL");
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
     qb_skin_job j;
-    qb_status st = check_skin(ctx, "qb_skin_lbs", palette, joint_count, desc, &j);
+    qb_status st = check_skin(ctx, fn, palette, J, desc, &j);
     if (st != QB_OK || desc->vertex_count == 0) return st;
-    /* Large batches: a copy of the palette with 16-float (64-byte) records, so that each
-     * joint's 3x4 matrix is one aligned load inside a cache line (48-byte records straddle
-     * lines); the copy costs J x 64 bytes. Without memory, the caller's palette is used. */
+    if (dqs) {
+        j.pal_stride = 8;
+        return ctx->exec->skin(ctx, 1, &j, desc->vertex_count);
+    }
+    /* LBS on large batches: a copy of the palette with 16-float (64-byte) records, so that
+     * each joint's 3x4 matrix is one aligned load inside a cache line (48-byte records
+     * straddle lines); the copy costs J x 64 bytes. Without memory, the caller's palette. */
     j.pal_stride = 12;
     float *padded = NULL;
-    if (desc->vertex_count >= 16 * joint_count && (padded = qb_aligned_alloc(joint_count * 16 * sizeof(float)))) {
-        for (size_t i = 0; i < joint_count; i++) {
+    if (desc->vertex_count >= 16 * J && (padded = qb_aligned_alloc(J * 16 * sizeof(float)))) {
+        for (size_t i = 0; i < J; i++) {
             memcpy(padded + 16 * i, palette + 12 * i, 12 * sizeof(float));
             memset(padded + 16 * i + 12, 0, 4 * sizeof(float));
         }
@@ -163,12 +168,12 @@ qb_status qb_skin_lbs(qb_context *ctx, const float *palette, size_t joint_count,
     return st;
 }
 
+qb_status qb_skin_lbs(qb_context *ctx, const float *palette, size_t joint_count, const qb_skin_desc *desc)
+{
+    return skin(ctx, "qb_skin_lbs", 0, palette, joint_count, desc);
+}
+
 qb_status qb_skin_dqs(qb_context *ctx, const float *palette, size_t joint_count, const qb_skin_desc *desc)
 {
-    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_skin_dqs: ctx is NULL");
-    qb_skin_job j;
-    qb_status st = check_skin(ctx, "qb_skin_dqs", palette, joint_count, desc, &j);
-    if (st != QB_OK || desc->vertex_count == 0) return st;
-    j.pal_stride = 8;
-    return ctx->exec->skin(ctx, 1, &j, desc->vertex_count);
+    return skin(ctx, "qb_skin_dqs", 1, palette, joint_count, desc);
 }
