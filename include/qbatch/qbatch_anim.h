@@ -4,12 +4,15 @@
  * (scalar-last Hamilton quaternions, active rotations p' = q p q̄, statuses, contexts).
  *
  * Every function takes the qb_context: its backend picks the kernels (scalar, sse41, avx2,
- * avx512; QB_BACKEND_OPENCL temporarily runs the best CPU kernels: the animation paths have no
- * OpenCL kernels yet), its accuracy picks slerp HIGH or FAST, its thread count splits vertex
- * and instance batches, and check_inputs turns on the per-element input checks described per
+ * avx512; QB_BACKEND_OPENCL runs sampling, batched local to model and skinning on the device,
+ * kernels/sample.cl, l2m.cl and skin.cl, while single-instance local to model, a serial chain,
+ * runs on the best CPU backend; the palettes are one scalar pass on the host for every
+ * backend), its accuracy picks slerp HIGH or FAST, its thread count splits skinning's vertices
+ * and qb_local_to_model_batch's instances across CPU threads (OpenCL uses the device's own
+ * parallelism), and check_inputs turns on the per-element input checks described per
  * function. Structural checks (NULL pointers, counts, parent order, index ranges of clips)
- * are always on. Failures return a status and leave a message naming the track and key, or
- * the vertex and influence, in qb_context_last_error(ctx); nothing is written then.
+ * are always on. Failures return a status and leave a message naming the track and key, the
+ * joint, or the vertex and influence, in qb_context_last_error(ctx); nothing is written then.
  *
  * A transform (rotation q, translation t, uniform scale s) maps a point p to s R(q) p + t.
  * Transforms compose as (q1, t1, s1) (q2, t2, s2) = (q1 q2, t1 + s1 R(q1) t2, s1 s2).
@@ -73,9 +76,10 @@ typedef struct qb_clip qb_clip;
  * a time t to t - duration floor(t / duration)); 0 means the latest key time of all tracks.
  * For a seamless loop, give every track keys at 0 and at the duration with equal values.
  * Refused with QB_ERR_INVALID_INPUT (message: "track J key K: ...") for unsorted, duplicate
- * or non-finite times, zero or non-finite rotations, non-positive scales; with
- * QB_ERR_INVALID_ARGUMENT for NULL arrays, key_count 0, a negative or non-finite duration, or
- * more than 2^24 - 1 keys in all.
+ * or non-finite times, zero or non-finite rotations, non-finite translations, non-positive or
+ * non-finite scales; with QB_ERR_INVALID_ARGUMENT for NULL arrays, key_count 0, a negative or
+ * non-finite duration, a duration of 0 when no key lies after time 0, or more than 2^24 - 1
+ * keys in all.
  */
 QB_API qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t track_count,
                                 float duration, qb_clip **out);
@@ -137,9 +141,11 @@ QB_API qb_status qb_sample_clip(qb_context *ctx, const qb_clip *clip, float time
                                 qb_sample_mode mode, qb_sample_cursor *cursor, qb_pose_soa out);
 
 /*
- * Samples one track of the clip at n times (any order; sorted runs take a cursor walk rather
- * than a binary search per time) into out (n elements; translation and scale optional as for
- * qb_sample_clip). With check_inputs, non-finite times are refused, naming the first.
+ * Samples one track of the clip at n times (any order; on the CPU backends increasing runs of
+ * times take a walk from the previous key rather than a binary search per time, on OpenCL each
+ * time takes a binary search; the results are the same) into out (n elements; translation and
+ * scale optional as for qb_sample_clip). With check_inputs, non-finite times are refused,
+ * naming the first.
  */
 QB_API qb_status qb_track_sample(qb_context *ctx, const qb_clip *clip, size_t track,
                                  const float *times, size_t n, qb_sample_mode mode,
@@ -173,9 +179,13 @@ QB_API qb_status qb_sample_clips_instances(qb_context *ctx, const qb_clip *const
 /*
  * Model-space transforms of a skeleton: model[j] = model[parents[j]] local[j], and
  * model[j] = local[j] for roots (parents[j] == -1). parents must be in topological order,
- * -1 <= parents[j] < j (refused with QB_ERR_INVALID_INPUT naming the joint otherwise).
- * local.scale == NULL means unit scales; model.scale may then be NULL too. local and model
- * may be the very same arrays (in place), but must not otherwise overlap.
+ * -1 <= parents[j] < j (refused with QB_ERR_INVALID_INPUT naming the joint otherwise), and
+ * joint_count <= 32768 (int16 parents). local.scale == NULL means unit scales; model.scale may
+ * then be NULL too (if it is not, it is filled with 1), while local.scale with a NULL
+ * model.scale is refused. local and model may be the very same arrays (in place), but must not
+ * otherwise overlap. With check_inputs, non-finite values and rotations whose norm is further
+ * than the context's unit_tolerance (default 1e-3) from 1 are refused, naming the joint and
+ * instance.
  */
 QB_API qb_status qb_local_to_model(qb_context *ctx, const int16_t *parents, size_t joint_count,
                                    qb_const_pose_soa local, qb_pose_soa model);
@@ -183,7 +193,8 @@ QB_API qb_status qb_local_to_model(qb_context *ctx, const int16_t *parents, size
 /*
  * The same for `instances` copies of one skeleton at once (a crowd), SoA across instances:
  * element (joint j, instance i) of every array is at index j * instances + i, so the wide
- * backends fill their lanes with instances. Threads split the instances.
+ * backends fill their lanes with instances. CPU threads split the instances; on OpenCL each
+ * instance is a work-item (one instance runs on the CPU, as qb_local_to_model does).
  */
 QB_API qb_status qb_local_to_model_batch(qb_context *ctx, const int16_t *parents,
                                          size_t joint_count, size_t instances,
@@ -195,7 +206,9 @@ QB_API qb_status qb_local_to_model_batch(qb_context *ctx, const int16_t *parents
 /*
  * Joint matrices for linear blend skinning: out[12 j ..] is the 3x4 row-major matrix
  * [s R | t] of model[j] inverse_bind[j] (rows r0, r1, r2; p' = M (p, 1)). Scales may be NULL
- * (unit). With check_inputs, non-finite or non-unit (1e-3) rotations are refused.
+ * (unit). With check_inputs, non-finite values and rotations whose norm is further than the
+ * context's unit_tolerance (default 1e-3) from 1 are refused, naming the pose and the joint.
+ * Built on the host, the same on every backend.
  */
 QB_API qb_status qb_palette_matrices(qb_context *ctx, qb_const_pose_soa model,
                                      qb_const_pose_soa inverse_bind, size_t joint_count, float *out);
@@ -204,7 +217,8 @@ QB_API qb_status qb_palette_matrices(qb_context *ctx, qb_const_pose_soa model,
  * Unit dual quaternions for dual-quaternion skinning: out[8 j ..] = (real x y z w, dual x y z
  * w) of the rigid transform model[j] inverse_bind[j]: real = q, dual = (1/2) (t, 0) q.
  * Dual quaternions carry no scale: a composed scale further than 1e-3 from 1 is refused with
- * QB_ERR_INVALID_INPUT naming the joint (scales NULL: unit).
+ * QB_ERR_INVALID_INPUT naming the joint (scales NULL: unit), with or without check_inputs.
+ * check_inputs checks the poses as for qb_palette_matrices.
  */
 QB_API qb_status qb_palette_dual_quats(qb_context *ctx, qb_const_pose_soa model,
                                        qb_const_pose_soa inverse_bind, size_t joint_count,
@@ -234,8 +248,8 @@ typedef struct {
  * influences of vertex v are joints[k] and weights[k], k < influences, consecutive from
  * (const char *)joints + v * joint_stride and (const char *)weights + v * weight_stride
  * (packed streams: strides 2 * influences and 4 * influences; or fields of an AoS vertex).
- * Weights are >= 0 and sum to 1 within 1e-3; joints are < the palette's joint count.
- * normals.x == NULL: no normals (out_normals is then ignored).
+ * Weights are >= 0 and sum to 1 within 1e-3; joints are < the palette's joint count, which is
+ * at most 65536. normals.x == NULL: no normals (out_normals is then ignored).
  */
 typedef struct {
     size_t vertex_count;
