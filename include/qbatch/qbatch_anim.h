@@ -7,9 +7,9 @@
  * avx512; QB_BACKEND_OPENCL runs sampling, batched local to model and skinning on the device,
  * kernels/sample.cl, l2m.cl and skin.cl, while single-instance local to model, a serial chain,
  * runs on the best CPU backend; the palettes are one scalar pass on the host for every
- * backend), its accuracy picks slerp HIGH or FAST, its thread count splits skinning's vertices
- * and qb_local_to_model_batch's instances across CPU threads (OpenCL uses the device's own
- * parallelism), and check_inputs turns on the per-element input checks described per
+ * backend), its accuracy picks slerp HIGH or FAST, its thread count splits the lanes of
+ * sampling, the instances of qb_local_to_model_batch and the vertices of skinning across CPU
+ * threads in large calls (OpenCL uses the device's own parallelism), and check_inputs turns on the per-element input checks described per
  * function. Structural checks (NULL pointers, counts, parent order, index ranges of clips)
  * are always on. Failures return a status and leave a message naming the track and key, the
  * joint, or the vertex and influence, in qb_context_last_error(ctx); nothing is written then.
