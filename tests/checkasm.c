@@ -259,8 +259,8 @@ static int bench(pair *pairs, int np)
 
 int main(int argc, char **argv)
 {
-    static const qb_backend backends[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2,
-                                          QB_BACKEND_AVX512, QB_BACKEND_OPENCL};
+    qb_backend backends[QB_BACKEND_COUNT];
+    const int n_backends = qbt_backends(backends, 0);
     const char *only = NULL;
     int do_bench = 0;
     for (int i = 1; i < argc; i++) {
@@ -273,11 +273,16 @@ int main(int argc, char **argv)
     }
     if (getenv("QBT_SEED")) g_seed = strtoull(getenv("QBT_SEED"), NULL, 10);
 
-    static pair pairs[256];
-    static struct CMUnitTest tests[256];
+    const size_t cap = (size_t)qbt_op_count * (size_t)n_backends * 2;
+    pair *pairs = calloc(cap, sizeof *pairs);
+    struct CMUnitTest *tests = calloc(cap, sizeof *tests);
+    if (!pairs || !tests) {
+        fprintf(stderr, "checkasm: out of memory\n");
+        return 1;
+    }
     int np = 0;
     for (int o = 0; o < qbt_op_count; o++)
-        for (size_t b = 0; b < sizeof backends / sizeof backends[0]; b++)
+        for (int b = 0; b < n_backends; b++)
             for (int a = 0; a < 2; a++) {
                 pair *p = &pairs[np];
                 p->op = &qbt_ops[o], p->backend = backends[b], p->acc = (qb_accuracy)a;
@@ -287,7 +292,13 @@ int main(int argc, char **argv)
                 tests[np] = (struct CMUnitTest){p->name, test_pair, NULL, NULL, p};
                 np++;
             }
-    if (do_bench) return bench(pairs, np);
-    print_message("# checkasm: seed %llu (set QBT_SEED to change)\n", (unsigned long long)g_seed);
-    return _cmocka_run_group_tests("checkasm", tests, (size_t)np, NULL, NULL);
+    int r;
+    if (do_bench) {
+        r = bench(pairs, np);
+    } else {
+        print_message("# checkasm: seed %llu (set QBT_SEED to change)\n", (unsigned long long)g_seed);
+        r = _cmocka_run_group_tests("checkasm", tests, (size_t)np, NULL, NULL);
+    }
+    free(pairs), free(tests);
+    return r;
 }

@@ -1,5 +1,3 @@
-cmocka_dep = dependency('cmocka')
-
 # cmocka's own report format; tests/count_results.py reads it (per case) from meson's log
 test_env = {}
 
@@ -8,14 +6,15 @@ checkasm = executable('checkasm', 'checkasm.c',
 test('checkasm', checkasm, env : test_env, timeout : 900)
 
 test_api = executable('test_api', 'test_api.c', dependencies : [qbt_dep, cmocka_dep, m_dep])
-# the API and property tests run once per backend, forced through QBATCH_BACKEND
-foreach be : ['auto', 'scalar', 'sse41', 'avx2', 'avx512']
+# the API and property tests run once per backend, forced through QBATCH_BACKEND (the CPU
+# backends of the public enum: tests/support/meson.build)
+foreach be : ['auto'] + qbt_cpu_backends
   test('api-' + be, test_api, env : test_env + {'QBATCH_BACKEND' : be})
 endforeach
 
 test_properties = executable('test_properties', 'test_properties.c',
   dependencies : [qbt_dep, cmocka_dep, m_dep])
-foreach be : ['scalar', 'sse41', 'avx2', 'avx512']
+foreach be : qbt_cpu_backends
   test('properties-' + be, test_properties, env : test_env + {'QBATCH_BACKEND' : be})
 endforeach
 
@@ -24,7 +23,7 @@ executable('accuracy_sweep', 'accuracy_sweep.c', dependencies : [qbt_dep])
 # the AoS entry points against converting to SoA and back (README's speed section)
 executable('aos_vs_soa', 'aos_vs_soa.c', dependencies : [qbatch_dep, m_dep])
 
-test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_dep, cmocka_dep])
+test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_test_dep])
 test('guard', test_guard, env : test_env, timeout : 300)
 
 # the README's example compiles against the public header alone and runs

@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include "qbatch/qbatch.h"
+#include "support/qbt.h"
 #include "support/skip.h"
 
 #define N 37
@@ -101,9 +102,11 @@ static void test_overlap(void **st)
 static void test_in_place(void **st)
 {
     (void)st;
-    for (int be = QB_BACKEND_SCALAR; be <= QB_BACKEND_AVX512; be++) {
-        if (!qb_backend_available((qb_backend)be)) continue;
-        qb_context *c = ctx_with((qb_backend)be, 0);
+    qb_backend cpu[QB_BACKEND_COUNT];
+    for (int bi = 0, nb = qbt_backends(cpu, 1); bi < nb; bi++) {
+        qb_backend be = cpu[bi];
+        if (!qb_backend_available(be)) continue;
+        qb_context *c = ctx_with(be, 0);
         soa4 a, b, ref, io;
         float t[N];
         for (int i = 0; i < N; i++) t[i] = (float)i / N;
@@ -222,9 +225,11 @@ static void test_names(void **st)
 static void test_input_checks(void **st)
 {
     (void)st;
-    for (int be = QB_BACKEND_SCALAR; be <= QB_BACKEND_AVX512; be++) {
-        if (!qb_backend_available((qb_backend)be)) continue;
-        qb_context *c = ctx_with((qb_backend)be, 1);
+    qb_backend cpu[QB_BACKEND_COUNT];
+    for (int bi = 0, nb = qbt_backends(cpu, 1); bi < nb; bi++) {
+        qb_backend be = cpu[bi];
+        if (!qb_backend_available(be)) continue;
+        qb_context *c = ctx_with(be, 1);
         soa4 a, b, o;
         float t[N];
         for (int i = 0; i < N; i++) t[i] = 0.5f;
@@ -243,7 +248,7 @@ static void test_input_checks(void **st)
         t[30] = 0.5f;
         assert_int_equal(qb_slerp(c, cq(&a), cq(&b), t, oq(&o), N), QB_OK);
         /* without checks the bad element only spoils itself */
-        qb_context *u = ctx_with((qb_backend)be, 0);
+        qb_context *u = ctx_with(be, 0);
         a.x[5] = a.y[5] = a.z[5] = a.w[5] = 0;
         b.w[9] = INFINITY;
         assert_int_equal(qb_slerp(u, cq(&a), cq(&b), t, oq(&o), N), QB_OK);

@@ -14,6 +14,7 @@
 
 #include <cmocka.h>
 
+#include "support/cases.h"
 #include "support/qbt.h"
 
 typedef struct {
@@ -67,8 +68,7 @@ static void run_guarded(qb_context *c, const qbt_op *op, size_t n, int at_end)
 
 static void test_backend(void **state)
 {
-    qb_backend b = (qb_backend)(intptr_t)*state;
-    if (!qb_backend_available(b)) skip();
+    qb_backend b = qbt_case_backend(state);
     static const size_t big[] = {100, 257, 1000, 4097};
     for (int a = 0; a < 2; a++) {
         qb_options o = {.backend = b, .accuracy = (qb_accuracy)a};
@@ -85,14 +85,8 @@ static void test_backend(void **state)
     }
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
-    const struct CMUnitTest tests[] = {
-        {"guard/scalar", test_backend, NULL, NULL, (void *)(intptr_t)QB_BACKEND_SCALAR},
-        {"guard/sse41", test_backend, NULL, NULL, (void *)(intptr_t)QB_BACKEND_SSE41},
-        {"guard/avx2", test_backend, NULL, NULL, (void *)(intptr_t)QB_BACKEND_AVX2},
-        {"guard/avx512", test_backend, NULL, NULL, (void *)(intptr_t)QB_BACKEND_AVX512},
-        {"guard/opencl", test_backend, NULL, NULL, (void *)(intptr_t)QB_BACKEND_OPENCL},
-    };
-    return cmocka_run_group_tests_name("guard", tests, NULL, NULL);
+    static const qbt_case cases[] = {{"guard", test_backend, 1}};
+    return qbt_run_cases("guard", cases, 1, NULL, 0, argc, argv);
 }

@@ -6,6 +6,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* ---- backends ------------------------------------------------------------------------ */
+
+int qbt_backends(qb_backend *out, int cpu_only)
+{
+    int n = 0;
+    for (int b = QB_BACKEND_SCALAR; b < QB_BACKEND_COUNT; b++)
+        if (!cpu_only || b != QB_BACKEND_OPENCL) out[n++] = (qb_backend)b;
+    return n;
+}
+
 /* ---- random numbers ------------------------------------------------------------------ */
 
 uint64_t qbt_next(uint64_t *s)

@@ -43,6 +43,12 @@ extern const qbt_op qbt_ops[];
 extern const int qbt_op_count;
 const qbt_op *qbt_find_op(const char *name);
 
+/* The backends the tests enumerate: every value of the public enum from QB_BACKEND_SCALAR to
+ * QB_BACKEND_COUNT - 1, in enum order (QB_BACKEND_AUTO names a choice, not a backend);
+ * cpu_only leaves out QB_BACKEND_OPENCL. Fills out (room for QB_BACKEND_COUNT) and returns how
+ * many. Whether one runs on this machine is qb_backend_available()'s answer. */
+int qbt_backends(qb_backend *out, int cpu_only);
+
 /* xorshift64* and helpers */
 uint64_t qbt_next(uint64_t *s);
 double qbt_uniform(uint64_t *s); /* [0, 1) */
