@@ -69,16 +69,19 @@ if have_opencl
     env : cl_leak_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 900)
 endif
 
-# ---- animation: clips, sampling, local to model, palettes, LBS and DQS skinning (issue 5) ----
-# every (operation, backend) against a long-double oracle, tails, misaligned and guarded arrays,
-# validation messages and the bent two-bone tube; backends missing here skip
-test_anim = executable('test_anim', 'test_anim.c', dependencies : [qbt_dep, cmocka_dep, m_dep])
-test('anim', test_anim, env : test_env, timeout : 300)
-if have_opencl
-  # the OpenCL skinning tests again, on the discrete-device path (staged copies)
-  test('anim-opencl-copy-path', test_anim, args : ['*opencl'],
-    env : cl_test_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 300)
-endif
+# ---- animation: clips, sampling, local to model, palettes, LBS and DQS skinning -----------------
+# One program a job (tests/test_<job>.c): every (case, backend) against a long-double oracle,
+# tails, misaligned and guarded arrays, validation messages, the bent two-bone tube; backends
+# missing here skip. A job with OpenCL cases runs them again on the discrete-device path
+# (staged copies).
+foreach job : [['clip', false], ['sample', true], ['l2m', true], ['palette', false], ['skin', true]]
+  anim_exe = executable('test_' + job[0], 'test_' + job[0] + '.c', dependencies : [qbt_test_dep, m_dep])
+  test('anim-' + job[0], anim_exe, env : test_env, timeout : 300)
+  if have_opencl and job[1]
+    test('anim-' + job[0] + '-opencl-copy-path', anim_exe, args : ['*opencl'],
+      env : cl_test_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 300)
+  endif
+endforeach
 
 # qbatch-bench's command line: options, formats (JSON against Google Benchmark's schema), the
 # --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).

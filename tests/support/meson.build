@@ -13,10 +13,10 @@ fs.read('backends.py')
 qbt_cpu_backends = run_command(find_program('python3'), files('backends.py'), qbatch_h, '--cpu',
   check : true).stdout().strip().split('\n')
 
-# cmocka groups with one case per backend (cases.c)
+# cmocka groups with one case per backend (cases.c), and the animation tests' helpers (anim.c)
 if get_option('tests')
   cmocka_dep = dependency('cmocka')
-  qbt_test_lib = static_library('qbt_test', 'cases.c',
+  qbt_test_lib = static_library('qbt_test', 'cases.c', 'anim.c',
     dependencies : [qbt_dep, cmocka_dep, m_dep])
   qbt_test_dep = declare_dependency(link_with : qbt_test_lib, dependencies : [qbt_dep, cmocka_dep])
 endif
