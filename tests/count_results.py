@@ -5,7 +5,9 @@ Each meson test is a cmocka group (or a TAP producer: 'ok', 'not ok', '# SKIP'):
 followed by '[       OK ]', '[  FAILED  ]', '[  SKIPPED ]' or '[  ERROR   ]'). A case that
 started but never reported (a crash, a sanitizer abort) counts as failed; a test that meson
 marks SKIP (exit status 77: its backend is not on this machine) counts as one skipped; any
-other test without cases counts once by its meson result. Exit status: 1 if anything failed.
+other test without cases counts once by its meson result, and a test that meson marks failed
+with none of its cases failed (a non-zero exit after the cases) counts one failure more.
+Exit status: 1 if anything failed.
 
 usage: count_results.py BUILD_DIR [BUILD_DIR ...]
 """
@@ -26,7 +28,7 @@ def count(log_path):
         for line in f:
             t = json.loads(line)
             out = (t.get("stdout") or "").splitlines()
-            current, cases = None, 0
+            current, cases, failed_before = None, 0, failed
             tap = [TAP.match(l) for l in out if TAP.match(l)]
             if tap and not any(RUN.match(l) for l in out):  # a TAP producer (plain scripts)
                 for m in tap:
@@ -37,6 +39,9 @@ def count(log_path):
                     else:
                         failed += 1
                         failures.append(f"{t['name']}: {m.group(0)}")
+                if t.get("result") not in ("OK", "SKIP") and failed == failed_before:
+                    failed += 1
+                    failures.append(f"{t['name']}: {t.get('result')} (exit status {t.get('returncode')})")
                 continue
             for l in out:
                 m = RUN.match(l)
@@ -69,7 +74,7 @@ def count(log_path):
                 else:
                     failed += 1
                     failures.append(f"{t['name']}: {r}")
-            elif t.get("result") not in ("OK", "SKIP") and not failures:
+            elif t.get("result") not in ("OK", "SKIP") and failed == failed_before:
                 failed += 1
                 failures.append(f"{t['name']}: {t.get('result')} (exit status {t.get('returncode')})")
     return passed, failed, skipped, failures
