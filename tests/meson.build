@@ -1,5 +1,3 @@
-cmocka_dep = dependency('cmocka')
-
 # cmocka's own report format; tests/count_results.py reads it (per case) from meson's log
 test_env = {}
 
@@ -8,14 +6,15 @@ checkasm = executable('checkasm', 'checkasm.c',
 test('checkasm', checkasm, env : test_env, timeout : 900)
 
 test_api = executable('test_api', 'test_api.c', dependencies : [qbt_dep, cmocka_dep, m_dep])
-# the API and property tests run once per backend, forced through QBATCH_BACKEND
-foreach be : ['auto', 'scalar', 'sse41', 'avx2', 'avx512']
+# the API and property tests run once per backend, forced through QBATCH_BACKEND (the CPU
+# backends of the public enum: tests/support/meson.build)
+foreach be : ['auto'] + qbt_cpu_backends
   test('api-' + be, test_api, env : test_env + {'QBATCH_BACKEND' : be})
 endforeach
 
 test_properties = executable('test_properties', 'test_properties.c',
   dependencies : [qbt_dep, cmocka_dep, m_dep])
-foreach be : ['scalar', 'sse41', 'avx2', 'avx512']
+foreach be : qbt_cpu_backends
   test('properties-' + be, test_properties, env : test_env + {'QBATCH_BACKEND' : be})
 endforeach
 
@@ -24,7 +23,7 @@ executable('accuracy_sweep', 'accuracy_sweep.c', dependencies : [qbt_dep])
 # the AoS entry points against converting to SoA and back (README's speed section)
 executable('aos_vs_soa', 'aos_vs_soa.c', dependencies : [qbatch_dep, m_dep])
 
-test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_dep, cmocka_dep])
+test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_test_dep])
 test('guard', test_guard, env : test_env, timeout : 300)
 
 # the README's example compiles against the public header alone and runs
@@ -70,16 +69,19 @@ if have_opencl
     env : cl_leak_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 900)
 endif
 
-# ---- animation: clips, sampling, local to model, palettes, LBS and DQS skinning (issue 5) ----
-# every (operation, backend) against a long-double oracle, tails, misaligned and guarded arrays,
-# validation messages and the bent two-bone tube; backends missing here skip
-test_anim = executable('test_anim', 'test_anim.c', dependencies : [qbt_dep, cmocka_dep, m_dep])
-test('anim', test_anim, env : test_env, timeout : 300)
-if have_opencl
-  # the OpenCL skinning tests again, on the discrete-device path (staged copies)
-  test('anim-opencl-copy-path', test_anim, args : ['*opencl'],
-    env : cl_test_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 300)
-endif
+# ---- animation: clips, sampling, local to model, palettes, LBS and DQS skinning -----------------
+# One program a job (tests/test_<job>.c): every (case, backend) against a long-double oracle,
+# tails, misaligned and guarded arrays, validation messages, the bent two-bone tube; backends
+# missing here skip. A job with OpenCL cases runs them again on the discrete-device path
+# (staged copies).
+foreach job : [['clip', false], ['sample', true], ['l2m', true], ['palette', true], ['skin', true]]
+  anim_exe = executable('test_' + job[0], 'test_' + job[0] + '.c', dependencies : [qbt_test_dep, m_dep])
+  test('anim-' + job[0], anim_exe, env : test_env, timeout : 300)
+  if have_opencl and job[1]
+    test('anim-' + job[0] + '-opencl-copy-path', anim_exe, args : ['*opencl'],
+      env : cl_test_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 300)
+  endif
+endforeach
 
 # qbatch-bench's command line: options, formats (JSON against Google Benchmark's schema), the
 # --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).
