@@ -76,17 +76,18 @@ void qb_pose_fields(qb_const_pose_soa p, qb_field f[3])
     f[2] = (qb_field){"scale", QB_FIELD_FINITE, 1, {p.scale}, sizeof(float)};
 }
 
-size_t qb_pose_required(const char *what, qb_const_pose_soa p, int with_scale, char names[8][32],
-                        qb_required *r)
+#define POSE_NAMES(w)                                                                          \
+    {w ".rotation.x", w ".rotation.y", w ".rotation.z", w ".rotation.w", w ".translation.x",      \
+     w ".translation.y", w ".translation.z", w ".scale"}
+const char *const qb_names_local[8] = POSE_NAMES("local");
+const char *const qb_names_model[8] = POSE_NAMES("model");
+const char *const qb_names_inverse_bind[8] = POSE_NAMES("inverse_bind");
+
+size_t qb_pose_required(const char *const names[8], qb_const_pose_soa p, int with_scale, qb_required *r)
 {
-    static const char *const comp[] = {"rotation.x", "rotation.y", "rotation.z", "rotation.w",
-                                       "translation.x", "translation.y", "translation.z", "scale"};
     const void *c[] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w,
                        p.translation.x, p.translation.y, p.translation.z, p.scale};
     size_t n = with_scale ? 8 : 7;
-    for (size_t k = 0; k < n; k++) {
-        snprintf(names[k], 32, "%s.%s", what, comp[k]);
-        r[k] = (qb_required){c[k], names[k]};
-    }
+    for (size_t k = 0; k < n; k++) r[k] = (qb_required){c[k], names[k]};
     return n;
 }

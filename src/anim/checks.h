@@ -53,9 +53,10 @@ qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, si
 
 /* The fields of a pose: rotation (unit), translation (finite), scale (finite, if present). */
 void qb_pose_fields(qb_const_pose_soa p, qb_field f[3]);
-/* The 7 (8 with scale when with_scale) component pointers of a pose, named "<what>.rotation.x"
- * and so on, for qb_check_required (names points at 8 buffers of 32 chars). */
-size_t qb_pose_required(const char *what, qb_const_pose_soa p, int with_scale, char names[8][32],
-                        qb_required *r);
+/* The component names of the poses the jobs take ("local.rotation.x", ...), and the 7
+ * component pointers of pose p (8 with its scale when with_scale) with those names, for
+ * qb_check_required; returns the count. */
+extern const char *const qb_names_local[8], *const qb_names_model[8], *const qb_names_inverse_bind[8];
+size_t qb_pose_required(const char *const names[8], qb_const_pose_soa p, int with_scale, qb_required *r);
 
 #endif /* QBATCH_ANIM_CHECKS_H */

@@ -37,11 +37,9 @@ qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t tr
         const qb_track_desc *d = &tracks[j];
         if (d->key_count == 0)
             return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: track %zu has no keys", fn, j);
-        char tn[2][48];
-        snprintf(tn[0], sizeof tn[0], "track %zu: times", j);
-        snprintf(tn[1], sizeof tn[1], "track %zu: rotations", j);
-        const qb_required req[] = {{d->times, tn[0]}, {d->rotations, tn[1]}};
-        if ((st = qb_check_required(ctx, fn, req, 2))) return st;
+        if (!d->times || !d->rotations)
+            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: track %zu: %s is NULL", fn, j,
+                           d->times ? "rotations" : "times");
         if (d->key_count > QB_ANIM_MAX_KEYS - keys)
             return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: more than %u keys in all (track %zu)", fn,
                            QB_ANIM_MAX_KEYS, j);

@@ -27,11 +27,10 @@ static qb_status l2m(qb_context *ctx, const char *fn, const int16_t *parents, si
     qb_const_pose_soa mc = {{model.rotation.x, model.rotation.y, model.rotation.z, model.rotation.w},
                             {model.translation.x, model.translation.y, model.translation.z},
                             model.scale};
-    char names[2][8][32];
-    qb_required req[17] = {{parents, "parents"}};
+    qb_required req[15] = {{parents, "parents"}};
     size_t nr = 1;
-    nr += qb_pose_required("local", local, 0, names[0], req + nr);
-    nr += qb_pose_required("model", mc, 0, names[1], req + nr);
+    nr += qb_pose_required(qb_names_local, local, 0, req + nr);
+    nr += qb_pose_required(qb_names_model, mc, 0, req + nr);
     if ((st = qb_check_required(ctx, fn, req, nr))) return st;
     if (local.scale && !model.scale)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: local.scale is set but model.scale is NULL", fn);

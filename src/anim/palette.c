@@ -67,11 +67,10 @@ static qb_status palette(qb_context *ctx, const char *fn, qb_const_pose_soa mode
     if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
     if (J == 0) return QB_OK;
     qb_status st;
-    char names[2][8][32];
     qb_required req[15] = {{out, "out"}};
     size_t nr = 1;
-    nr += qb_pose_required("model", model, 0, names[0], req + nr);
-    nr += qb_pose_required("inverse_bind", inverse_bind, 0, names[1], req + nr);
+    nr += qb_pose_required(qb_names_model, model, 0, req + nr);
+    nr += qb_pose_required(qb_names_inverse_bind, inverse_bind, 0, req + nr);
     if ((st = qb_check_required(ctx, fn, req, nr))) return st;
     if (ctx->check_inputs) {
         qb_field f[3];
