@@ -65,10 +65,6 @@ typedef struct {
 static void sample_range(void *arg, size_t b, size_t e)
 {
     const sample_range_arg *a = arg;
-    if (b == 0 && a->n2 == 1) { /* the whole job as it is (a clip at one time) */
-        a->ctx->anim->sample(a->j, e);
-        return;
-    }
     for (size_t k = 0; k < a->n2; k++) {
         qb_sample_job p = sample_part(a->j, b, k, a->ostride);
         a->ctx->anim->sample(&p, e - b);
@@ -77,6 +73,10 @@ static void sample_range(void *arg, size_t b, size_t e)
 
 static qb_status cpu_sample(qb_context *ctx, const qb_sample_job *j, size_t n, size_t n2, size_t ostride)
 {
+    if (n2 == 1 && qb_parallel_threads(ctx->threads, n, GRAIN_SAMPLE) == 1) {
+        ctx->anim->sample(j, n); /* a clip at one time: the job as it is */
+        return QB_OK;
+    }
     sample_range_arg a = {ctx, j, n2, ostride};
     qb_parallel_for(ctx->threads, n, GRAIN_SAMPLE, sample_range, &a);
     return QB_OK;

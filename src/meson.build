@@ -36,10 +36,14 @@ kernel_groups = {
     'flags' : [],
   },
 }
+# Every kernel starts on a cache line, so where its loops fall in the decoders' 64-byte windows
+# depends on the kernel alone, not on what the linker placed before it.
+kernel_flags = cc.get_supported_arguments('-falign-functions=64')
 have_simd = host_machine.cpu_family() in ['x86_64', 'x86'] and not get_option('simd').disabled()
 if have_simd
   foreach isa, flags : isa_flags
-    isa_args = cc.get_supported_arguments(flags, checked : 'require') + ['-DQB_ISA_' + isa.to_upper()]
+    isa_args = (cc.get_supported_arguments(flags, checked : 'require') + kernel_flags
+                + ['-DQB_ISA_' + isa.to_upper()])
     foreach group, g : kernel_groups
       isa_libs += static_library('qbatch_@0@_@1@'.format(isa, group), g['sources'],
         c_args : lib_args + isa_args + cc.get_supported_arguments(g['flags']),

@@ -5,13 +5,6 @@
 #include "../check.h"
 #include "checks.h"
 
-qb_status qb_check_required(qb_context *ctx, const char *fn, const qb_required *r, size_t n)
-{
-    for (size_t k = 0; k < n; k++)
-        if (!r[k].p) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s is NULL", fn, r[k].name);
-    return QB_OK;
-}
-
 #define AT(f, k, i) (*(const float *)((const char *)(f)->c[k] + (i) * (f)->stride))
 
 /* why element i of field f is refused (NULL: accepted); *shown gets the value to print */
@@ -82,12 +75,3 @@ void qb_pose_fields(qb_const_pose_soa p, qb_field f[3])
 const char *const qb_names_local[8] = POSE_NAMES("local");
 const char *const qb_names_model[8] = POSE_NAMES("model");
 const char *const qb_names_inverse_bind[8] = POSE_NAMES("inverse_bind");
-
-size_t qb_pose_required(const char *const names[8], qb_const_pose_soa p, int with_scale, qb_required *r)
-{
-    const void *c[] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w,
-                       p.translation.x, p.translation.y, p.translation.z, p.scale};
-    size_t n = with_scale ? 8 : 7;
-    for (size_t k = 0; k < n; k++) r[k] = (qb_required){c[k], names[k]};
-    return n;
-}

@@ -19,8 +19,14 @@ typedef struct {
     const char *name;
 } qb_required;
 
-/* QB_OK, or QB_ERR_INVALID_ARGUMENT naming the first NULL pointer of the list. */
-qb_status qb_check_required(qb_context *ctx, const char *fn, const qb_required *r, size_t n);
+/* QB_OK, or QB_ERR_INVALID_ARGUMENT naming the first NULL pointer of the list. Inline: with
+ * the list a constant of the caller's, the compiler reduces it to one test a pointer. */
+static inline qb_status qb_check_required(qb_context *ctx, const char *fn, const qb_required *r, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        if (!r[k].p) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s is NULL", fn, r[k].name);
+    return QB_OK;
+}
 
 typedef enum {
     QB_FIELD_UNIT_QUAT,    /* finite, | |q| - 1 | within the context's unit tolerance */
@@ -57,6 +63,14 @@ void qb_pose_fields(qb_const_pose_soa p, qb_field f[3]);
  * component pointers of pose p (8 with its scale when with_scale) with those names, for
  * qb_check_required; returns the count. */
 extern const char *const qb_names_local[8], *const qb_names_model[8], *const qb_names_inverse_bind[8];
-size_t qb_pose_required(const char *const names[8], qb_const_pose_soa p, int with_scale, qb_required *r);
+static inline size_t qb_pose_required(const char *const names[8], qb_const_pose_soa p, int with_scale,
+                                      qb_required *r)
+{
+    const void *c[] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w,
+                       p.translation.x, p.translation.y, p.translation.z, p.scale};
+    size_t n = with_scale ? 8 : 7;
+    for (size_t k = 0; k < n; k++) r[k] = (qb_required){c[k], names[k]};
+    return n;
+}
 
 #endif /* QBATCH_ANIM_CHECKS_H */

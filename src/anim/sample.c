@@ -45,7 +45,7 @@ static qb_status check_mode(qb_context *ctx, const char *fn, qb_sample_mode m)
 }
 
 /* the mode, the output pose (rotation required; translation all three or none) */
-static qb_status check_out(qb_context *ctx, const char *fn, qb_sample_mode m, const qb_pose_soa *o)
+static inline __attribute__((always_inline)) qb_status check_out(qb_context *ctx, const char *fn, qb_sample_mode m, const qb_pose_soa *o)
 {
     qb_status st;
     if ((st = check_mode(ctx, fn, m))) return st;
@@ -60,7 +60,7 @@ static qb_status check_out(qb_context *ctx, const char *fn, qb_sample_mode m, co
 
 /* a job on `track` (lanes = instances or times: track arrays broadcast) or, with track
  * SIZE_MAX, on every track (lanes = tracks) */
-static qb_sample_job make_job(const qb_context *ctx, const qb_clip *c, size_t track, const float *time,
+static inline __attribute__((always_inline)) qb_sample_job make_job(const qb_context *ctx, const qb_clip *c, size_t track, const float *time,
                               int time_stride, qb_sample_mode m, const qb_pose_soa *o, size_t at)
 {
     size_t t0 = track == SIZE_MAX ? 0 : track;
