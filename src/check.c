@@ -1,60 +1,12 @@
 /*
- * The core's checks, driven by src/ops.h's table: arguments (NULL streams, sizes, overlaps),
- * and inputs (qb_options.check_inputs): every element is validated before anything is
- * written, and the first bad one is reported by index, argument and reason.
+ * The core's input checks (qb_options.check_inputs), driven by src/ops.h's table: every
+ * element is validated before anything is written, and the first bad one is reported by
+ * index, argument and reason. (The argument checks are inline, in check.h.)
  */
 #include <math.h>
-#include <stdint.h>
 #include <stdio.h>
 
 #include "check.h"
-
-typedef struct {
-    uintptr_t lo, hi;
-} range;
-
-static range stream_range(const void *p, size_t n, unsigned stride)
-{
-    range r = {(uintptr_t)p, (uintptr_t)p + n * stride * sizeof(float)};
-    return r;
-}
-
-/* Two streams may be the very same array (in place) or disjoint; anything else is refused. */
-static int partial_overlap(range a, range b)
-{
-    if (a.lo == b.lo && a.hi == b.hi) return 0;
-    return a.lo < b.hi && b.lo < a.hi;
-}
-
-qb_status qb_check_args(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
-{
-    const qb_op_desc *d = &qb_op_descs[op];
-    if (n > SIZE_MAX / (16 * sizeof(float)))
-        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_%s: n = %zu is too large", d->name, n);
-    for (int k = 0; k < d->n_in; k++)
-        if (!s->in[k])
-            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_%s: %s is NULL with n = %zu", d->name,
-                           d->in_names[k], n);
-    for (int k = 0; k < d->n_out; k++)
-        if (!s->out[k])
-            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_%s: %s is NULL with n = %zu", d->name,
-                           d->out_names[k], n);
-    for (int k = 0; k < d->n_out; k++) {
-        range o = stream_range(s->out[k], n, d->out_stride[k]);
-        for (int j = 0; j < d->n_in; j++)
-            if (partial_overlap(o, stream_range(s->in[j], n, d->in_stride[j])))
-                return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
-                               "qb_%s: %s partially overlaps %s (in-place use must pass the very "
-                               "same array)", d->name, d->out_names[k], d->in_names[j]);
-        for (int j = 0; j < k; j++) {
-            range o2 = stream_range(s->out[j], n, d->out_stride[j]);
-            if (o.lo < o2.hi && o2.lo < o.hi)
-                return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_%s: outputs %s and %s overlap",
-                               d->name, d->out_names[j], d->out_names[k]);
-        }
-    }
-    return QB_OK;
-}
 
 /* The floats of element i of group g, gathered from its streams. */
 static int gather(const qb_op_desc *d, const qb_streams *s, int first, int count, size_t i,

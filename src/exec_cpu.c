@@ -35,7 +35,8 @@ static void run_range(void *arg, size_t b, size_t e)
 static qb_status cpu_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
 {
     op_range a = {ctx->table->fn[op][ctx->accuracy], &qb_op_descs[op], s};
-    qb_parallel_for(ctx->threads, n, GRAIN_OP, run_range, &a);
+    if (qb_parallel_threads(ctx->threads, n, GRAIN_OP) == 1) a.f(s, n); /* the streams as given */
+    else qb_parallel_run(ctx->threads, n, run_range, &a);
     return QB_OK;
 }
 
