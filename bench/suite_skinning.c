@@ -4,7 +4,7 @@
  * without), local to model (single instance, and batched over 16 instances), LBS and DQS
  * skinning of 100,000 vertices with 4 influences (SoA and AoS), palettes. Prints the median
  * and the minimum of repeated runs in ns per joint or per vertex, beside ozz-animation 0.16's
- * figures and the floors from the issue that specified the suite (docs/skinning.md).
+ * figures and the project's targets for the rows (docs/skinning.md).
  */
 #include <math.h>
 #include <stdint.h>
@@ -459,8 +459,8 @@ int bench_skinning_suite(int reps)
     float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
 
     printf("qbatch-bench --suite skinning: one thread, %d samples a row; median (min) ns per joint or "
-           "per vertex\n(ozz: ozz-animation 0.16's best build as measured by the issue that specified this "
-           "suite, on its machine; floor: that issue's target)\n\n", reps);
+           "per vertex\n(ozz: ozz-animation 0.16's figures for the Zen 5 machine of docs/skinning.md, not run "
+           "here; floor: the project's target for the row)\n\n", reps);
     printf("%-44s", "row");
     for (int b = 0; b < 4; b++) printf(" %18s", qb_backend_name(bes[b]));
     printf(" %6s %8s\n", "ozz", "floor");
