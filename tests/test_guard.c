@@ -9,37 +9,12 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
-#include <sys/mman.h>
-#include <unistd.h>
 
 #include <cmocka.h>
 
+#include "support/anim.h"
 #include "support/cases.h"
 #include "support/qbt.h"
-
-typedef struct {
-    void *map;
-    size_t len;
-    float *p;
-} guarded;
-
-/* n floats with a PROT_NONE page right after the last (at_end) or right before the first */
-static guarded guarded_alloc(size_t n, int at_end)
-{
-    size_t pg = (size_t)sysconf(_SC_PAGESIZE), bytes = n * sizeof(float);
-    size_t data = (bytes + pg - 1) / pg * pg + pg;
-    guarded g;
-    g.len = data + 2 * pg;
-    g.map = mmap(NULL, g.len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    assert_true(g.map != MAP_FAILED);
-    char *base = g.map;
-    assert_int_equal(mprotect(base, pg, PROT_NONE), 0);
-    assert_int_equal(mprotect(base + pg + data, pg, PROT_NONE), 0);
-    g.p = at_end ? (float *)(base + pg + data - bytes) : (float *)(base + pg);
-    return g;
-}
-
-static void guarded_free(guarded g) { munmap(g.map, g.len); }
 
 static void run_guarded(qb_context *c, const qbt_op *op, size_t n, int at_end)
 {
@@ -51,12 +26,12 @@ static void run_guarded(qb_context *c, const qbt_op *op, size_t n, int at_end)
     src.n = n;
     qbt_fill_mixed(&src, 1, n);
     for (int k = 0; k < op->n_in; k++) {
-        gi[k] = guarded_alloc(n * (size_t)op->in_stride[k], at_end);
+        gi[k] = guarded_alloc(n * (size_t)op->in_stride[k] * sizeof(float), at_end);
         memcpy(gi[k].p, src.in[k], n * (size_t)op->in_stride[k] * sizeof(float));
         in[k] = gi[k].p;
     }
     for (int k = 0; k < op->n_out; k++) {
-        go[k] = guarded_alloc(n * (size_t)op->out_stride[k], at_end);
+        go[k] = guarded_alloc(n * (size_t)op->out_stride[k] * sizeof(float), at_end);
         out[k] = go[k].p;
     }
     qb_status st = op->call(c, in, out, n);
