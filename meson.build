@@ -22,6 +22,7 @@ subdir('src')
 subdir('tools')
 
 install_headers('include/qbatch/qbatch.h', subdir : 'qbatch')
+install_data('LICENSE', install_dir : get_option('datadir') / 'doc' / 'qbatch')
 install_headers('include/qbatch/qbatch_anim.h', subdir : 'qbatch')
 pkg = import('pkgconfig')
 pkg.generate(libqbatch, name : 'qbatch', filebase : 'qbatch',
