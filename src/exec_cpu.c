@@ -35,8 +35,9 @@ static void run_range(void *arg, size_t b, size_t e)
 static qb_status cpu_run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
 {
     op_range a = {ctx->table->fn[op][ctx->accuracy], &qb_op_descs[op], s};
-    if (qb_parallel_threads(ctx->threads, n, GRAIN_OP) == 1) a.f(s, n); /* the streams as given */
-    else qb_parallel_run(ctx->threads, n, run_range, &a);
+    int nt = qb_parallel_threads(ctx->threads, n, GRAIN_OP);
+    if (nt == 1) a.f(s, n); /* the streams as given */
+    else qb_parallel_run(nt, n, run_range, &a);
     return QB_OK;
 }
 
