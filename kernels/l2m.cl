@@ -2,7 +2,7 @@
  * Local to model on OpenCL, batched across instances: one instance a work-item (element
  * (j, i) at j N + i, so a work-group's loads and stores of a joint are contiguous), the joint
  * loop in topological order carrying the parent dependency; the maths of a link is
- * src/simd/l2m.h, the CPU kernels' own. Part of the animation program (QB_W = 1).
+ * src/simd/anim/l2m.h, the CPU kernels' own. Part of the animation program (QB_W = 1).
  * Streams are byte offsets into the buffers the host made of the caller's arrays: l holds
  * rotation x, y, z, w, translation x, y, z and scale (s7 unused without scales), m likewise.
  */

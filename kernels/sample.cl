@@ -3,8 +3,8 @@
  * is (i, j), i < n on the first dimension, j on the second: it samples track
  * tbase + i track_stride + j at time times[i time_stride] into element i + j ostride of the
  * outputs. qb_sample_clip is (tracks, 1), qb_track_sample (times, 1), a crowd (instances,
- * tracks). The search follows src/simd/sample.c (the cursor's segment or the next, verified,
- * else the branchless binary search from P), the maths after it is src/simd/sample.h and
+ * tracks). The search follows src/simd/anim/sample.c (the cursor's segment or the next, verified,
+ * else the branchless binary search from P), the maths after it is src/simd/anim/sample.h and
  * src/simd/slerp.h, the CPU kernels' own.
  * Clip arrays are byte offsets co into the clip's buffer: time, rec, spl, off, last, t_lo, t_hi.
  * Outputs: rotation x y z w, translation x y z, scale, byte offsets oo; has_out bit 0

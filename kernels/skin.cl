@@ -2,7 +2,7 @@
  * Skinning on OpenCL: one vertex a work-item. These kernels make up the animation program,
  * built with QB_W = 1 (common.cl's vector layer on plain floats), so that a GPU runs one
  * vertex a thread and PoCL vectorises across a work-group; the maths after the records are
- * read is src/simd/skin.h, the CPU kernels' own.
+ * read is src/simd/anim/skin.h, the CPU kernels' own.
  *
  * Streams are byte offsets into the buffers the host made of the caller's arrays (an AoS
  * vertex array is one buffer, its fields three offsets), each with its byte stride: `s` is

@@ -171,7 +171,7 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
     }
 }
 
-/* ---- additions for the animation kernels (src/simd/sample.c, skin_lbs.c, skin_dqs.c) ---- */
+/* ---- additions for the animation kernels (src/simd/anim/sample.c, skin_lbs.c, skin_dqs.c) ---- */
 /* floor, lane by lane */
 QB_INLINE vf v_floor(vf a) { return _mm512_roundscale_ps(a, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC); }
 /* bit l set where lane l of m is true */

@@ -148,7 +148,7 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
     v_store_k_(p + 8, _mm_blend_ps(_mm_blend_ps(bx, by, 0x4), bz, 0x9), QB_AOS_K_(n, 3, 2));
 }
 
-/* ---- additions for the animation kernels (src/simd/sample.c, skin_lbs.c, skin_dqs.c) ---- */
+/* ---- additions for the animation kernels (src/simd/anim/sample.c, skin_lbs.c, skin_dqs.c) ---- */
 /* floor, lane by lane */
 QB_INLINE vf v_floor(vf a) { return _mm_floor_ps(a); }
 /* bit l set where lane l of m is true */

@@ -4,7 +4,7 @@
  * R(q) v = v + w u + q_v x u, u = 2 q_v x v (docs/maths.md, as src/simd/rotate.c).
  * Batched (a crowd, element (j, i) at j * stride + i): lanes are instances, so every load and
  * store is contiguous and the joint loop carries the parent dependency; its link maths
- * (src/simd/l2m.h) is shared with the OpenCL kernel. A single instance runs a joint at a time
+ * (src/simd/anim/l2m.h) is shared with the OpenCL kernel. A single instance runs a joint at a time
  * in 4-lane registers (l2m_single_x4 below).
  */
 #include "../../anim_jobs.h"

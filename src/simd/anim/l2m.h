@@ -2,7 +2,7 @@
  * Local to model, one link of the chain: model[j] = model[parent] local[j] with
  *   q = qp ql (Hamilton), t = tp + sp R(qp) tl, s = sp sl,
  * R(q) v = v + w u + q_v x u, u = 2 q_v x v (docs/maths.md). Written once against the vector
- * layer: src/simd/l2m.c builds the CPU kernels from it per ISA, and the OpenCL animation
+ * layer: src/simd/anim/l2m.c builds the CPU kernels from it per ISA, and the OpenCL animation
  * program embeds it (kernels/l2m.cl, one instance a work-item).
  */
 #ifndef QBATCH_SIMD_L2M_H

@@ -49,7 +49,7 @@ QB_INLINE vf bsearch_lanes(const float *time, vf off, vf last, vf t, float P, si
     return pos;
 }
 
-/* QB_INTERP_SPLINE for lanes [i, i + m): src/simd/sample.h's evaluation, stored */
+/* QB_INTERP_SPLINE for lanes [i, i + m): src/simd/anim/sample.h's evaluation, stored */
 QB_INLINE void spline_block(const qb_sample_job *j, size_t i, size_t m, vf u, const vf *k0, const vf *k1,
                             const vf *A, const vf *B)
 {

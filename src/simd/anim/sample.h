@@ -1,5 +1,5 @@
 /*
- * Clip sampling, the per-lane maths, written once against the vector layer: src/simd/sample.c
+ * Clip sampling, the per-lane maths, written once against the vector layer: src/simd/anim/sample.c
  * builds the CPU kernels from it per ISA (lanes are tracks, times or instances), and the
  * OpenCL animation program embeds it (kernels/sample.cl, one lane a work-item). The key search
  * and the record loads are each backend's own; what is computed from the keys is here.

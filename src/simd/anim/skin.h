@@ -1,6 +1,6 @@
 /*
  * Skinning maths, written once against the vector layer (src/simd/vec.h) for the lanes of
- * one block, after each lane's palette records are in lane order: src/simd/skin_lbs.c and
+ * one block, after each lane's palette records are in lane order: src/simd/anim/skin_lbs.c and
  * skin_dqs.c build the CPU kernels from it once per ISA, and the OpenCL animation program
  * embeds the same text (kernels/skin.cl, one vertex a work-item, common.cl as its vector
  * layer with QB_W = 1).

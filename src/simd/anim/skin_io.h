@@ -1,5 +1,5 @@
 /*
- * The skinning kernels' shared parts (src/simd/skin_lbs.c, skin_dqs.c), written once against
+ * The skinning kernels' shared parts (src/simd/anim/skin_lbs.c, skin_dqs.c), written once against
  * vec.h and compiled per ISA; lanes are vertices.
  *
  * A block of QB_W vertices finds its palette records through a table of offsets made for a
@@ -12,7 +12,7 @@
  * interleaved (AoS) ones masked field loads and stores with an in-register transpose
  * (ld_attr3, st_attr3).
  *
- * The maths (src/simd/skin.h) is shared with the OpenCL animation kernels.
+ * The maths (src/simd/anim/skin.h) is shared with the OpenCL animation kernels.
  */
 #ifndef QBATCH_SIMD_SKIN_IO_H
 #define QBATCH_SIMD_SKIN_IO_H
