@@ -2,8 +2,9 @@
 # qbatch-traj tests, TAP output (tests/count_results.py counts 'ok' / 'not ok' / '# SKIP').
 # usage: traj_test.sh QBATCH_TRAJ [sanitized]
 #   round trips, a closed-form constant-angular-velocity trajectory, every error class (message
-#   with file and line, exit status 2, no output file left), --clamp, and a million poses in
-#   under a second (skipped under sanitizers, which make it ~3x slower).
+#   with file and line, exit status 2, no output file left), outputs to a device, a symlink, a
+#   FIFO, a missing directory and standard output, --clamp, and a million poses resampled whole
+#   (its time reported; skipped under sanitizers).
 TRAJ=$1
 SAN=${2:-none}
 D=$(mktemp -d "${TMPDIR:-/tmp}/qbtraj.XXXXXX")
@@ -121,6 +122,35 @@ expect_fail "spline: poses too close for float times" "close.txt:3: --interp spl
 echo keep > "$D/keep.txt"
 "$TRAJ" "$D/bad1.txt" --rate 10 -o "$D/keep.txt" 2> /dev/null
 [ $? = 2 ] && [ "$(cat "$D/keep.txt")" = keep ]; check $? "a failed run leaves an existing output untouched"
+
+# outputs that never lie or destroy (tools/outfile.h)
+if [ -w /dev/full ]; then
+    "$TRAJ" "$D/in.txt" --rate 10 -o /dev/full 2> "$D/err"
+    [ $? = 2 ] && grep -q "^qbatch-traj: /dev/full: No space left on device" "$D/err" && [ -c /dev/full ]
+    check $? "-o /dev/full fails with exit 2 naming it, and stays a device"
+else
+    n=$((n + 1)); echo "ok $n - -o /dev/full # SKIP no writable /dev/full"
+fi
+printf 'old\n' > "$D/target.txt"; chmod 640 "$D/target.txt"; ln -s target.txt "$D/link.txt"
+"$TRAJ" "$D/in.txt" --rate 10 -o "$D/link.txt" 2> /dev/null
+[ $? = 0 ] && [ -L "$D/link.txt" ] && grep -q "^# timestamp" "$D/target.txt" &&
+    [ "$(stat -c %a "$D/target.txt")" = 640 ]
+check $? "a symlink output replaces its target (permissions kept), the link stays"
+"$TRAJ" "$D/in.txt" --rate 10 -o "$D/nodir/out.txt" 2> "$D/err"
+[ $? = 2 ] && grep -q "^qbatch-traj: $D/nodir/out.txt: No such file or directory" "$D/err"
+check $? "an output in a missing directory is named as given"
+if mkfifo "$D/fifo" 2> /dev/null; then
+    cat "$D/fifo" > "$D/fromfifo" &
+    "$TRAJ" "$D/in.txt" --rate 10 -o "$D/fifo" 2> /dev/null
+    st=$?
+    wait
+    [ $st = 0 ] && [ -p "$D/fifo" ] && grep -q "^# timestamp" "$D/fromfifo"
+    check $? "a FIFO output is written through, not replaced"
+else
+    n=$((n + 1)); echo "ok $n - FIFO output # SKIP no mkfifo"
+fi
+"$TRAJ" "$D/in.txt" --rate 10 -o - > "$D/stdout.txt" 2> /dev/null
+[ $? = 0 ] && grep -q "^# timestamp" "$D/stdout.txt"; check $? "-o - writes standard output"
 
 "$TRAJ" "$D/in.txt" --at "$D/qout.txt" --clamp -o "$D/cl.txt" 2> /dev/null
 check $? "--clamp accepts times outside"

@@ -10,8 +10,8 @@
  * binary search otherwise), the fraction is computed in double, and the rotations go through
  * qbatch's batch qb_slerp / qb_nlerp on SoA arrays (the spline: a one-track clip with float
  * times relative to the first pose, qb_track_sample). Errors name the file and line and exit
- * with status 2; the output is written to a temporary file renamed into place only on
- * success, so no partial output is ever left behind.
+ * with status 2; the output goes through tools/outfile.h: a regular file is replaced only by
+ * a complete, synced one, a device or FIFO is written in place with every write checked.
  */
 #include <errno.h>
 #include <math.h>
@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "qbatch/qbatch.h"
+#include "outfile.h"
 
 #define EXIT_DATA 2
 
@@ -59,14 +60,10 @@ static const char *usage_text =
     "times outside the trajectory are errors reported as FILE:LINE: message. Exit status: 0 on\n"
     "success, 2 on any error (no output file is left behind).\n";
 
-/* ---- output file cleanup on failure ---- */
-static char g_tmp[4096];
-static int g_have_tmp;
+/* ---- the output (tools/outfile.h), removed on failure ---- */
+static qb_outfile g_out;
 
-static void cleanup(void)
-{
-    if (g_have_tmp) unlink(g_tmp), g_have_tmp = 0;
-}
+static void cleanup(void) { qb_outfile_abort(&g_out); }
 
 static void die(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));
 static void die(const char *fmt, ...)
@@ -83,7 +80,7 @@ static void die(const char *fmt, ...)
 
 static void on_signal(int sig)
 {
-    if (g_have_tmp) unlink(g_tmp);
+    if (g_out.tmp[0]) unlink(g_out.tmp);
     signal(sig, SIG_DFL);
     raise(sig);
 }
@@ -498,14 +495,11 @@ int main(int argc, char **argv)
     if (st != QB_OK) die("qbatch: %s: %s", qb_status_string(st), qb_context_last_error(ctx));
     qb_context_destroy(ctx);
 
-    /* write to OUTPUT.tmp.PID, rename on success */
-    FILE *f = stdout;
-    if (strcmp(outp, "-")) {
-        snprintf(g_tmp, sizeof g_tmp, "%s.tmp.%ld", outp, (long)getpid());
-        f = fopen(g_tmp, "wb");
-        if (!f) die("%s: %s", g_tmp, strerror(errno));
-        g_have_tmp = 1;
-    }
+    /* a regular file through OUTPUT.tmp.PID renamed on success; a device or FIFO directly */
+    char oerr[4400];
+    if (qb_outfile_open(&g_out, outp, oerr, sizeof oerr) != 0) die("%s", oerr);
+    FILE *f = g_out.f;
+    const char *shown = f == stdout ? "standard output" : outp;
     fprintf(f, "# timestamp tx ty tz qx qy qz qw (qbatch-traj %s, %s of %s)\n", qb_version_string(),
             interp == QB_INTERP_SPLINE ? "spline" : interp == QB_INTERP_NLERP ? "nlerp" : "slerp", in);
     char *line = malloc(1 << 16);
@@ -524,20 +518,14 @@ int main(int argc, char **argv)
         *w++ = '\n';
         used = (size_t)(w - line);
         if (used > (1 << 16) - 600) {
-            if (fwrite(line, 1, used, f) != used) die("%s: write error: %s", outp, strerror(errno));
+            if (fwrite(line, 1, used, f) != used) die("%s: %s", shown, strerror(errno));
             used = 0;
         }
         if ((i & 0xffff) == 0) progress("writing", i, nq);
     }
-    if (used && fwrite(line, 1, used, f) != used) die("%s: write error: %s", outp, strerror(errno));
+    if (used && fwrite(line, 1, used, f) != used) die("%s: %s", shown, strerror(errno));
     progress("writing", nq, nq);
-    if (f != stdout) {
-        if (fclose(f) != 0) die("%s: write error: %s", outp, strerror(errno));
-        if (rename(g_tmp, outp) != 0) die("%s: %s", outp, strerror(errno));
-        g_have_tmp = 0;
-    } else if (fflush(f) != 0) {
-        die("standard output: write error: %s", strerror(errno));
-    }
+    if (qb_outfile_commit(&g_out, oerr, sizeof oerr) != 0) die("%s", oerr);
     free(line), free(out), free(buf), free(pos), free(fb.data), free(qb.data);
     traj_free(&tr), traj_free(&qs);
     return 0;
