@@ -51,6 +51,8 @@ lt() { [ -n "$1" ] && awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }';
 "$TRAJ" --help > "$D/help" 2>&1
 check $? "--help exits 0"
 grep -q -- "--clamp" "$D/help"; check $? "--help documents --clamp"
+"$TRAJ" --version | grep -qE '^qbatch-traj [0-9]+\.[0-9]+\.[0-9]+$'
+check $? "--version prints the project's version"
 
 gen 1305031102.175304 0.05 400 > "$D/in.txt"
 # round trip: resampling at the original timestamps returns the input

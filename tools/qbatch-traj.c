@@ -54,6 +54,7 @@ static const char *usage_text =
     "                   force or suppress the progress bar (default: on a terminal, for\n"
     "                   files of more than 200000 lines)\n"
     "  -h, --help       this text\n"
+    "  --version        the version, then exit\n"
     "\n"
     "Quaternions within 1e-3 of unit length are normalised with a warning; others, zero or\n"
     "non-finite ones, malformed lines, non-increasing timestamps and (without --clamp) query\n"
@@ -352,6 +353,9 @@ int main(int argc, char **argv)
 #define ARG() (i + 1 < argc ? argv[++i] : (die("%s needs a value (see --help)", a), (char *)0))
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             fputs(usage_text, stdout);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            printf("qbatch-traj %s\n", qb_version_string());
             return 0;
         } else if (!strcmp(a, "--at")) at = ARG();
         else if (!strcmp(a, "--rate")) {
