@@ -1,7 +1,7 @@
 /* Reference conversions: quaternion <-> matrix, axis-angle, normalisation; in double. */
 #include "ref.h"
 
-/* R(q) for unit q, scalar-last (docs/maths.md, point 5); q is normalised first. */
+/* R(q) for unit q, scalar-last (docs/maths.md, item 1); q is normalised first. */
 static void quat_to_mat3_1(const float *in, float *m)
 {
     double q[4];

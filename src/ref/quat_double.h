@@ -17,7 +17,7 @@ static inline void qb_dquat_mul(const double *a, const double *b, double *o)
     o[0] = x, o[1] = y, o[2] = z, o[3] = w;
 }
 
-/* o = R(q) v for unit q: v + w u + v_q x u with u = 2 v_q x v (docs/maths.md, point 3). */
+/* o = R(q) v for unit q: v + w u + v_q x u with u = 2 v_q x v (docs/maths.md, item 3). */
 static inline void qb_dquat_rot(const double *q, const double *v, double *o)
 {
     double ux = 2.0 * (q[1] * v[2] - q[2] * v[1]);

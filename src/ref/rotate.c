@@ -3,7 +3,7 @@
 
 /*
  * With q = (v, w) unit: q p q̄ = p + w t + v x t, where t = 2 v x p (expanding the
- * Hamilton products of point 7 in docs/maths.md; 18 multiplies instead of the 27 of R(q) p).
+ * Hamilton products of item 3 in docs/maths.md; 18 multiplies instead of the 27 of R(q) p).
  */
 static void rotate_1(const float *in, float *out)
 {

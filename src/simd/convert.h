@@ -10,7 +10,7 @@
 #include "vec.h"
 #include "trig.h"
 
-/* R(q) for unit q (scalar-last, docs/maths.md point 5), in FMA form. */
+/* R(q) for unit q (scalar-last, docs/maths.md item 1), in FMA form. */
 QB_INLINE void quat_to_mat3_body(const vf *in, vf *m)
 {
     vf x = in[0], y = in[1], z = in[2], w = in[3], one = v_set1(1.0f);
