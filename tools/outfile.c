@@ -79,6 +79,7 @@ int qb_outfile_open(qb_outfile *o, const char *path, char *err, size_t len)
 int qb_outfile_commit(qb_outfile *o, char *err, size_t len)
 {
     const char *shown = o->f == stdout ? "standard output" : o->path;
+    errno = 0; /* a stream error from an earlier write has no errno left: "write error" */
     int bad = fflush(o->f) != 0 || ferror(o->f);
     int e = errno;
     if (!bad && !o->direct && fsync(fileno(o->f)) != 0) bad = 1, e = errno;

@@ -1,5 +1,5 @@
 /*
- * Output files that never lie and never destroy (qbatch-traj; qbatch-bench next): a regular
+ * Output files that never lie and never destroy (qbatch-traj): a regular
  * file, or a path that does not exist yet, is written through a temporary file in the same
  * directory, flushed, fsync'ed and renamed over it (keeping an existing file's permissions),
  * so a failed write leaves the previous contents untouched; a symlink is resolved and its

@@ -7,7 +7,7 @@
 
 #define AT(f, k, i) (*(const float *)((const char *)(f)->c[k] + (i) * (f)->stride))
 
-/* why element i of field f is refused (NULL: accepted); *shown gets the value to print */
+/* why element i of field f is refused (NULL: accepted); detail gets what follows the reason */
 static const char *field_bad(const qb_field *f, size_t i, float tol, char *detail, size_t len)
 {
     float v[4];
@@ -71,7 +71,7 @@ void qb_pose_fields(qb_const_pose_soa p, qb_field f[3])
 
 #define POSE_NAMES(w)                                                                          \
     {w ".rotation.x", w ".rotation.y", w ".rotation.z", w ".rotation.w", w ".translation.x",      \
-     w ".translation.y", w ".translation.z", w ".scale"}
-const char *const qb_names_local[8] = POSE_NAMES("local");
-const char *const qb_names_model[8] = POSE_NAMES("model");
-const char *const qb_names_inverse_bind[8] = POSE_NAMES("inverse_bind");
+     w ".translation.y", w ".translation.z"}
+const char *const qb_names_local[7] = POSE_NAMES("local");
+const char *const qb_names_model[7] = POSE_NAMES("model");
+const char *const qb_names_inverse_bind[7] = POSE_NAMES("inverse_bind");

@@ -60,17 +60,15 @@ qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, si
 /* The fields of a pose: rotation (unit), translation (finite), scale (finite, if present). */
 void qb_pose_fields(qb_const_pose_soa p, qb_field f[3]);
 /* The component names of the poses the jobs take ("local.rotation.x", ...), and the 7
- * component pointers of pose p (8 with its scale when with_scale) with those names, for
- * qb_check_required; returns the count. */
-extern const char *const qb_names_local[8], *const qb_names_model[8], *const qb_names_inverse_bind[8];
-static inline size_t qb_pose_required(const char *const names[8], qb_const_pose_soa p, int with_scale,
-                                      qb_required *r)
+ * rotation and translation pointers of pose p with those names, for qb_check_required;
+ * returns 7. */
+extern const char *const qb_names_local[7], *const qb_names_model[7], *const qb_names_inverse_bind[7];
+static inline size_t qb_pose_required(const char *const names[7], qb_const_pose_soa p, qb_required *r)
 {
     const void *c[] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w,
-                       p.translation.x, p.translation.y, p.translation.z, p.scale};
-    size_t n = with_scale ? 8 : 7;
-    for (size_t k = 0; k < n; k++) r[k] = (qb_required){c[k], names[k]};
-    return n;
+                       p.translation.x, p.translation.y, p.translation.z};
+    for (size_t k = 0; k < 7; k++) r[k] = (qb_required){c[k], names[k]};
+    return 7;
 }
 
 #endif /* QBATCH_ANIM_CHECKS_H */

@@ -29,8 +29,8 @@ static qb_status l2m(qb_context *ctx, const char *fn, const int16_t *parents, si
                             model.scale};
     qb_required req[15] = {{parents, "parents"}};
     size_t nr = 1;
-    nr += qb_pose_required(qb_names_local, local, 0, req + nr);
-    nr += qb_pose_required(qb_names_model, mc, 0, req + nr);
+    nr += qb_pose_required(qb_names_local, local, req + nr);
+    nr += qb_pose_required(qb_names_model, mc, req + nr);
     if ((st = qb_check_required(ctx, fn, req, nr))) return st;
     if (local.scale && !model.scale)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: local.scale is set but model.scale is NULL", fn);

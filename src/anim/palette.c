@@ -69,8 +69,8 @@ static qb_status palette(qb_context *ctx, const char *fn, qb_const_pose_soa mode
     qb_status st;
     qb_required req[15] = {{out, "out"}};
     size_t nr = 1;
-    nr += qb_pose_required(qb_names_model, model, 0, req + nr);
-    nr += qb_pose_required(qb_names_inverse_bind, inverse_bind, 0, req + nr);
+    nr += qb_pose_required(qb_names_model, model, req + nr);
+    nr += qb_pose_required(qb_names_inverse_bind, inverse_bind, req + nr);
     if ((st = qb_check_required(ctx, fn, req, nr))) return st;
     if (ctx->check_inputs) {
         qb_field f[3];
