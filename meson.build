@@ -23,7 +23,7 @@ subdir('tools')
 
 install_headers('include/qbatch/qbatch.h', subdir : 'qbatch')
 install_data('LICENSE', install_dir : get_option('datadir') / 'doc' / 'qbatch')
-install_headers('include/qbatch/qbatch_anim.h', subdir : 'qbatch')
+install_headers('include/qbatch/qbatch_anim.h', 'include/qbatch/qbatch_asset.h', subdir : 'qbatch')
 pkg = import('pkgconfig')
 pkg.generate(libqbatch, name : 'qbatch', filebase : 'qbatch',
   description : 'Batch quaternion SLERP, NLERP and rotation over SoA data (scalar, SSE4.1, AVX2, AVX-512, OpenCL)')
@@ -41,4 +41,5 @@ endif
 
 summary({'x86 SIMD backends' : have_simd,
          'OpenCL backend' : have_opencl,
-         'OpenMP threads' : omp_dep.found()}, section : 'qbatch')
+         'OpenMP threads' : omp_dep.found(),
+         'assets (assimp)' : have_assets}, section : 'qbatch')

@@ -92,7 +92,19 @@ if have_opencl
   install_headers('../include/qbatch/qbatch_opencl.h', subdir : 'qbatch')
 endif
 
-libqbatch = library('qbatch', core_src, ref_src, opencl_src,
+# the asset layer (src/asset/): assimp's readers, or a stub that says how to get them
+assimp_dep = dependency('assimp', required : get_option('assets'))
+have_assets = assimp_dep.found()
+if have_assets
+  isa_libs += static_library('qbatch_asset', files('asset/load.c'),
+    c_args : lib_args, include_directories : inc, dependencies : [assimp_dep, m_dep],
+    pic : true, gnu_symbol_visibility : 'hidden')
+  asset_src = []
+else
+  asset_src = files('asset/none.c')
+endif
+
+libqbatch = library('qbatch', core_src, ref_src, opencl_src, asset_src,
   c_args : lib_args,
   include_directories : inc,
   link_whole : isa_libs,

@@ -65,6 +65,9 @@ typedef struct {
     const float *rotations;
     const float *translations;
     const float *scales;
+    const float *scales3; /* per-axis scales, float[3 * key_count] (sx, sy, sz), finite, > 0;
+                           * NULL: none. Not together with scales. A clip with per-axis scales
+                           * is sampled by the "3" entry points (per-axis scales, below). */
 } qb_track_desc;
 
 /* A clip: one track per joint, copied into the library's own layout. Immutable once built, so
@@ -87,9 +90,11 @@ QB_API qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, si
 QB_API void qb_clip_destroy(qb_clip *clip);
 QB_API size_t qb_clip_track_count(const qb_clip *clip);
 QB_API float qb_clip_duration(const qb_clip *clip);
-/* Non-zero when some track has translation keys, and when some track has scale keys. */
+/* Non-zero when some track has translation keys, when some track has (uniform) scale keys,
+ * and when some track has per-axis scale keys. */
 QB_API int qb_clip_has_translations(const qb_clip *clip);
 QB_API int qb_clip_has_scales(const qb_clip *clip);
+QB_API int qb_clip_has_scales3(const qb_clip *clip);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Sampling                                                                                     */
@@ -287,6 +292,84 @@ QB_API qb_status qb_skin_lbs(qb_context *ctx, const float *palette, size_t joint
  */
 QB_API qb_status qb_skin_dqs(qb_context *ctx, const float *palette, size_t joint_count,
                              const qb_skin_desc *desc);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Per-axis scales and affine model space                                                       */
+
+/*
+ * Real rigs carry per-axis scales (glTF TRS, FBX and X matrices). A "3" pose is a pose whose
+ * scale has three components: the transform (q, t, s) maps p to R(q) diag(s) p + t, its
+ * matrix is the affine [R(q) diag(s) | t]. Composed down a hierarchy such transforms are no
+ * longer of that form (a scale under a rotation becomes shear), so model space is carried as
+ * affine 3x4 matrices, as ozz-animation does: M_j = M_parent(j) L_j. A matrix is 12 floats,
+ * row-major, the top three rows of the 4x4 [A | t]: p' = A p + t.
+ */
+typedef struct {
+    qb_quat_soa rotation;
+    qb_vec3_soa translation;
+    qb_vec3_soa scale; /* x == NULL: not written */
+} qb_pose3_soa;
+
+typedef struct {
+    qb_const_quat_soa rotation;
+    qb_const_vec3_soa translation; /* x == NULL: zero translations */
+    qb_const_vec3_soa scale;       /* x == NULL: unit scales */
+} qb_const_pose3_soa;
+
+/*
+ * qb_sample_clip and qb_sample_clip_instances with per-axis scales: rotations and
+ * translations exactly as those give them; scales per axis, interpolated as translations are
+ * (linear, cubic with QB_INTERP_SPLINE). A clip with uniform scales gives (s, s, s), one
+ * without scales (1, 1, 1). The uniform-scale entry points refuse a clip with per-axis scales
+ * when asked for scales (out.scale != NULL), with QB_ERR_INVALID_ARGUMENT.
+ */
+QB_API qb_status qb_sample_clip3(qb_context *ctx, const qb_clip *clip, float time,
+                                 qb_sample_mode mode, qb_sample_cursor *cursor, qb_pose3_soa out);
+QB_API qb_status qb_sample_clip_instances3(qb_context *ctx, const qb_clip *clip,
+                                           const float *times, size_t instances,
+                                           qb_sample_mode mode, qb_pose3_soa out);
+
+/*
+ * Affine model-space matrices of a skeleton (parents as for qb_local_to_model):
+ * model[12 j ..] = M_j = M_parents[j] L_j, M_j = L_j for roots, L_j = [R(q_j) diag(s_j) | t_j].
+ * Rotations are normalised first (a zero rotation is refused with check_inputs, read as the
+ * identity without). One scalar pass in double rounded once, the same on every backend.
+ * check_inputs: non-finite values, rotations further than unit_tolerance from unit norm, and
+ * zero or non-finite scales are refused naming the joint (and instance).
+ */
+QB_API qb_status qb_local_to_model_affine(qb_context *ctx, const int16_t *parents,
+                                          size_t joint_count, qb_const_pose3_soa local,
+                                          float *model);
+
+/*
+ * The same for `instances` copies of one skeleton: local element (joint j, instance i) at
+ * index j * instances + i (the layout of qb_sample_clip_instances3), model matrices instance
+ * after instance: M of (j, i) at model[12 (i * joint_count + j) ..], so that each instance's
+ * matrices are one palette input. CPU threads split the instances.
+ */
+QB_API qb_status qb_local_to_model_affine_batch(qb_context *ctx, const int16_t *parents,
+                                                size_t joint_count, size_t instances,
+                                                qb_const_pose3_soa local, float *model);
+
+/*
+ * LBS palette from affine matrices: out[12 b ..] = model[remap[b]] inverse_bind[b] for
+ * b < count (remap NULL: model[b]; remap[b] < joint_count, refused naming b otherwise),
+ * matrices as above. This is the palette of a mesh that uses `count` of the skeleton's
+ * joint_count joints (ozz's joint remaps); qb_skin_lbs takes it as it is. check_inputs:
+ * non-finite entries are refused naming the matrix.
+ */
+QB_API qb_status qb_palette_matrices_affine(qb_context *ctx, const float *model,
+                                            size_t joint_count, const uint16_t *remap,
+                                            const float *inverse_bind, size_t count, float *out);
+
+/*
+ * Dual quaternions (layout of qb_palette_dual_quats) of rigid 3x4 matrices, a palette of
+ * qb_palette_matrices_affine. Dual quaternions carry rotation and translation only: a matrix
+ * whose A is not a rotation (max |A^T A - I| entry > 2e-3, or det A < 0) is refused with
+ * QB_ERR_INVALID_INPUT naming it, with or without check_inputs.
+ */
+QB_API qb_status qb_palette_dual_quats_from_matrices(qb_context *ctx, const float *matrices,
+                                                     size_t count, float *out);
 
 #ifdef __cplusplus
 }
