@@ -66,7 +66,7 @@ typedef struct {
     const float *inverse_bind;     /* [12 palette_count]: 3x4 row-major, mesh to joint space */
     size_t source_vertex_count;    /* vertices as assimp gives them */
     const uint32_t *source_vertex; /* [source_vertex_count]: welded index */
-    size_t renormalised;           /* vertices whose weights did not sum to 1 within 1e-6 */
+    size_t renormalised;           /* vertices whose weights did not sum to 1 within 1e-5 */
     size_t truncated;              /* vertices that had more than 8 influences */
     size_t unweighted;             /* vertices with no weight, following the mesh's node */
     size_t triangle_count;         /* the file's triangles (other faces are not kept) */
