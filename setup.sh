@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 # Why each package is here: README.md, "Dependencies".
-PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev)
+PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev libpng-dev)
 PKGS_OPENCL=(ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo)
 PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy clang)
 PKGS_BENCH=(gnuplot-nox libcglm-dev libeigen3-dev)

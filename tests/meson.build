@@ -97,6 +97,14 @@ endif
 test('traj', find_program('sh'), args : [files('traj_test.sh'), qbatch_traj.full_path(),
   get_option('b_sanitize')], depends : qbatch_traj, timeout : 120)
 
+# tools/render.c (qbatch-anim render's drawing): cubes and quads drawn and read back with libpng,
+# bad paths and arguments, non-finite inputs; only where libpng is found
+if png_dep.found()
+  render_test = executable('render_test', 'render_test.c', render_src,
+    include_directories : include_directories('..'), dependencies : [cmocka_dep, png_dep, m_dep])
+  test('render', render_test, env : test_env)
+endif
+
 # docs/skinning.md's per-frame example compiles against the public headers alone and runs
 skinning_example = executable('skinning_example', '../docs/skinning_example.c', dependencies : [qbatch_dep])
 test('skinning-example', skinning_example)
