@@ -96,7 +96,7 @@ endif
 assimp_dep = dependency('assimp', required : get_option('assets'))
 have_assets = assimp_dep.found()
 if have_assets
-  isa_libs += static_library('qbatch_asset', files('asset/load.c'),
+  isa_libs += static_library('qbatch_asset', files('asset/clips.c', 'asset/load.c', 'asset/meshes.c'),
     c_args : lib_args, include_directories : inc, dependencies : [assimp_dep, m_dep],
     pic : true, gnu_symbol_visibility : 'hidden')
   asset_src = []

@@ -69,8 +69,15 @@ typedef struct {
     size_t renormalised;           /* vertices whose weights did not sum to 1 within 1e-5 */
     size_t truncated;              /* vertices that had more than 8 influences */
     size_t unweighted;             /* vertices with no weight, following the mesh's node */
-    size_t triangle_count;         /* the file's triangles (other faces are not kept) */
+    size_t triangle_count;         /* the file's triangles (polygons as fans; lines and
+                                    * points are not kept) */
     const uint32_t *triangles;     /* [3 triangle_count]: source vertex indices */
+    int node_joint;                /* the joint of the mesh's node, or -1 when it is none */
+    float node_matrix[12];         /* the mesh's node in the rest pose, scene-root space (3x4
+                                    * row-major; the identity when no node places the mesh):
+                                    * where the bind pose puts the mesh's own space, so that
+                                    * model-space rest matrix x inverse_bind[b] gives this for
+                                    * every b of a file whose rest pose is its bind pose */
 } qb_asset_mesh;
 
 /* What a load must find; without it the load fails with QB_ERR_INVALID_INPUT. */

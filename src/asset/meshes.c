@@ -96,6 +96,25 @@ static void put_matrix(float *o, const struct aiMatrix4x4 *m)
     memcpy(o, r, sizeof r);
 }
 
+/* the node's scene-root-space matrix: its transform and its ancestors', the root's only when
+ * the root is a joint (qbatch_asset.h) */
+static void node_matrix(const qb_asset_build *b, int at, float *o)
+{
+    double m[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    for (; at >= 0 && (at > 0 || b->node_joint[0] >= 0); at = b->node_parent[at]) {
+        const struct aiMatrix4x4 *n = &b->nodes[at]->mTransformation;
+        const double a[12] = {n->a1, n->a2, n->a3, n->a4, n->b1, n->b2, n->b3, n->b4,
+                              n->c1, n->c2, n->c3, n->c4};
+        double r[12]; /* r = a m: the ancestor applied after what is below it */
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 4; k++)
+                r[4 * i + k] = a[4 * i] * m[k] + a[4 * i + 1] * m[4 + k] + a[4 * i + 2] * m[8 + k] +
+                               (k == 3 ? a[4 * i + 3] : 0);
+        memcpy(m, r, sizeof m);
+    }
+    for (int e = 0; e < 12; e++) o[e] = (float)m[e];
+}
+
 static int node_index(const qb_asset_build *b, const struct aiNode *n)
 {
     for (size_t i = 0; i < b->node_count; i++)
@@ -196,10 +215,11 @@ static qb_status build_one(qb_asset_build *b, unsigned mi, qb_asset_mesh *out, i
     if (st) goto done;
     /* the mesh's own node joins the palette when some vertex follows it */
     const size_t bones = m->mNumBones, entries = bones + (out->unweighted ? 1 : 0);
-    int node_joint = -1;
+    int at = b->mesh_node[mi] ? node_index(b, b->mesh_node[mi]) : -1;
+    int node_joint = at >= 0 ? b->node_joint[at] : -1;
+    out->node_joint = node_joint;
+    node_matrix(b, at, out->node_matrix);
     if (out->unweighted) {
-        int at = b->mesh_node[mi] ? node_index(b, b->mesh_node[mi]) : -1;
-        node_joint = at >= 0 ? b->node_joint[at] : -1;
         if (node_joint < 0) {
             *skip = 1;
             st = qb_asset_refuse(s, "mesh %u '%s': %zu vertices have no weight and no node places "
