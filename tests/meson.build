@@ -97,6 +97,13 @@ endif
 test('traj', find_program('sh'), args : [files('traj_test.sh'), qbatch_traj.full_path(),
   get_option('b_sanitize')], depends : qbatch_traj, timeout : 120)
 
+# ---- assets: real files (glTF, FBX, X, BVH) against an independent oracle (tests/asset/) -----
+# The oracle needs assimp itself, whether or not the library was built with the assets feature.
+asset_assimp_dep = dependency('assimp', required : false)
+if asset_assimp_dep.found()
+  subdir('asset')
+endif
+
 # docs/skinning.md's per-frame example compiles against the public headers alone and runs
 skinning_example = executable('skinning_example', '../docs/skinning_example.c', dependencies : [qbatch_dep])
 test('skinning-example', skinning_example)
