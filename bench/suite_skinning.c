@@ -387,7 +387,7 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
         for (int j = 0; j < 128; j++)
             for (int k = 0; k < KEYS; k++) rquat(&rot[j][4 * k]);
         qb_track_desc d[128];
-        for (size_t j = 0; j < 128; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], NULL, NULL};
+        for (size_t j = 0; j < 128; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], NULL, NULL, NULL};
         qb_clip *clip;
         float *when = falloc(N);
         for (size_t i = 0; i < N; i++) when[i] = (float)uni();
@@ -483,7 +483,7 @@ int bench_skinning_suite(int reps)
         for (int ji = 0; ji < 2; ji++) {
             size_t J = Js[ji];
             qb_track_desc d[128];
-            for (size_t j = 0; j < J; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], tr[j], sc[j]};
+            for (size_t j = 0; j < J; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], tr[j], sc[j], NULL};
             qb_clip *clip;
             qb_clip_create(ctx, d, J, 1.0f, &clip);
             sample_arg a = {ctx, clip, NULL, pose(J), 0.0f, 1.0f / 60.0f, seeks, 0, 1, J, QB_INTERP_NLERP};

@@ -13,7 +13,7 @@ int main(void)
     float times[2] = {0.0f, 1.0f};
     float still[8] = {0, 0, 0, 1, 0, 0, 0, 1}, turn[8] = {0, 0, 0, 1, 0, 0, 0.70710678f, 0.70710678f};
     float root_t[6] = {0}, child_t[6] = {1, 0, 0, 1, 0, 0};
-    qb_track_desc tracks[2] = {{2, times, still, root_t, NULL}, {2, times, turn, child_t, NULL}};
+    qb_track_desc tracks[2] = {{2, times, still, root_t, NULL, NULL}, {2, times, turn, child_t, NULL, NULL}};
     qb_clip *clip;
     if (qb_clip_create(ctx, tracks, 2, 0.0f, &clip) != QB_OK) return 1;
     qb_sample_cursor *cursor;

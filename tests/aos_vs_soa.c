@@ -32,15 +32,15 @@ int main(void)
         float *s[16];
         for (int k = 0; k < 16; k++) s[k] = buf(n);
         srand(1);
-        for (size_t i = 0; i < 4 * n; i++) q0[i] = (float)rand() / RAND_MAX - 0.5f, q1[i] = (float)rand() / RAND_MAX - 0.5f;
+        for (size_t i = 0; i < 4 * n; i++) q0[i] = (float)rand() / (float)RAND_MAX - 0.5f, q1[i] = (float)rand() / (float)RAND_MAX - 0.5f;
         for (size_t i = 0; i < n; i++) {
             for (int k = 0; k < 2; k++) {
                 float *q = k ? q1 : q0, m = 0;
                 for (int j = 0; j < 4; j++) m += q[4 * i + j] * q[4 * i + j];
                 for (int j = 0; j < 4; j++) q[4 * i + j] /= sqrtf(m);
             }
-            t[i] = (float)rand() / RAND_MAX;
-            for (int j = 0; j < 3; j++) p[3 * i + j] = (float)rand() / RAND_MAX;
+            t[i] = (float)rand() / (float)RAND_MAX;
+            for (int j = 0; j < 3; j++) p[3 * i + j] = (float)rand() / (float)RAND_MAX;
         }
         double best[4] = {1e9, 1e9, 1e9, 1e9};
         for (int r = 0; r < 25; r++) {

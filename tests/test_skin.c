@@ -281,7 +281,7 @@ static void test_tube(void **state)
     float rot0[8] = {0, 0, 0, 1, 0, 0, 0, 1};
     float rot1[8] = {0, 0, 0, 1, 0, 0, (float)sin(th / 2), (float)cos(th / 2)};
     float tr0[6] = {0}, tr1[6] = {L, 0, 0, L, 0, 0};
-    qb_track_desc tracks[2] = {{2, times, rot0, tr0, NULL}, {2, times, rot1, tr1, NULL}};
+    qb_track_desc tracks[2] = {{2, times, rot0, tr0, NULL, NULL}, {2, times, rot1, tr1, NULL, NULL}};
     qb_clip *clip;
     assert_int_equal(qb_clip_create(ctx, tracks, 2, 0, &clip), QB_OK);
     pose_buf local = pose_alloc(2, 0), model = pose_alloc(2, 0), bind = pose_alloc(2, 0);

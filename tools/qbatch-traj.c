@@ -481,7 +481,7 @@ int main(int argc, char **argv)
             for (int c = 0; c < 4; c++) kr[4 * i + (size_t)c] = tr.q[c][i];
             for (int c = 0; c < 3; c++) kp[3 * i + (size_t)c] = (float)(tr.pos[3 * i + (size_t)c] - tr.pos[c]);
         }
-        qb_track_desc d = {tr.n, kt, kr, kp, NULL};
+        qb_track_desc d = {tr.n, kt, kr, kp, NULL, NULL};
         qb_clip *clip;
         st = qb_clip_create(ctx, &d, 1, 0, &clip);
         if (st == QB_OK) {

@@ -46,7 +46,7 @@ void make_clip(qb_context *ctx, test_clip *c, uint64_t seed)
             for (int e = 0; e < 3; e++) c->tr[j][3 * k + e] = (float)urand(&s, -10, 10);
             c->sc[j][k] = (float)urand(&s, 0.5, 2);
         }
-        d[j] = (qb_track_desc){K, c->times[j], c->rot[j], j % 3 ? c->tr[j] : NULL, j % 4 == 1 ? c->sc[j] : NULL};
+        d[j] = (qb_track_desc){K, c->times[j], c->rot[j], j % 3 ? c->tr[j] : NULL, j % 4 == 1 ? c->sc[j] : NULL, NULL};
         long double prev[4] = {0};
         for (size_t k = 0; k < K; k++) {
             long double u[4], nn = 0, dot = 0;
