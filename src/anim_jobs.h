@@ -41,6 +41,12 @@ struct qb_clip {
                                  * inner control points P1 P2, the scale's S1 S2, zeros */
     float *off, *last, *t_lo, *t_hi; /* [tracks] */
     void *block;                /* the one allocation behind all arrays */
+    struct qb_clip *s3;         /* per-axis scales (NULL: none): a companion clip with this
+                                 * clip's tracks and key times, identity rotations and each
+                                 * key's (sx, sy, sz) as its translation, so that the sample
+                                 * kernels interpolate per-axis scales as translations (the
+                                 * same lerp, the same Hermite); the scale records above are
+                                 * then 1 */
 };
 
 struct qb_sample_cursor {

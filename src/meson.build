@@ -2,7 +2,7 @@
 
 core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'exec_cpu.c',
                  'ops.c', 'parallel.c',
-                 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
+                 'anim/affine.c', 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
                  'anim/skin.c', 'anim/spline.c')
 ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c',
                 'ref/slerp.c', 'ref/table.c',

@@ -1,6 +1,7 @@
 /*
  * Sampling (qb_sample_clip, qb_track_sample, qb_sample_clip_instances,
- * qb_sample_clips_instances) on every backend, every interpolation and wrap: against a
+ * qb_sample_clips_instances, and with per-axis scales qb_sample_clip3,
+ * qb_sample_clip_instances3) on every backend, every interpolation and wrap: against a
  * long-double oracle of the keys, cursors, tails, misaligned outputs, crowds, splines on a
  * closed form and their C1 continuity, and the argument and input checks.
  */
@@ -139,8 +140,7 @@ static void oracle_sample(const test_clip *c, int j, float time, qb_sample_mode 
         for (int e = 0; e < 4; e++) r[e] = q0[e] + a * (q1[e] - q0[e]), n += r[e] * r[e];
         for (int e = 0; e < 4; e++) o[e] = r[e] / sqrtl(n);
     } else {
-        long double d = 0, s[4], df[4], ss = 0, dd = 0;
-        for (int e = 0; e < 4; e++) d += q0[e] * q1[e];
+        long double s[4], df[4], ss = 0, dd = 0; /* the keys are pre-flipped: no sign test */
         for (int e = 0; e < 4; e++) s[e] = q1[e] + q0[e], df[e] = q1[e] - q0[e];
         for (int e = 0; e < 4; e++) ss += s[e] * s[e], dd += df[e] * df[e];
         long double th = 2 * atan2l(sqrtl(dd), sqrtl(ss));
@@ -328,7 +328,7 @@ static void test_sample_clips_instances(void **state)
     }
     /* one skeleton: a clip with another track count, or NULL, is refused, naming the instance */
     float t2[2] = {0, 0};
-    qb_track_desc d = {1, t2, (float[4]){0, 0, 0, 1}, NULL, NULL};
+    qb_track_desc d = {1, t2, (float[4]){0, 0, 0, 1}, NULL, NULL, NULL};
     qb_clip *small;
     assert_int_equal(qb_clip_create(ctx, &d, 1, 1.0f, &small), QB_OK);
     const qb_clip *bad[2] = {c[0].clip, small};
@@ -368,7 +368,7 @@ static void test_spline_closed_form(void **state)
         for (int i = 0; i < 3; i++) tr[3 * k + i] = (float)(1.5 * (i + 1) * (double)times[k] - i);
         t += 0.05 + 0.3 * (k % 3); /* uneven spacing */
     }
-    qb_track_desc d = {K, times, rot, tr, NULL};
+    qb_track_desc d = {K, times, rot, tr, NULL, NULL};
     qb_clip *clip;
     assert_int_equal(qb_clip_create(ctx, &d, 1, 0, &clip), QB_OK);
     static float qt[N], r[4][N], p[3][N];
@@ -447,6 +447,298 @@ static void test_spline_c1(void **state)
     qb_context_destroy(ctx);
 }
 
+/* ---- per-axis scales (qb_sample_clip3, qb_sample_clip_instances3) ---- */
+
+/* make_clip's keys built three ways: as make_clip builds them (uniform scales on tracks
+ * j % 4 == 1), with per-axis scales on tracks j % 4 == 2 as well (clip3), and without any
+ * scales (none) */
+typedef struct {
+    test_clip base;
+    float sc3[CLIP_TRACKS][MAX_KEYS * 3];
+    qb_clip *clip3, *none;
+} clip3_set;
+
+static int scale_kind(int j) { return j % 4 == 1 ? 1 : j % 4 == 2 ? 3 : 0; } /* uniform, per-axis, none */
+
+static void make_clip3(qb_context *ctx, clip3_set *c, uint64_t seed)
+{
+    make_clip(ctx, &c->base, seed);
+    uint64_t s = seed * 7 + 1;
+    qb_track_desc d[CLIP_TRACKS], dn[CLIP_TRACKS];
+    for (int j = 0; j < CLIP_TRACKS; j++) {
+        test_clip *b = &c->base;
+        for (size_t k = 0; k < 3 * b->keys[j]; k++) c->sc3[j][k] = (float)urand(&s, 0.5, 2);
+        d[j] = (qb_track_desc){b->keys[j], b->times[j], b->rot[j], j % 3 ? b->tr[j] : NULL,
+                               scale_kind(j) == 1 ? b->sc[j] : NULL, scale_kind(j) == 3 ? c->sc3[j] : NULL};
+        dn[j] = d[j];
+        dn[j].scales = dn[j].scales3 = NULL;
+    }
+    assert_int_equal(qb_clip_create(ctx, d, CLIP_TRACKS, c->base.duration, &c->clip3), QB_OK);
+    assert_int_equal(qb_clip_create(ctx, dn, CLIP_TRACKS, c->base.duration, &c->none), QB_OK);
+    assert_true(qb_clip_has_scales3(c->clip3) && !qb_clip_has_scales3(c->base.clip));
+}
+
+static void free_clip3(clip3_set *c)
+{
+    qb_clip_destroy(c->base.clip), qb_clip_destroy(c->clip3), qb_clip_destroy(c->none);
+    free(c);
+}
+
+/* key k's scale on axis a of track j of clip3 */
+static long double scale3_key(const clip3_set *c, int j, size_t k, int a)
+{
+    int kind = scale_kind(j);
+    return kind == 3 ? c->sc3[j][3 * k + (size_t)a] : kind == 1 ? c->base.sc[j][k] : 1;
+}
+
+/* axis a of track j's per-axis scale at time, in long double from the keys: the lerp of the
+ * segment's two keys, or (QB_INTERP_SPLINE) the cubic Bezier of the Hermite whose tangents
+ * are the duration-weighted means of the neighbouring slopes (one-sided at the ends) */
+static long double oracle_scale3(const clip3_set *c, int j, int a, float time, qb_sample_mode m)
+{
+    const test_clip *b = &c->base;
+    float t = oracle_time(b, j, time, m.wrap == QB_WRAP_LOOP);
+    size_t K = b->keys[j], k0 = 0;
+    while (k0 + 1 < K && b->times[j][k0 + 1] <= t) k0++;
+    size_t k1 = k0 + 1 < K ? k0 + 1 : k0;
+    float t0 = b->times[j][k0], t1 = b->times[j][k1];
+    float u = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0f;
+    long double v0 = scale3_key(c, j, k0, a), v1 = scale3_key(c, j, k1, a);
+    if (m.interp != QB_INTERP_SPLINE) return v0 + (long double)u * (v1 - v0);
+    if (k1 == k0) return v0;
+    long double tan[2];
+    for (int e = 0; e < 2; e++) {
+        size_t k = e ? k1 : k0;
+        long double wl = 0, wr = 0, sl = 0, sr = 0;
+        if (k > 0) {
+            wl = (long double)b->times[j][k] - b->times[j][k - 1];
+            sl = (scale3_key(c, j, k, a) - scale3_key(c, j, k - 1, a)) / wl;
+        }
+        if (k + 1 < K) {
+            wr = (long double)b->times[j][k + 1] - b->times[j][k];
+            sr = (scale3_key(c, j, k + 1, a) - scale3_key(c, j, k, a)) / wr;
+        }
+        tan[e] = (wl * sl + wr * sr) / (wl + wr);
+    }
+    long double dt = (long double)t1 - t0, P1 = v0 + dt * tan[0] / 3, P2 = v1 - dt * tan[1] / 3, w = 1 - (long double)u;
+    return w * w * w * v0 + 3 * u * w * w * P1 + 3 * u * u * w * P2 + (long double)u * u * u * v1;
+}
+
+/* ten arrays (rotation x y z w, translation x y z, scale x y z) of n floats, `skew` floats
+ * past their slots' starts */
+typedef struct {
+    float *a[10];
+    float *block;
+} pose3_buf;
+
+static pose3_buf pose3_alloc(size_t n, int skew)
+{
+    pose3_buf p;
+    p.block = calloc(10 * (n + 32), sizeof(float));
+    for (int k = 0; k < 10; k++) p.a[k] = p.block + (size_t)k * (n + 32) + skew;
+    return p;
+}
+
+static qb_pose3_soa pose3_out(pose3_buf *p)
+{
+    return (qb_pose3_soa){{p->a[0], p->a[1], p->a[2], p->a[3]}, {p->a[4], p->a[5], p->a[6]}, {p->a[7], p->a[8], p->a[9]}};
+}
+
+/* the per-axis scale bound, for keys in [0.5, 2]: about five times the largest error
+ * measured against the oracle (4.1e-7, the spline on avx2) */
+#define SCALE3_TOL 2e-6
+
+/* qb_sample_clip3 on every interpolation and wrap, forward playback (with a cursor and
+ * without: the same bits), seeks and exact key times: per-axis scales against the oracle;
+ * rotations and translations bit-identical to qb_sample_clip of the same clip (out.scale
+ * NULL) and of the uniform-scale clip; uniform tracks (s, s, s) with qb_sample_clip's s,
+ * tracks without scales (1, 1, 1); a uniform-scale clip and a clip without scales through
+ * qb_sample_clip3 the same way */
+static void test_sample_clip3(void **state)
+{
+    qb_backend b = qbt_case_backend(state);
+    for (int acc = 0; acc < 2; acc++) {
+        qb_context *ctx = make_ctx(b, (qb_accuracy)acc, 0);
+        clip3_set *c = calloc(1, sizeof *c);
+        make_clip3(ctx, c, 91 + (uint64_t)b);
+        pose3_buf p = pose3_alloc(CLIP_TRACKS, 0), q = pose3_alloc(CLIP_TRACKS, 3), v = pose3_alloc(CLIP_TRACKS, 1);
+        pose_buf u = pose_alloc(CLIP_TRACKS, 2);
+        double worst = 0;
+        for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
+            qb_sample_mode m = modes[mi];
+            if (acc && m.interp != QB_INTERP_SLERP) continue;
+            qb_sample_cursor *cur = NULL;
+            assert_int_equal(qb_sample_cursor_create(c->clip3, &cur), QB_OK);
+            uint64_t s = 17;
+            for (int step = 0; step < 300; step++) {
+                const test_clip *bc = &c->base;
+                float t = step < 150 ? -0.5f + (float)step / 60.0f * 2.5f
+                          : step < 250 ? (float)urand(&s, -3, 7)
+                                       : bc->times[step % CLIP_TRACKS][(size_t)step % bc->keys[step % CLIP_TRACKS]];
+                assert_int_equal(qb_sample_clip3(ctx, c->clip3, t, m, cur, pose3_out(&p)), QB_OK);
+                assert_int_equal(qb_sample_clip3(ctx, c->clip3, t, m, NULL, pose3_out(&q)), QB_OK);
+                for (int k = 0; k < 10; k++)
+                    if (!same_bits(p.a[k], q.a[k], CLIP_TRACKS)) fail_msg("the cursor changes array %d at t = %g", k, (double)t);
+                /* the uniform entry point on the same clip, without scales */
+                qb_pose_soa uo = pose_out(&u);
+                uo.scale = NULL;
+                assert_int_equal(qb_sample_clip(ctx, c->clip3, t, m, NULL, uo), QB_OK);
+                for (int k = 0; k < 7; k++)
+                    if (!same_bits(p.a[k], k < 4 ? u.r[k] : u.t[k - 4], CLIP_TRACKS))
+                        fail_msg("qb_sample_clip3 and qb_sample_clip differ in array %d at t = %g", k, (double)t);
+                /* the uniform-scale clip: the same rotations and translations, and its scales */
+                assert_int_equal(qb_sample_clip(ctx, c->base.clip, t, m, NULL, pose_out(&u)), QB_OK);
+                for (int k = 0; k < 7; k++)
+                    if (!same_bits(p.a[k], k < 4 ? u.r[k] : u.t[k - 4], CLIP_TRACKS))
+                        fail_msg("clip3 and the uniform clip differ in array %d at t = %g", k, (double)t);
+                for (int j = 0; j < CLIP_TRACKS; j++)
+                    for (int a = 0; a < 3; a++) {
+                        float got = p.a[7 + a][j];
+                        if (scale_kind(j) == 1 && !same_bits(&got, &u.s[j], 1))
+                            fail_msg("track %d axis %d: %.9g, not the uniform scale %.9g", j, a, (double)got, (double)u.s[j]);
+                        /* no scale keys: constant 1 keys, exact under the lerp (the spline's
+                         * float Bezier rounds, as it does for uniform scales) */
+                        if (scale_kind(j) == 0 && m.interp != QB_INTERP_SPLINE && got != 1.0f)
+                            fail_msg("track %d axis %d: %.9g, not 1", j, a, (double)got);
+                        long double ref = oracle_scale3(c, j, a, t, m);
+                        double err = fabs((double)(got - ref));
+                        if (err > worst) worst = err;
+                        if (!(err <= SCALE3_TOL))
+                            fail_msg("track %d axis %d time %.9g mode %zu: %.9g, oracle %.9Lg", j, a, (double)t, mi,
+                                     (double)got, ref);
+                    }
+                /* a clip with uniform scales and one without, through qb_sample_clip3 */
+                for (int w = 0; w < 2; w++) {
+                    const qb_clip *cl = w ? c->none : c->base.clip;
+                    assert_int_equal(qb_sample_clip3(ctx, cl, t, m, NULL, pose3_out(&v)), QB_OK);
+                    assert_int_equal(qb_sample_clip(ctx, cl, t, m, NULL, pose_out(&u)), QB_OK);
+                    for (int k = 0; k < 7; k++)
+                        if (!same_bits(v.a[k], k < 4 ? u.r[k] : u.t[k - 4], CLIP_TRACKS))
+                            fail_msg("%s clip: qb_sample_clip3 differs in array %d", w ? "unscaled" : "uniform", k);
+                    for (int a = 0; a < 3; a++)
+                        for (int j = 0; j < CLIP_TRACKS; j++) {
+                            float want = w ? 1.0f : u.s[j];
+                            if (!same_bits(&v.a[7 + a][j], &want, 1))
+                                fail_msg("%s clip track %d axis %d: %.9g, not %.9g", w ? "unscaled" : "uniform", j, a,
+                                         (double)v.a[7 + a][j], (double)want);
+                        }
+                }
+            }
+            qb_sample_cursor_destroy(cur);
+        }
+        if (!(worst > 0)) fail_msg("per-axis scales equal the oracle everywhere: is the oracle the kernel?");
+        free(p.block), free(q.block), free(v.block), free(u.block);
+        free_clip3(c);
+        qb_context_destroy(ctx);
+    }
+}
+
+/* a crowd with per-axis scales: instance i bit-identical to qb_sample_clip3 at its time, and
+ * its rotations and translations to qb_sample_clip_instances (out.scale NULL); the
+ * uniform-scale clip's crowd gives (s, s, s) with qb_sample_clip_instances' s */
+static void test_sample_instances3(void **state)
+{
+    qb_backend b = qbt_case_backend(state);
+    qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 0);
+    clip3_set *c = calloc(1, sizeof *c);
+    make_clip3(ctx, c, 404);
+    uint64_t s = 5;
+    pose3_buf one = pose3_alloc(CLIP_TRACKS, 0);
+    for (size_t N = 0; N <= 40; N += N < 18 ? 1 : 11) {
+        float times[40];
+        for (size_t i = 0; i < N; i++) times[i] = (float)urand(&s, -1, 4);
+        const size_t E = CLIP_TRACKS * N;
+        pose3_buf crowd = pose3_alloc(E, 1);
+        pose_buf u = pose_alloc(E, 2);
+        for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
+            qb_sample_mode m = modes[mi];
+            assert_int_equal(qb_sample_clip_instances3(ctx, c->clip3, times, N, m, pose3_out(&crowd)), QB_OK);
+            for (size_t i = 0; i < N; i++) {
+                assert_int_equal(qb_sample_clip3(ctx, c->clip3, times[i], m, NULL, pose3_out(&one)), QB_OK);
+                for (int j = 0; j < CLIP_TRACKS; j++)
+                    for (int k = 0; k < 10; k++)
+                        if (!same_bits(&one.a[k][j], &crowd.a[k][(size_t)j * N + i], 1))
+                            fail_msg("crowd of %zu mode %zu: instance %zu track %d array %d differs from qb_sample_clip3",
+                                     N, mi, i, j, k);
+            }
+            qb_pose_soa uo = pose_out(&u);
+            uo.scale = NULL;
+            assert_int_equal(qb_sample_clip_instances(ctx, c->clip3, times, N, m, uo), QB_OK);
+            for (int k = 0; k < 7; k++)
+                if (!same_bits(crowd.a[k], k < 4 ? u.r[k] : u.t[k - 4], E))
+                    fail_msg("crowd of %zu: qb_sample_clip_instances3 and qb_sample_clip_instances differ (array %d)", N, k);
+            assert_int_equal(qb_sample_clip_instances3(ctx, c->base.clip, times, N, m, pose3_out(&crowd)), QB_OK);
+            assert_int_equal(qb_sample_clip_instances(ctx, c->base.clip, times, N, m, pose_out(&u)), QB_OK);
+            for (int a = 0; a < 3; a++)
+                if (!same_bits(crowd.a[7 + a], u.s, E)) fail_msg("uniform crowd of %zu: axis %d is not s", N, a);
+        }
+        free(crowd.block), free(u.block);
+    }
+    free(one.block);
+    free_clip3(c);
+    qb_context_destroy(ctx);
+}
+
+/* a clip with per-axis scales: the uniform entry points refuse it when asked for scales
+ * (nothing written), and sample it without; the "3" entry points' own checks */
+static void test_sample3_validation(void **state)
+{
+    (void)state;
+    qb_context *ctx = make_ctx(QB_BACKEND_AUTO, QB_ACCURACY_HIGH, 1);
+    float t3[3] = {0, 1, 2}, q3[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1}, s3[9] = {1, 2, 3, 2, 2, 2, 3, 2, 1};
+    qb_track_desc d3 = {3, t3, q3, NULL, NULL, s3}, d1 = {3, t3, q3, NULL, NULL, NULL};
+    qb_clip *c3, *c1;
+    assert_int_equal(qb_clip_create(ctx, &d3, 1, 0, &c3), QB_OK);
+    assert_int_equal(qb_clip_create(ctx, &d1, 1, 0, &c1), QB_OK);
+    float a[10][2], times[2] = {0.5f, 1.5f};
+    for (int k = 0; k < 10; k++) a[k][0] = a[k][1] = -7;
+    qb_pose_soa po = {{a[0], a[1], a[2], a[3]}, {a[4], a[5], a[6]}, a[7]};
+    qb_sample_mode m = {QB_INTERP_NLERP, QB_WRAP_CLAMP};
+    expect(ctx, qb_sample_clip(ctx, c3, 0.5f, m, NULL, po), QB_ERR_INVALID_ARGUMENT, "the clip has per-axis scales");
+    expect(ctx, qb_track_sample(ctx, c3, 0, times, 2, m, po), QB_ERR_INVALID_ARGUMENT, "qb_sample_clip3");
+    expect(ctx, qb_sample_clip_instances(ctx, c3, times, 1, m, po), QB_ERR_INVALID_ARGUMENT, "per-axis scales");
+    const qb_clip *clips[2] = {c1, c3};
+    expect(ctx, qb_sample_clips_instances(ctx, clips, times, 2, m, po), QB_ERR_INVALID_ARGUMENT,
+           "clips[1] has per-axis scales");
+    for (int k = 0; k < 8; k++)
+        if (a[k][0] != -7 || a[k][1] != -7) fail_msg("a refused call wrote array %d", k);
+    /* without scales they sample it */
+    po.scale = NULL;
+    assert_int_equal(qb_sample_clip(ctx, c3, 0.5f, m, NULL, po), QB_OK);
+    assert_int_equal(qb_track_sample(ctx, c3, 0, times, 2, m, po), QB_OK);
+    assert_int_equal(qb_sample_clips_instances(ctx, clips, times, 2, m, po), QB_OK);
+    /* qb_sample_clip3: per-axis scales lerped as translations are */
+    qb_pose3_soa o3 = {{a[0], a[1], a[2], a[3]}, {a[4], a[5], a[6]}, {a[7], a[8], a[9]}};
+    assert_int_equal(qb_sample_clip3(ctx, c3, 0.5f, m, NULL, o3), QB_OK);
+    if (!(a[7][0] == 1.5f && a[8][0] == 2.0f && a[9][0] == 2.5f))
+        fail_msg("scale at 0.5: (%g, %g, %g), not (1.5, 2, 2.5)", (double)a[7][0], (double)a[8][0], (double)a[9][0]);
+    assert_int_equal(qb_sample_clip_instances3(ctx, c3, times, 2, m, o3), QB_OK);
+    if (!(a[7][1] == 2.5f && a[8][1] == 2.0f && a[9][1] == 1.5f))
+        fail_msg("scale at 1.5: (%g, %g, %g), not (2.5, 2, 1.5)", (double)a[7][1], (double)a[8][1], (double)a[9][1]);
+    /* the checks */
+    qb_pose3_soa bad = o3;
+    bad.scale.z = NULL;
+    expect(ctx, qb_sample_clip3(ctx, c3, 0.5f, m, NULL, bad), QB_ERR_INVALID_ARGUMENT, "out.scale.x is set but y or z is NULL");
+    bad = o3, bad.translation.y = NULL;
+    expect(ctx, qb_sample_clip_instances3(ctx, c3, times, 2, m, bad), QB_ERR_INVALID_ARGUMENT, "out.translation.x is set");
+    bad = o3, bad.rotation.w = NULL;
+    expect(ctx, qb_sample_clip3(ctx, c3, 0.5f, m, NULL, bad), QB_ERR_INVALID_ARGUMENT, "out.rotation.w is NULL");
+    expect(ctx, qb_sample_clip3(ctx, c3, NAN, m, NULL, o3), QB_ERR_INVALID_INPUT, "not finite");
+    expect(ctx, qb_sample_clip3(ctx, c3, 0, (qb_sample_mode){7, 0}, NULL, o3), QB_ERR_INVALID_ARGUMENT, "interpolation");
+    float tbad[2] = {0, INFINITY};
+    expect(ctx, qb_sample_clip_instances3(ctx, c3, tbad, 2, m, o3), QB_ERR_INVALID_INPUT, "times[1]");
+    expect(ctx, qb_sample_clip_instances3(ctx, NULL, times, 2, m, o3), QB_ERR_INVALID_ARGUMENT, "clip is NULL");
+    qb_sample_cursor *cur;
+    assert_int_equal(qb_sample_cursor_create(c1, &cur), QB_OK);
+    expect(ctx, qb_sample_clip3(ctx, c3, 0.5f, m, cur, o3), QB_ERR_INVALID_ARGUMENT, "another clip");
+    qb_sample_cursor_destroy(cur);
+    /* translations and scales may each be left out */
+    qb_pose3_soa ro = {{a[0], a[1], a[2], a[3]}, {NULL, NULL, NULL}, {NULL, NULL, NULL}};
+    assert_int_equal(qb_sample_clip3(ctx, c3, 0.5f, m, NULL, ro), QB_OK);
+    qb_clip_destroy(c3), qb_clip_destroy(c1);
+    qb_context_destroy(ctx);
+}
+
 /* the checks of the sampling calls, each naming what it refuses */
 static void test_sample_validation(void **state)
 {
@@ -455,7 +747,7 @@ static void test_sample_validation(void **state)
     float t3[3] = {0, 1, 2};
     float q3[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
     float qneg[12] = {0, 0, 0, 1, 0, 0, 0, -3, 0, 0.3f, 0, -1};
-    qb_track_desc ok = {3, t3, q3, NULL, NULL}, fl = {3, t3, qneg, NULL, NULL};
+    qb_track_desc ok = {3, t3, q3, NULL, NULL, NULL}, fl = {3, t3, qneg, NULL, NULL, NULL};
     qb_clip *c, *c2;
     assert_int_equal(qb_clip_create(ctx, &ok, 1, 0, &c), QB_OK);
     assert_int_equal(qb_clip_create(ctx, &fl, 1, 0, &c2), QB_OK);
@@ -485,7 +777,10 @@ int main(int argc, char **argv)
         {"sample_clips_instances", test_sample_clips_instances, 1},
         {"spline_closed_form", test_spline_closed_form, 1},
         {"spline_c1", test_spline_c1, 1},
+        {"sample_clip3", test_sample_clip3, 1},
+        {"sample_instances3", test_sample_instances3, 1},
     };
-    const struct CMUnitTest plain[] = {cmocka_unit_test(test_sample_validation)};
-    return qbt_run_cases("sample", cases, sizeof cases / sizeof cases[0], plain, 1, argc, argv);
+    const struct CMUnitTest plain[] = {cmocka_unit_test(test_sample_validation),
+                                       cmocka_unit_test(test_sample3_validation)};
+    return qbt_run_cases("sample", cases, sizeof cases / sizeof cases[0], plain, 2, argc, argv);
 }

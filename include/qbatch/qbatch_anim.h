@@ -6,13 +6,15 @@
  * Every function takes the qb_context: its backend picks the kernels (scalar, sse41, avx2,
  * avx512; QB_BACKEND_OPENCL runs sampling, batched local to model and skinning on the device,
  * kernels/sample.cl, l2m.cl and skin.cl, while single-instance local to model, a serial chain,
- * runs on the best CPU backend; the palettes are one scalar pass on the host for every
- * backend), its accuracy picks slerp HIGH or FAST, its thread count splits the lanes of
- * sampling, the instances of qb_local_to_model_batch and the vertices of skinning across CPU
- * threads in large calls (OpenCL uses the device's own parallelism), and check_inputs turns on the per-element input checks described per
- * function. Structural checks (NULL pointers, counts, parent order, index ranges of clips)
- * are always on. Failures return a status and leave a message naming the track and key, the
- * joint, or the vertex and influence, in qb_context_last_error(ctx); nothing is written then.
+ * runs on the best CPU backend; the palettes and the affine local to model are one scalar
+ * pass on the host for every backend), its accuracy picks slerp HIGH or FAST, its thread
+ * count splits the lanes of sampling, the instances of qb_local_to_model_batch and
+ * qb_local_to_model_affine_batch and the vertices of skinning across CPU threads in large
+ * calls (OpenCL uses the device's own parallelism), and check_inputs turns on the
+ * per-element input checks described per function. Structural checks (NULL pointers,
+ * counts, parent order, index ranges of clips) are always on. Failures return a status and
+ * leave a message naming the track and key, the joint, or the vertex and influence, in
+ * qb_context_last_error(ctx); nothing is written then.
  *
  * A transform (rotation q, translation t, uniform scale s) maps a point p to s R(q) p + t.
  * Transforms compose as (q1, t1, s1) (q2, t2, s2) = (q1 q2, t1 + s1 R(q1) t2, s1 s2).
@@ -80,9 +82,10 @@ typedef struct qb_clip qb_clip;
  * For a seamless loop, give every track keys at 0 and at the duration with equal values.
  * Refused with QB_ERR_INVALID_INPUT (message: "track J key K: ...") for unsorted, duplicate
  * or non-finite times, zero or non-finite rotations, non-finite translations, non-positive or
- * non-finite scales; with QB_ERR_INVALID_ARGUMENT for NULL arrays, key_count 0, a negative or
- * non-finite duration, a duration of 0 when no key lies after time 0, or more than 2^24 - 1
- * keys in all.
+ * non-finite scales or per-axis scales; with QB_ERR_INVALID_ARGUMENT for NULL arrays, a track
+ * with both scales and scales3, key_count 0, a negative or non-finite duration, a duration of
+ * 0 when no key lies after time 0, or more than 2^24 - 1 keys in all. Tracks of one clip may
+ * mix uniform, per-axis and no scales.
  */
 QB_API qb_status qb_clip_create(qb_context *ctx, const qb_track_desc *tracks, size_t track_count,
                                 float duration, qb_clip **out);
@@ -136,11 +139,12 @@ QB_API void qb_sample_cursor_destroy(qb_sample_cursor *cursor);
 
 /*
  * Samples every track of the clip at one time into out (track_count elements). Translations
- * and scales: linear (cubic with QB_INTERP_SPLINE). out.translation.x == NULL skips translations, out.scale == NULL skips
- * scales. cursor may be NULL (every track is then found by binary search). Accuracy: nlerp
- * <= 3e-7 per component against the exact nlerp of the keys; slerp as qb_slerp; the spline
- * <= 1e-6 against the same curve in long double (the clip stores its segments in float).
- * With check_inputs, a non-finite time is refused.
+ * and scales: linear (cubic with QB_INTERP_SPLINE). out.translation.x == NULL skips
+ * translations, out.scale == NULL skips scales (and must be NULL for a clip with per-axis
+ * scales: qb_sample_clip3). cursor may be NULL (every track is then found by binary
+ * search). Accuracy: nlerp <= 3e-7 per component against the exact nlerp of the keys;
+ * slerp as qb_slerp; the spline <= 1e-6 against the same curve in long double (the clip
+ * stores its segments in float). With check_inputs, a non-finite time is refused.
  */
 QB_API qb_status qb_sample_clip(qb_context *ctx, const qb_clip *clip, float time,
                                 qb_sample_mode mode, qb_sample_cursor *cursor, qb_pose_soa out);
@@ -318,10 +322,17 @@ typedef struct {
 
 /*
  * qb_sample_clip and qb_sample_clip_instances with per-axis scales: rotations and
- * translations exactly as those give them; scales per axis, interpolated as translations are
- * (linear, cubic with QB_INTERP_SPLINE). A clip with uniform scales gives (s, s, s), one
- * without scales (1, 1, 1). The uniform-scale entry points refuse a clip with per-axis scales
- * when asked for scales (out.scale != NULL), with QB_ERR_INVALID_ARGUMENT.
+ * translations bit-identical to what those give; scales per axis, interpolated as
+ * translations are (linear, the same cubic Hermite with QB_INTERP_SPLINE), on every backend
+ * (OpenCL on the device). A clip with uniform scales gives (s, s, s), one without scales
+ * (1, 1, 1); in a clip with per-axis scales, a track with uniform scale keys gives (s, s, s)
+ * and one without scale keys is sampled as keys of (1, 1, 1). out.scale.x == NULL skips
+ * scales, out.translation.x == NULL translations.
+ * Arguments, cursor and checks as for qb_sample_clip and qb_sample_clip_instances (the
+ * crowd's layout too). The uniform-scale entry points (qb_sample_clip, qb_track_sample,
+ * qb_sample_clip_instances, qb_sample_clips_instances) refuse a clip with per-axis scales
+ * when asked for scales (out.scale != NULL) with QB_ERR_INVALID_ARGUMENT, and sample its
+ * rotations and translations as usual otherwise.
  */
 QB_API qb_status qb_sample_clip3(qb_context *ctx, const qb_clip *clip, float time,
                                  qb_sample_mode mode, qb_sample_cursor *cursor, qb_pose3_soa out);
@@ -333,9 +344,12 @@ QB_API qb_status qb_sample_clip_instances3(qb_context *ctx, const qb_clip *clip,
  * Affine model-space matrices of a skeleton (parents as for qb_local_to_model):
  * model[12 j ..] = M_j = M_parents[j] L_j, M_j = L_j for roots, L_j = [R(q_j) diag(s_j) | t_j].
  * Rotations are normalised first (a zero rotation is refused with check_inputs, read as the
- * identity without). One scalar pass in double rounded once, the same on every backend.
- * check_inputs: non-finite values, rotations further than unit_tolerance from unit norm, and
- * zero or non-finite scales are refused naming the joint (and instance).
+ * identity without). Each entry in double from the float inputs and the parent's matrix as
+ * written, rounded once: one scalar pass on the host, the same bits on every backend.
+ * Scales may be negative (a mirror), not zero. model must not overlap local (refused with
+ * QB_ERR_INVALID_ARGUMENT). check_inputs: non-finite values, rotations further than
+ * unit_tolerance from unit norm, and zero or non-finite scales are refused naming the joint
+ * and instance ("joint J instance I").
  */
 QB_API qb_status qb_local_to_model_affine(qb_context *ctx, const int16_t *parents,
                                           size_t joint_count, qb_const_pose3_soa local,
@@ -353,10 +367,13 @@ QB_API qb_status qb_local_to_model_affine_batch(qb_context *ctx, const int16_t *
 
 /*
  * LBS palette from affine matrices: out[12 b ..] = model[remap[b]] inverse_bind[b] for
- * b < count (remap NULL: model[b]; remap[b] < joint_count, refused naming b otherwise),
- * matrices as above. This is the palette of a mesh that uses `count` of the skeleton's
- * joint_count joints (ozz's joint remaps); qb_skin_lbs takes it as it is. check_inputs:
- * non-finite entries are refused naming the matrix.
+ * b < count, matrices as above (inverse_bind: count matrices). remap NULL: model[b], count <=
+ * joint_count (QB_ERR_INVALID_ARGUMENT otherwise); remap[b] >= joint_count is refused with
+ * QB_ERR_INVALID_INPUT naming b, with or without check_inputs. This is the palette of a mesh
+ * that uses `count` of the skeleton's joint_count joints (ozz's joint remaps); qb_skin_lbs
+ * takes it as it is. In double, rounded once, on the host for every backend; out must not
+ * overlap the inputs. check_inputs: non-finite entries of the matrices read are refused
+ * naming the matrix ("model matrix J", "inverse_bind matrix B").
  */
 QB_API qb_status qb_palette_matrices_affine(qb_context *ctx, const float *model,
                                             size_t joint_count, const uint16_t *remap,
@@ -364,9 +381,11 @@ QB_API qb_status qb_palette_matrices_affine(qb_context *ctx, const float *model,
 
 /*
  * Dual quaternions (layout of qb_palette_dual_quats) of rigid 3x4 matrices, a palette of
- * qb_palette_matrices_affine. Dual quaternions carry rotation and translation only: a matrix
+ * qb_palette_matrices_affine: real = q of A (Shepperd's method in double, normalised, w >= 0),
+ * dual = (1/2) (t, 0) q. Dual quaternions carry rotation and translation only: a matrix
  * whose A is not a rotation (max |A^T A - I| entry > 2e-3, or det A < 0) is refused with
- * QB_ERR_INVALID_INPUT naming it, with or without check_inputs.
+ * QB_ERR_INVALID_INPUT naming it ("matrix B"), with or without check_inputs; check_inputs
+ * also names a non-finite row. On the host for every backend.
  */
 QB_API qb_status qb_palette_dual_quats_from_matrices(qb_context *ctx, const float *matrices,
                                                      size_t count, float *out);

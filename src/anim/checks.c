@@ -17,13 +17,16 @@ static const char *field_bad(const qb_field *f, size_t i, float tol, char *detai
                                          [QB_FIELD_NONZERO_QUAT] = QB_IN_QUAT_ANY,
                                          [QB_FIELD_FINITE] = QB_IN_VEC3,
                                          [QB_FIELD_POSITIVE] = QB_IN_SCALAR,
+                                         [QB_FIELD_NONZERO] = QB_IN_VEC3,
                                          [QB_FIELD_INCREASING] = QB_IN_SCALAR};
     const char *why = qb_check_element(as_core[f->kind], v, f->count, tol, &measure);
     *detail = 0;
     if (why) return why;
-    if (f->kind == QB_FIELD_POSITIVE && !(v[0] > 0)) {
-        snprintf(detail, len, " (%g)", (double)v[0]);
-        return "is not positive";
+    for (int k = 0; k < f->count && (f->kind == QB_FIELD_POSITIVE || f->kind == QB_FIELD_NONZERO); k++) {
+        if (f->kind == QB_FIELD_POSITIVE ? v[k] > 0 : v[k] != 0) continue;
+        if (f->count == 1) snprintf(detail, len, " (%g)", (double)v[k]);
+        else snprintf(detail, len, " (%c = %g)", "xyzw"[k], (double)v[k]);
+        return f->kind == QB_FIELD_POSITIVE ? "is not positive" : "has a zero component";
     }
     if (f->kind == QB_FIELD_INCREASING && i > 0 && !(v[0] > AT(f, 0, i - 1))) {
         float p = AT(f, 0, i - 1);
@@ -60,6 +63,22 @@ qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, si
     return QB_OK;
 }
 
+qb_status qb_check_parents(qb_context *ctx, const char *fn, const int16_t *parents, size_t J)
+{
+    for (size_t j = 0; j < J; j++)
+        if (parents[j] < -1 || parents[j] >= (int)j)
+            return qb_fail(ctx, QB_ERR_INVALID_INPUT,
+                           "%s: joint %zu: parent %d is not in [-1, %zu) (parents must come first)",
+                           fn, j, parents[j], j);
+    return QB_OK;
+}
+
+void qb_name_joint_instance(char *buf, size_t len, size_t e, const void *instances)
+{
+    size_t N = *(const size_t *)instances;
+    snprintf(buf, len, "joint %zu instance %zu", e / N, e % N);
+}
+
 void qb_pose_fields(qb_const_pose_soa p, qb_field f[3])
 {
     f[0] = (qb_field){"rotation", QB_FIELD_UNIT_QUAT, 4,
@@ -67,6 +86,29 @@ void qb_pose_fields(qb_const_pose_soa p, qb_field f[3])
     f[1] = (qb_field){"translation", QB_FIELD_FINITE, 3,
                       {p.translation.x, p.translation.y, p.translation.z}, sizeof(float)};
     f[2] = (qb_field){"scale", QB_FIELD_FINITE, 1, {p.scale}, sizeof(float)};
+}
+
+void qb_pose3_fields(qb_const_pose3_soa p, qb_field f[3])
+{
+    f[0] = (qb_field){"rotation", QB_FIELD_UNIT_QUAT, 4,
+                      {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w}, sizeof(float)};
+    f[1] = (qb_field){"translation", QB_FIELD_FINITE, 3,
+                      {p.translation.x, p.translation.y, p.translation.z}, sizeof(float)};
+    f[2] = (qb_field){"scale", QB_FIELD_NONZERO, 3, {p.scale.x, p.scale.y, p.scale.z}, sizeof(float)};
+}
+
+qb_status qb_check_pose3_arrays(qb_context *ctx, const char *fn, const char *what, qb_const_pose3_soa p)
+{
+    const float *r[4] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w};
+    for (int k = 0; k < 4; k++)
+        if (!r[k]) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s.rotation.%c is NULL", fn, what, "xyzw"[k]);
+    const qb_const_vec3_soa *v[2] = {&p.translation, &p.scale};
+    static const char *const vn[2] = {"translation", "scale"};
+    for (int g = 0; g < 2; g++)
+        if (v[g]->x && (!v[g]->y || !v[g]->z))
+            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                           "%s: %s.%s.x is set but y or z is NULL (all three or none)", fn, what, vn[g]);
+    return QB_OK;
 }
 
 #define POSE_NAMES(w)                                                                          \

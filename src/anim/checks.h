@@ -32,7 +32,9 @@ typedef enum {
     QB_FIELD_UNIT_QUAT,    /* finite, | |q| - 1 | within the context's unit tolerance */
     QB_FIELD_NONZERO_QUAT, /* finite and not zero (the callee normalises it) */
     QB_FIELD_FINITE,       /* every component finite */
-    QB_FIELD_POSITIVE,     /* finite and > 0 (a scale) */
+    QB_FIELD_POSITIVE,     /* finite and every component > 0 (a scale, or per-axis scales) */
+    QB_FIELD_NONZERO,      /* finite and every component != 0 (per-axis scales of a pose, which
+                            * may mirror but not collapse an axis) */
     QB_FIELD_INCREASING,   /* finite and > the previous element's (key times) */
 } qb_field_kind;
 
@@ -57,8 +59,24 @@ qb_status qb_check_fields(qb_context *ctx, const char *fn, const qb_field *f, si
 /* Sampling times: QB_OK, or QB_ERR_INVALID_INPUT naming the first non-finite times[i]. */
 qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, size_t n);
 
+/* Parents of a skeleton of J joints in topological order, -1 <= parents[j] < j: QB_OK, or
+ * QB_ERR_INVALID_INPUT naming the first joint that breaks it. */
+qb_status qb_check_parents(qb_context *ctx, const char *fn, const int16_t *parents, size_t J);
+
+/* A qb_element_namer for element e of the (joint j, instance i) layout e = j N + i, arg
+ * pointing to N (size_t): "joint j instance i". */
+void qb_name_joint_instance(char *buf, size_t len, size_t e, const void *instances);
+
 /* The fields of a pose: rotation (unit), translation (finite), scale (finite, if present). */
 void qb_pose_fields(qb_const_pose_soa p, qb_field f[3]);
+/* The fields of a "3" pose: rotation (unit), translation (finite), per-axis scale (finite
+ * and non-zero), the last two where present. */
+void qb_pose3_fields(qb_const_pose3_soa p, qb_field f[3]);
+
+/* The pointers of a "3" pose named `what` ("local", "out"): the four rotation arrays are
+ * required; translation and scale are all three arrays or none (x NULL). QB_OK, or
+ * QB_ERR_INVALID_ARGUMENT naming the missing array. */
+qb_status qb_check_pose3_arrays(qb_context *ctx, const char *fn, const char *what, qb_const_pose3_soa p);
 /* The component names of the poses the jobs take ("local.rotation.x", ...), and the 7
  * rotation and translation pointers of pose p with those names, for qb_check_required;
  * returns 7. */

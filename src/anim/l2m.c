@@ -4,15 +4,8 @@
  * executor runs the job (src/backend.h).
  */
 #include <stdint.h>
-#include <stdio.h>
 
 #include "checks.h"
-
-static void joint_instance(char *buf, size_t len, size_t e, const void *instances)
-{
-    size_t N = *(const size_t *)instances;
-    snprintf(buf, len, "joint %zu instance %zu", e / N, e % N);
-}
 
 static qb_status l2m(qb_context *ctx, const char *fn, const int16_t *parents, size_t J, size_t N,
                      qb_const_pose_soa local, qb_pose_soa model)
@@ -34,15 +27,11 @@ static qb_status l2m(qb_context *ctx, const char *fn, const int16_t *parents, si
     if ((st = qb_check_required(ctx, fn, req, nr))) return st;
     if (local.scale && !model.scale)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: local.scale is set but model.scale is NULL", fn);
-    for (size_t j = 0; j < J; j++)
-        if (parents[j] < -1 || parents[j] >= (int)j)
-            return qb_fail(ctx, QB_ERR_INVALID_INPUT,
-                           "%s: joint %zu: parent %d is not in [-1, %zu) (parents must come first)",
-                           fn, j, parents[j], j);
+    if ((st = qb_check_parents(ctx, fn, parents, J))) return st;
     if (ctx->check_inputs) {
         qb_field f[3];
         qb_pose_fields(local, f);
-        if ((st = qb_check_fields(ctx, fn, f, 3, J * N, joint_instance, &N))) return st;
+        if ((st = qb_check_fields(ctx, fn, f, 3, J * N, qb_name_joint_instance, &N))) return st;
     }
     qb_l2m_job jb = {.parents = parents, .joints = J, .stride = N,
                      .lr = {local.rotation.x, local.rotation.y, local.rotation.z, local.rotation.w},

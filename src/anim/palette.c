@@ -4,10 +4,16 @@
  *   composed transform  (q, t, s) = (qm qb, tm + sm R(qm) tb, sm sb)
  *   LBS matrix          [s R(q) | t], R(q) the rotation matrix of docs/maths.md
  *   DQS dual quaternion real = q, dual = (1/2) (t, 0) q (Kavan et al. 2007, section 3)
+ * and from affine 3x4 model matrices (qb_local_to_model_affine), the same way:
+ *   LBS matrix          [Am | tm] [Ab | tb] = [Am Ab | Am tb + tm]
+ *   DQS dual quaternion of a rigid [A | t]: q from A by Shepperd's method (docs/maths.md
+ *                       item 7), then the dual part as above
  */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
+#include "../check.h"
 #include "../ref/quat_double.h"
 #include "checks.h"
 
@@ -104,4 +110,105 @@ qb_status qb_palette_dual_quats(qb_context *ctx, qb_const_pose_soa model, qb_con
                                 size_t joint_count, float *out)
 {
     return palette(ctx, "qb_palette_dual_quats", model, inverse_bind, joint_count, out, 1);
+}
+
+/* ---- from affine matrices ------------------------------------------------------------------ */
+
+typedef struct {
+    const char *what; /* "model ", "inverse_bind " or "" */
+    size_t at;        /* the index of element 0 */
+} matrix_ref;
+
+static void matrix_name(char *buf, size_t len, size_t i, const void *arg)
+{
+    const matrix_ref *m = arg;
+    snprintf(buf, len, "%smatrix %zu", m->what, m->at + i);
+}
+
+/* check_inputs: matrices [at, at + n) of m finite, naming the first bad one */
+static qb_status check_matrices(qb_context *ctx, const char *fn, const char *what, const float *m, size_t at,
+                                size_t n)
+{
+    const float *b = m + 12 * at;
+    const size_t stride = 12 * sizeof(float);
+    const qb_field rows[3] = {{"row 0", QB_FIELD_FINITE, 4, {b, b + 1, b + 2, b + 3}, stride},
+                              {"row 1", QB_FIELD_FINITE, 4, {b + 4, b + 5, b + 6, b + 7}, stride},
+                              {"row 2", QB_FIELD_FINITE, 4, {b + 8, b + 9, b + 10, b + 11}, stride}};
+    matrix_ref r = {what, at};
+    return qb_check_fields(ctx, fn, rows, 3, n, matrix_name, &r);
+}
+
+qb_status qb_palette_matrices_affine(qb_context *ctx, const float *model, size_t joint_count,
+                                     const uint16_t *remap, const float *inverse_bind, size_t count,
+                                     float *out)
+{
+    static const char fn[] = "qb_palette_matrices_affine";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    if (count == 0) return QB_OK;
+    qb_status st;
+    const qb_required req[] = {{model, "model"}, {inverse_bind, "inverse_bind"}, {out, "out"}};
+    if ((st = qb_check_required(ctx, fn, req, 3))) return st;
+    if (!remap && count > joint_count)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                       "%s: count %zu exceeds joint_count %zu (remap NULL reads model[b])", fn, count, joint_count);
+    for (size_t b = 0; remap && b < count; b++)
+        if (remap[b] >= joint_count)
+            return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: remap[%zu] = %u is not below joint_count %zu", fn, b,
+                           (unsigned)remap[b], joint_count);
+    if (ctx->check_inputs) {
+        for (size_t b = 0; b < count; b++)
+            if ((st = check_matrices(ctx, fn, "model ", model, remap ? remap[b] : b, 1))) return st;
+        if ((st = check_matrices(ctx, fn, "inverse_bind ", inverse_bind, 0, count))) return st;
+    }
+    for (size_t b = 0; b < count; b++) {
+        const float *M = model + 12 * (size_t)(remap ? remap[b] : b), *B = inverse_bind + 12 * b;
+        float *o = out + 12 * b;
+        for (int r = 0; r < 3; r++) {
+            const float *mr = M + 4 * r;
+            for (int k = 0; k < 4; k++) {
+                double v = (double)mr[0] * B[k] + (double)mr[1] * B[4 + k] + (double)mr[2] * B[8 + k];
+                o[4 * r + k] = (float)(k == 3 ? v + mr[3] : v);
+            }
+        }
+    }
+    return QB_OK;
+}
+
+qb_status qb_palette_dual_quats_from_matrices(qb_context *ctx, const float *matrices, size_t count,
+                                              float *out)
+{
+    static const char fn[] = "qb_palette_dual_quats_from_matrices";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    if (count == 0) return QB_OK;
+    qb_status st;
+    const qb_required req[] = {{matrices, "matrices"}, {out, "out"}};
+    if ((st = qb_check_required(ctx, fn, req, 2))) return st;
+    if (ctx->check_inputs && (st = check_matrices(ctx, fn, "", matrices, 0, count))) return st;
+    /* dual quaternions are rigid: every A a rotation, checked up front so that nothing is
+     * written on failure (the core's matrix classifier: max |A^T A - I| entry > 2 tol, or
+     * det A < 0, with tol 1e-3) */
+    for (size_t b = 0; b < count; b++) {
+        float A[9];
+        for (int r = 0; r < 3; r++)
+            for (int k = 0; k < 3; k++) A[3 * r + k] = matrices[12 * b + 4 * (size_t)r + (size_t)k];
+        double measure = 0;
+        const char *why = qb_check_element(QB_IN_MAT3, A, 9, 1e-3f, &measure);
+        if (why)
+            return qb_fail(ctx, QB_ERR_INVALID_INPUT,
+                           "%s: matrix %zu: A %s (%s %.3g; dual quaternions carry rotation and "
+                           "translation only: max |A^T A - I| entry <= 2e-3, det A > 0)",
+                           fn, b, why, strstr(why, "det") ? "det" : "max |A^T A - I| entry", measure);
+    }
+    for (size_t b = 0; b < count; b++) {
+        const float *M = matrices + 12 * b;
+        double A[9], q[4];
+        for (int r = 0; r < 3; r++)
+            for (int k = 0; k < 3; k++) A[3 * r + k] = M[4 * r + k];
+        qb_dmat3_to_quat(A, q);
+        double inv = 1.0 / sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        if (q[3] < 0) inv = -inv; /* w >= 0, as qb_mat3_to_quat gives it */
+        transform c = {{q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv}, {M[3], M[7], M[11]}, 1.0};
+        emit_dual_quat(&c, out + 8 * b);
+    }
+    return QB_OK;
 }

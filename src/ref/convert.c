@@ -1,4 +1,5 @@
 /* Reference conversions: quaternion <-> matrix, axis-angle, normalisation; in double. */
+#include "quat_double.h"
 #include "ref.h"
 
 /* R(q) for unit q, scalar-last (docs/maths.md, item 1); q is normalised first. */
@@ -18,42 +19,12 @@ static void quat_to_mat3_1(const float *in, float *m)
     m[8] = (float)(1 - 2 * (x * x + y * y));
 }
 
-/*
- * Shepperd (1978): of 4w^2 = 1 + tr, 4x^2 = 1 + m00 - m11 - m22 (and y, z alike), take the
- * largest, so the square root never sees a small argument and 180-degree turns are exact;
- * the other three components come from the off-diagonal sums and differences
- * (m21 - m12 = 4wx, m01 + m10 = 4xy, ...). The result is normalised and given w >= 0.
- */
+/* Shepperd's method (quat_double.h, docs/maths.md item 7), normalised and given w >= 0. */
 static void mat3_to_quat_1(const float *in, float *out)
 {
     double m[9], q[4];
     for (int i = 0; i < 9; i++) m[i] = in[i];
-    double tr = m[0] + m[4] + m[8];
-    if (tr >= m[0] && tr >= m[4] && tr >= m[8]) {
-        double r = sqrt(1 + tr), s = 0.5 / r;
-        q[3] = 0.5 * r;
-        q[0] = (m[7] - m[5]) * s;
-        q[1] = (m[2] - m[6]) * s;
-        q[2] = (m[3] - m[1]) * s;
-    } else if (m[0] >= m[4] && m[0] >= m[8]) {
-        double r = sqrt(1 + m[0] - m[4] - m[8]), s = 0.5 / r;
-        q[0] = 0.5 * r;
-        q[1] = (m[1] + m[3]) * s;
-        q[2] = (m[2] + m[6]) * s;
-        q[3] = (m[7] - m[5]) * s;
-    } else if (m[4] >= m[8]) {
-        double r = sqrt(1 - m[0] + m[4] - m[8]), s = 0.5 / r;
-        q[1] = 0.5 * r;
-        q[0] = (m[1] + m[3]) * s;
-        q[2] = (m[5] + m[7]) * s;
-        q[3] = (m[2] - m[6]) * s;
-    } else {
-        double r = sqrt(1 - m[0] - m[4] + m[8]), s = 0.5 / r;
-        q[2] = 0.5 * r;
-        q[0] = (m[2] + m[6]) * s;
-        q[1] = (m[5] + m[7]) * s;
-        q[3] = (m[3] - m[1]) * s;
-    }
+    qb_dmat3_to_quat(m, q);
     double inv = 1.0 / sqrt(qb_ref_dot4(q, q));
     if (q[3] < 0) inv = -inv;
     for (int i = 0; i < 4; i++) out[i] = (float)(q[i] * inv);

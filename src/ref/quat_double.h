@@ -51,4 +51,42 @@ static inline void qb_dquat_log(const double *q, double *r)
     for (int e = 0; e < 3; e++) r[e] = s * k * q[e];
 }
 
+/*
+ * The quaternion of a rotation matrix m (row-major), not normalised: Shepperd ("Quaternion
+ * from rotation matrix", J. Guidance and Control 1(3), 1978; docs/maths.md item 7). Of
+ * 4w^2 = 1 + tr, 4x^2 = 1 + m00 - m11 - m22 (and y, z alike) take the largest, so the square
+ * root never sees a small argument and 180-degree turns are exact; the other three
+ * components come from the off-diagonal sums and differences (m21 - m12 = 4wx,
+ * m01 + m10 = 4xy, ...).
+ */
+static inline void qb_dmat3_to_quat(const double *m, double *q)
+{
+    double tr = m[0] + m[4] + m[8];
+    if (tr >= m[0] && tr >= m[4] && tr >= m[8]) {
+        double r = sqrt(1 + tr), s = 0.5 / r;
+        q[3] = 0.5 * r;
+        q[0] = (m[7] - m[5]) * s;
+        q[1] = (m[2] - m[6]) * s;
+        q[2] = (m[3] - m[1]) * s;
+    } else if (m[0] >= m[4] && m[0] >= m[8]) {
+        double r = sqrt(1 + m[0] - m[4] - m[8]), s = 0.5 / r;
+        q[0] = 0.5 * r;
+        q[1] = (m[1] + m[3]) * s;
+        q[2] = (m[2] + m[6]) * s;
+        q[3] = (m[7] - m[5]) * s;
+    } else if (m[4] >= m[8]) {
+        double r = sqrt(1 - m[0] + m[4] - m[8]), s = 0.5 / r;
+        q[1] = 0.5 * r;
+        q[0] = (m[1] + m[3]) * s;
+        q[2] = (m[5] + m[7]) * s;
+        q[3] = (m[2] - m[6]) * s;
+    } else {
+        double r = sqrt(1 - m[0] - m[4] + m[8]), s = 0.5 / r;
+        q[2] = 0.5 * r;
+        q[0] = (m[2] + m[6]) * s;
+        q[1] = (m[5] + m[7]) * s;
+        q[3] = (m[3] - m[1]) * s;
+    }
+}
+
 #endif /* QBATCH_REF_QUAT_DOUBLE_H */
