@@ -11,9 +11,9 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 # Why each package is here: README.md, "Dependencies".
-PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev libpng-dev)
+PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev libpng-dev libassimp-dev)
 PKGS_OPENCL=(ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo)
-PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy clang)
+PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy clang assimp-testmodels)
 PKGS_BENCH=(gnuplot-nox libcglm-dev libeigen3-dev)
 
 ensure_packages() {
@@ -53,22 +53,22 @@ cmd=${1:-}
 case "$cmd" in
 bench)
     ensure_packages "${PKGS_BUILD[@]}" "${PKGS_OPENCL[@]}" "${PKGS_TEST[@]}" "${PKGS_BENCH[@]}"
-    configure build --buildtype=release
+    configure build --buildtype=release -Dassets=enabled
     ninja -C build >&2
     exec ./build/bench/qbatch-bench "$@"
     ;;
 build)
     ensure_packages "${PKGS_BUILD[@]}" "${PKGS_OPENCL[@]}" "${PKGS_TEST[@]}" "${PKGS_BENCH[@]}"
-    configure build --buildtype=release
+    configure build --buildtype=release -Dassets=enabled
     ninja -C build
     ;;
 test)
     ensure_packages "${PKGS_BUILD[@]}" "${PKGS_OPENCL[@]}" "${PKGS_TEST[@]}" "${PKGS_BENCH[@]}"
-    configure build --buildtype=release
+    configure build --buildtype=release -Dassets=enabled
     ninja -C build
     meson test -C build --print-errorlogs --num-processes 2 || true
     # the same suite under AddressSanitizer and UndefinedBehaviorSanitizer
-    configure build-san --buildtype=debugoptimized -Db_sanitize=address,undefined \
+    configure build-san --buildtype=debugoptimized -Dassets=enabled -Db_sanitize=address,undefined \
         -Db_lundef=false -Dc_args=-fno-sanitize-recover=all -Dcpp_args=-fno-sanitize-recover=all \
         -Dbench=false
     ninja -C build-san
@@ -76,7 +76,7 @@ test)
     LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan.supp:print_suppressions=0} \
         meson test -C build-san --print-errorlogs --num-processes 2 --timeout-multiplier 3 || true
     # the same suite built by clang (the library must build and pass with either compiler)
-    CC=clang CXX=clang++ configure build-clang --buildtype=release -Dbench=false
+    CC=clang CXX=clang++ configure build-clang --buildtype=release -Dassets=enabled -Dbench=false
     ninja -C build-clang
     meson test -C build-clang --print-errorlogs --num-processes 2 || true
     echo

@@ -145,6 +145,8 @@ typedef struct {
     int format_set;
     const char *out_path;
     const char *plot_dir;
+    const char *asset_path; /* --asset: the skinning suite on a real character */
+    size_t instances;       /* --instances (0: the default, 16) */
     int compare_only;
     int no_compare, no_roof, list;
     int progress;           /* 1 on a terminal */
@@ -233,5 +235,7 @@ void timer_init_opencl_unpinned(void);
 int bench_skinning_suite(int reps);
 /* isa_rates.c: --suite isa (instruction rates at each vector width) */
 int bench_isa_suite(void);
+/* the per-frame pipeline of a real character (bench/suite_asset.c) */
+int bench_asset_suite(const char *path, size_t instances, int reps);
 
 #endif

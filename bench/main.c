@@ -30,6 +30,9 @@ static const char *g_help =
     "                     exit status 1 when a qbatch backend exceeds its documented bound\n"
     "  --no-compare       skip the compact accuracy report of a suite run\n"
     "  --no-roof          skip the STREAM bandwidth roof\n"
+    "  --asset FILE       with --suite skinning: the per-frame pipeline of a real character\n"
+    "                     (glTF, FBX, BVH, X, ...) instead of the synthetic rows\n"
+    "  --instances N      with --asset: the crowd's size                      (default: 16)\n"
     "  --list             list operations, backends (and why one is unavailable), peers, suites,\n"
     "                     OpenCL devices, then exit\n"
     "Method:\n"
@@ -140,13 +143,14 @@ static int parse_args(int argc, char **argv, bench_config *c)
         static const char *const flags[] = {"--help", "--version", "--compare", "--no-compare", "--no-roof",
                                             "--list", "--no-progress"};
         static const char *const valued[] = {"--suite", "--op", "--backend", "--n", "--threads", "--accuracy",
-                                             "--min-time", "--repeat", "--seed", "--format", "--out", "--plot"};
+                                             "--min-time", "--repeat", "--seed", "--format", "--out", "--plot",
+                                             "--asset", "--instances"};
         int is_flag = 0, is_valued = 0;
         for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++) is_flag |= !strcmp(key, flags[k]);
         for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++) is_valued |= !strcmp(key, valued[k]);
         if (!is_flag && !is_valued)
             return usage_error("unknown option '%s'; valid options: --suite --op --backend --n --threads --accuracy "
-                               "--min-time --repeat --seed --format --out --plot --compare --no-compare --no-roof "
+                               "--min-time --repeat --seed --format --out --plot --asset --instances --compare --no-compare --no-roof "
                                "--list --no-progress --help --version%s", key, "");
         if (is_flag && val) return usage_error("option '%s' takes no value%s", key, "");
         if (is_valued && !val) {
@@ -189,6 +193,14 @@ static int parse_args(int argc, char **argv, bench_config *c)
         } else if (!strcmp(key, "--out")) {
             if (!*val) return usage_error("--out needs a file name%s%s", "", "");
             c->out_path = val;
+        } else if (!strcmp(key, "--asset")) {
+            if (!*val) return usage_error("--asset needs a file name%s%s", "", "");
+            c->asset_path = val;
+        } else if (!strcmp(key, "--instances")) {
+            size_t v;
+            if (parse_size(val, &v) || v < 1 || v > 65536)
+                return usage_error("bad --instances '%s': an integer in [1, 65536]%s", val, "");
+            c->instances = v;
         } else if (!strcmp(key, "--plot")) {
             if (!*val) return usage_error("--plot needs a directory%s%s", "", "");
             c->plot_dir = val;
@@ -528,6 +540,15 @@ int main(int argc, char **argv)
         list_all();
         return 0;
     }
+    if (c->asset_path && strcmp(c->suite, "skinning")) {
+        fprintf(stderr, "qbatch-bench: --asset runs with --suite skinning only\n");
+        return 2;
+    }
+    if (c->instances && !c->asset_path) {
+        fprintf(stderr, "qbatch-bench: --instances needs --asset\n");
+        return 2;
+    }
+    if (c->asset_path) return bench_asset_suite(c->asset_path, c->instances ? c->instances : 16, c->repeat > 31 ? c->repeat : 31);
     if (!strcmp(c->suite, "skinning")) return bench_skinning_suite(c->repeat > 31 ? c->repeat : 31);
     if (!strcmp(c->suite, "isa")) return bench_isa_suite();
     machine_probe(&r.machine);

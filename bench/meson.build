@@ -4,7 +4,7 @@
 
 bench_src = files('main.c', 'suite.c', 'data.c', 'timer.c', 'roof.c', 'machine.c', 'compare.c',
                   'report_table.c', 'report_csv.c', 'report_json.c', 'plot.c', 'progress.c',
-                  'suite_skinning.c', 'isa_rates.c', 'peers/peers.c', 'peers/liegroup.c')
+                  'suite_skinning.c', 'suite_asset.c', 'isa_rates.c', 'peers/peers.c', 'peers/liegroup.c')
 bench_args = [
   '-DQB_BENCH_COMPILER="@0@ @1@"'.format(cc.get_id(), cc.version()),
   '-DQB_BENCH_BUILDTYPE="@0@"'.format(get_option('buildtype')),

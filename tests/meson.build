@@ -116,3 +116,10 @@ endif
 # docs/skinning.md's per-frame example compiles against the public headers alone and runs
 skinning_example = executable('skinning_example', '../docs/skinning_example.c', dependencies : [qbatch_dep])
 test('skinning-example', skinning_example)
+
+# ---- assets (src/asset/, qbatch-anim): Debian's assimp-testmodels -------------------------------
+# The loader's cases (tests/test_asset.c) skip where the models are not installed.
+if have_assets
+  test_asset = executable('test_asset', 'test_asset.c', dependencies : [qbatch_dep, cmocka_dep, m_dep])
+  test('asset-load', test_asset, args : ['/usr/share/assimp/models'], env : test_env, timeout : 300)
+endif

@@ -47,7 +47,8 @@ static const char *usage_text =
     "  --clip K|NAME    the clip (index or name; default 0)\n"
     "  --interp MODE    slerp (default), nlerp or spline\n"
     "  --method M       skin and render: lbs (default) or dqs\n"
-    "  --backend NAME   auto (default), scalar, sse41, avx2, avx512 or opencl\n"
+    "  --backend NAME   the backend (auto, scalar, sse41, avx2, avx512, opencl); default\n"
+    "                   auto, the best CPU backend of this machine\n"
     "  --view YAW,PITCH render: the camera's direction in degrees (default 30,15)\n"
     "  --progress, --no-progress\n"
     "                   force or suppress the progress bar (default: on a terminal, for long\n"
@@ -332,10 +333,40 @@ static skinned skin_all(const character *c, const float *model, int dqs)
             if (qb_palette_dual_quats_from_matrices(c->ctx, pal, P, dq)) fail_lib(c, "dqs palette");
             if (qb_skin_dqs(c->ctx, dq, P, &d)) fail_lib(c, "dqs skinning");
             free(dq);
-        } else if (qb_skin_lbs(c->ctx, pal, P, &d))
-            fail_lib(c, "lbs skinning");
+        } else if (!me->normals.x) {
+            if (qb_skin_lbs(c->ctx, pal, P, &d)) fail_lib(c, "lbs skinning");
+        } else {
+            /* A normal goes by the inverse transpose of the blended matrix A_v (A_v n is only
+             * parallel to it when A_v is a similarity; rigs carry per-axis scales): skinning the
+             * basis vectors e_x, e_y, e_z as normals gives A_v's columns from the library's own
+             * blend, and cof(A_v) = det(A_v) A_v^-T turns the file's normal. */
+            float *basis = xalloc(3 * n * sizeof(float)), *col = xalloc(9 * n * sizeof(float));
+            for (int k = 0; k < 3; k++) {
+                for (size_t v = 0; v < 3 * n; v++) basis[v] = v / n == (size_t)k;
+                d.normals = (qb_attr3){basis, basis + n, basis + 2 * n, 4};
+                float *ck = col + 3 * n * (size_t)k;
+                d.out_normals = (qb_attr3_out){ck, ck + n, ck + 2 * n, 4};
+                if (qb_skin_lbs(c->ctx, pal, P, &d)) fail_lib(c, "lbs skinning");
+            }
+            for (size_t v = 0; v < n; v++) {
+                double A[3][3]; /* A[r][k]: row r, column k */
+                for (int k = 0; k < 3; k++)
+                    for (int r = 0; r < 3; r++) A[r][k] = col[3 * n * (size_t)k + (size_t)r * n + v];
+                double C[3][3];
+                for (int r = 0; r < 3; r++)
+                    for (int k = 0; k < 3; k++)
+                        C[r][k] = A[(r + 1) % 3][(k + 1) % 3] * A[(r + 2) % 3][(k + 2) % 3] -
+                                  A[(r + 1) % 3][(k + 2) % 3] * A[(r + 2) % 3][(k + 1) % 3];
+                double det = A[0][0] * C[0][0] + A[0][1] * C[0][1] + A[0][2] * C[0][2];
+                double nv[3] = {me->normals.x[v], me->normals.y[v], me->normals.z[v]};
+                for (int r = 0; r < 3; r++)
+                    on[(size_t)r * n + v] = (float)((det < 0 ? -1 : 1) *
+                                                    (C[r][0] * nv[0] + C[r][1] * nv[1] + C[r][2] * nv[2]));
+            }
+            free(basis), free(col);
+        }
         free(pal);
-        /* LBS blends matrices, so its normals are not unit: the output gives unit normals */
+        /* unit normals out */
         if (me->normals.x)
             for (size_t v = 0; v < n; v++) {
                 double x = on[v], y = on[n + v], z = on[2 * n + v], l = sqrt(x * x + y * y + z * z);

@@ -26,6 +26,7 @@ typedef struct {
     qb_context *ctx;
     const char *path;
     unsigned flags;
+    int gltf; /* a .gltf or .glb file: weights must sum to 1 */
     const struct aiScene *scene;
     qb_asset_store *store;
     /* every node of the scene in depth-first pre-order, its parent's position there (-1 for

@@ -129,13 +129,14 @@ static qb_status build_one(qb_asset_build *b, unsigned ai, const struct aiAnimat
     int per_axis = 0, any_scale = 0;
     float latest = 0;
     static const char *const what[3] = {"position", "rotation", "scale"};
+    for (size_t j = 0; j < J; j++)
+        for (int c = 0; c < 3; c++) cs[3 * j + c].width = c == 1 ? 4 : 3;
     for (size_t j = 0; j < J && !st; j++) {
         const struct aiNodeAnim *ch = chan[j];
         if (!ch) continue;
         const unsigned n[3] = {ch->mNumPositionKeys, ch->mNumRotationKeys, ch->mNumScalingKeys};
         for (int c = 0; c < 3 && !st; c++) {
             channel *k = &cs[3 * j + c];
-            k->width = c == 1 ? 4 : 3;
             k->n = n[c];
             keys[3 * j + c] = n[c];
             if (!n[c]) continue;

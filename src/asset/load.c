@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 
 #include "../error.h"
@@ -330,6 +331,8 @@ qb_status qb_asset_load(qb_context *ctx, const char *path, unsigned flags, qb_as
     qb_asset_store *s = calloc(1, sizeof *s);
     if (!s) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: out of memory", path);
     qb_asset_build b = {.ctx = ctx, .path = path, .flags = flags, .store = s};
+    const char *dot = strrchr(path, '.');
+    b.gltf = dot && (!strcasecmp(dot, ".gltf") || !strcasecmp(dot, ".glb"));
     qb_status st = load(&b);
     if (!st) {
         s->pub.refused = (const char *const *)s->refused;

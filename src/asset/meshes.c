@@ -172,6 +172,11 @@ static qb_status gather(qb_asset_build *b, unsigned mi, const struct aiMesh *m, 
         influence *a = in->inf + in->start[v];
         size_t n = in->start[v + 1] - in->start[v];
         if (n == 0) {
+            if (b->gltf && m->mNumBones)
+                return qb_fail(b->ctx, QB_ERR_INVALID_INPUT,
+                               "%s: mesh %u '%s', vertex %zu: no weight in a skinned glTF mesh (a joint "
+                               "index outside the skin, whose influence assimp drops, or zero weights)",
+                               b->path, mi, m->mName.data, v);
             out->unweighted++;
             continue;
         }
@@ -187,6 +192,14 @@ static qb_status gather(qb_asset_build *b, unsigned mi, const struct aiMesh *m, 
             n = QB_ASSET_MAX_INFLUENCES;
         }
         in->count[v] = n;
+        /* glTF requires each vertex's weights to sum to 1 (quantised weights: within a few
+         * 1/255); assimp drops an influence whose joint index lies outside the skin, without
+         * a word, which leaves the sum short: refuse that instead of skinning a broken vertex */
+        if (b->gltf && fabs(all - 1) > 1e-2)
+            return qb_fail(b->ctx, QB_ERR_INVALID_INPUT,
+                           "%s: mesh %u '%s', vertex %zu: its weights sum to %g, not 1 as glTF "
+                           "requires (a joint index outside the skin, whose influence assimp drops, "
+                           "or bad weights)", b->path, mi, m->mName.data, v, all);
         double kept = 0;
         for (size_t i = 0; i < n; i++) kept += a[i].w;
         if (fabs(all - 1) > 1e-5) out->renormalised++;

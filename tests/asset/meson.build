@@ -20,12 +20,11 @@ if asset_python.found()
     depends : [asset_oracle, asset_crosscheck], env : asset_env, timeout : 120)
   # qbatch-anim (tools/, target qbatch_anim, built with the assets feature) against the
   # oracle: sample --interp slerp on every backend its --help lists, skin lbs and dqs, and
-  # every bad file (exit 2, "FILE: message", no output left). tools/ is configured before
-  # tests/, so the target is in scope; enable once it exists:
-  # if have_assets
-  #   test('asset', find_program('sh'),
-  #     args : [files('asset_test.sh'), qbatch_anim.full_path(), asset_oracle.full_path(),
-  #             asset_models, asset_crosscheck.full_path()],
-  #     depends : [qbatch_anim, asset_oracle, asset_crosscheck], env : asset_env, timeout : 300)
-  # endif
+  # every bad file (exit 2, "FILE: message", no output left)
+  if have_qbatch_anim
+    test('asset-anim', find_program('sh'),
+      args : [files('asset_test.sh'), qbatch_anim.full_path(), asset_oracle.full_path(),
+              asset_models, asset_crosscheck.full_path()],
+      depends : [qbatch_anim, asset_oracle, asset_crosscheck], env : asset_env, timeout : 300)
+  endif
 endif

@@ -1,0 +1,412 @@
+/*
+ * `qbatch-bench --suite skinning --asset FILE [--instances N]`: the per-frame pipeline of a
+ * real character (qbatch_asset.h): sample every joint (qb_sample_clip_instances3), local to
+ * model (qb_local_to_model_affine_batch), the palette of every mesh
+ * (qb_palette_matrices_affine) and LBS / DQS of every mesh, per backend; one thread and all
+ * cores; one instance and a crowd of N at different times. Prints ns per joint, ns per
+ * vertex, character-frames per second and the largest difference from the scalar backend;
+ * then the two measurements behind the asset layer's choices: influences padded to the
+ * mesh's most against vertices partitioned by influence count, and the real mesh's LBS
+ * against synthetic data of the same size and influence count.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bench.h"
+#include "qbatch/qbatch_anim.h"
+#include "qbatch/qbatch_asset.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#else
+static int omp_get_max_threads(void) { return 1; }
+static int omp_get_thread_num(void) { return 0; }
+#endif
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void *zalloc(size_t bytes)
+{
+    void *p = qb_aligned_alloc(bytes ? bytes : 64);
+    if (!p) {
+        fprintf(stderr, "qbatch-bench: out of memory\n");
+        exit(3);
+    }
+    memset(p, 0, bytes ? bytes : 64);
+    return p;
+}
+
+/* One worker's buffers: the poses and matrices of its instances, and one palette and one
+ * skinned output per mesh and instance. */
+typedef struct {
+    qb_context *ctx;
+    size_t n;           /* instances */
+    float *times;       /* [n] */
+    float *pose;        /* [10 J n] */
+    qb_pose3_soa p;
+    float *model;       /* [n J 12] */
+    float **pal, **dq;  /* [mesh]: [12 P n], [8 P n] */
+    float **out;        /* [mesh]: [6 V n] positions then normals, SoA per instance */
+    double t_sample, t_l2m, t_pal, t_lbs, t_dqs;
+} worker;
+
+typedef struct {
+    const qb_asset *a;
+    const qb_asset_clip *clip;
+    int rigid; /* DQS can run: every palette is rigid */
+} scene;
+
+static void worker_init(worker *w, const scene *s, qb_backend be, size_t n, size_t first, size_t total)
+{
+    const qb_asset *a = s->a;
+    const size_t J = a->joint_count;
+    memset(w, 0, sizeof *w);
+    qb_options o = {.backend = be, .threads = 1};
+    if (qb_context_create(&o, &w->ctx)) w->ctx = NULL;
+    w->n = n;
+    w->times = zalloc(n * sizeof(float));
+    for (size_t i = 0; i < n; i++) w->times[i] = s->clip->duration * ((float)(first + i) + 0.5f) / (float)total;
+    const size_t m = J * n;
+    w->pose = zalloc(10 * m * sizeof(float));
+    float *b = w->pose;
+    w->p = (qb_pose3_soa){{b, b + m, b + 2 * m, b + 3 * m}, {b + 4 * m, b + 5 * m, b + 6 * m},
+                          {b + 7 * m, b + 8 * m, b + 9 * m}};
+    w->model = zalloc(12 * m * sizeof(float));
+    w->pal = zalloc(a->mesh_count * sizeof *w->pal);
+    w->dq = zalloc(a->mesh_count * sizeof *w->dq);
+    w->out = zalloc(a->mesh_count * sizeof *w->out);
+    for (size_t k = 0; k < a->mesh_count; k++) {
+        w->pal[k] = zalloc(12 * a->meshes[k].palette_count * n * sizeof(float));
+        w->dq[k] = zalloc(8 * a->meshes[k].palette_count * n * sizeof(float));
+        w->out[k] = zalloc(6 * a->meshes[k].vertex_count * n * sizeof(float));
+    }
+}
+
+static void worker_free(worker *w, const scene *s)
+{
+    for (size_t k = 0; k < s->a->mesh_count; k++) free(w->pal[k]), free(w->dq[k]), free(w->out[k]);
+    free(w->pal), free(w->dq), free(w->out), free(w->times), free(w->pose), free(w->model);
+    qb_context_destroy(w->ctx);
+}
+
+static qb_skin_desc desc_of(const qb_asset_mesh *me, float *o)
+{
+    const size_t V = me->vertex_count;
+    return (qb_skin_desc){
+        .vertex_count = V, .influences = me->influences,
+        .joints = me->joints, .joint_stride = 2 * (size_t)me->influences,
+        .weights = me->weights, .weight_stride = 4 * (size_t)me->influences,
+        .positions = {me->positions.x, me->positions.y, me->positions.z, 4},
+        .normals = {me->normals.x, me->normals.y, me->normals.z, 4},
+        .out_positions = {o, o + V, o + 2 * V, 4},
+        .out_normals = {o + 3 * V, o + 4 * V, o + 5 * V, 4}};
+}
+
+/* One frame of the worker's instances; stage times are added when `timed`. Returns non-zero
+ * on a failure (printed). */
+static int frame(worker *w, const scene *s, int dqs, int timed)
+{
+    const qb_asset *a = s->a;
+    const size_t J = a->joint_count, n = w->n;
+    qb_sample_mode mode = {QB_INTERP_SLERP, QB_WRAP_LOOP};
+    double t0 = now();
+    if (qb_sample_clip_instances3(w->ctx, s->clip->clip, w->times, n, mode, w->p)) goto fail;
+    double t1 = now();
+    qb_const_pose3_soa l = {{w->p.rotation.x, w->p.rotation.y, w->p.rotation.z, w->p.rotation.w},
+                            {w->p.translation.x, w->p.translation.y, w->p.translation.z},
+                            {w->p.scale.x, w->p.scale.y, w->p.scale.z}};
+    if (qb_local_to_model_affine_batch(w->ctx, a->parents, J, n, l, w->model)) goto fail;
+    double t2 = now(), tp = 0, ts = 0;
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = 0; k < a->mesh_count; k++) {
+            const qb_asset_mesh *me = &a->meshes[k];
+            const size_t P = me->palette_count;
+            double u0 = now();
+            float *pal = w->pal[k] + 12 * P * i, *dq = w->dq[k] + 8 * P * i;
+            if (qb_palette_matrices_affine(w->ctx, w->model + 12 * J * i, J, me->joint_remap, me->inverse_bind, P, pal))
+                goto fail;
+            if (dqs && qb_palette_dual_quats_from_matrices(w->ctx, pal, P, dq)) goto fail;
+            double u1 = now();
+            qb_skin_desc d = desc_of(me, w->out[k] + 6 * me->vertex_count * i);
+            if (dqs ? qb_skin_dqs(w->ctx, dq, P, &d) : qb_skin_lbs(w->ctx, pal, P, &d)) goto fail;
+            tp += u1 - u0, ts += now() - u1;
+        }
+    if (timed && dqs) w->t_dqs += ts;
+    else if (timed) w->t_sample += t1 - t0, w->t_l2m += t2 - t1, w->t_pal += tp, w->t_lbs += ts;
+    return 0;
+fail:
+    fprintf(stderr, "qbatch-bench: %s\n", qb_context_last_error(w->ctx));
+    return 1;
+}
+
+typedef struct {
+    double sample, l2m, pal, lbs, dqs; /* ns per joint, joint, palette entry, vertex, vertex */
+    double fps;                        /* character-frames per second, LBS pipeline */
+    double diff;                       /* largest |position - scalar's| over every output */
+    int ok;
+} row;
+
+static double max_diff(const scene *s, worker *w, worker *ref, size_t nw)
+{
+    double d = 0;
+    for (size_t t = 0; t < nw; t++)
+        for (size_t k = 0; k < s->a->mesh_count; k++) {
+            size_t V = s->a->meshes[k].vertex_count;
+            for (size_t i = 0; i < w[t].n; i++)
+                for (size_t e = 0; e < 3 * V; e++) {
+                    double x = fabs((double)w[t].out[k][6 * V * i + e] - ref[t].out[k][6 * V * i + e]);
+                    if (x > d || isnan(x)) d = x;
+                }
+        }
+    return d;
+}
+
+/* runs the pipeline on `threads` workers over `total` instances: median of reps frames */
+static row measure(const scene *s, qb_backend be, size_t total, int threads, int reps, worker *ref)
+{
+    row r = {0};
+    const qb_asset *a = s->a;
+    size_t nw = (size_t)threads < total ? (size_t)threads : total;
+    worker *w = zalloc(nw * sizeof *w);
+    for (size_t t = 0; t < nw; t++) {
+        size_t first = total * t / nw, last = total * (t + 1) / nw;
+        worker_init(&w[t], s, be, last - first, first, total);
+        if (!w[t].ctx) goto out;
+    }
+    double *fr = zalloc((size_t)reps * sizeof(double));
+    int bad = 0;
+    for (int dqs = 0; dqs <= s->rigid; dqs++) {
+        for (size_t t = 0; t < nw; t++) bad |= frame(&w[t], s, dqs, 0); /* warm */
+        for (int k = 0; k < reps && !bad; k++) {
+            double t0 = now();
+#pragma omp parallel for num_threads((int)nw) schedule(static, 1) reduction(| : bad)
+            for (long t = 0; t < (long)nw; t++) bad |= frame(&w[t], s, dqs, 1);
+            fr[k] = now() - t0;
+        }
+        if (!dqs && !bad) {
+            qsort(fr, (size_t)reps, sizeof *fr, cmp);
+            r.fps = (double)total / fr[reps / 2];
+            if (ref) r.diff = max_diff(s, w, ref, nw);
+        }
+    }
+    free(fr);
+    if (bad) goto out;
+    /* stage times: the sum over workers, per unit (one thread's view of the work) */
+    double ts = 0, tl = 0, tp = 0, tb = 0, td = 0;
+    for (size_t t = 0; t < nw; t++) ts += w[t].t_sample, tl += w[t].t_l2m, tp += w[t].t_pal, tb += w[t].t_lbs, td += w[t].t_dqs;
+    size_t V = 0, P = 0;
+    for (size_t k = 0; k < a->mesh_count; k++) V += a->meshes[k].vertex_count, P += a->meshes[k].palette_count;
+    const double frames = (double)reps * (double)total;
+    const double jf = frames * (double)a->joint_count;
+    r.sample = ts / jf * 1e9;
+    r.l2m = tl / jf * 1e9;
+    r.pal = tp / (frames * (double)P) * 1e9;
+    r.lbs = tb / ((double)reps * (double)total * (double)V) * 1e9;
+    r.dqs = s->rigid ? td / ((double)reps * (double)total * (double)V) * 1e9 : NAN;
+    r.ok = 1;
+out:
+    for (size_t t = 0; t < nw; t++) worker_free(&w[t], s);
+    free(w);
+    return r;
+}
+
+/* the scalar outputs of `total` instances on `threads` workers, kept as the reference */
+static worker *reference(const scene *s, size_t total, int threads)
+{
+    size_t nw = (size_t)threads < total ? (size_t)threads : total;
+    worker *w = zalloc(nw * sizeof *w);
+    for (size_t t = 0; t < nw; t++) {
+        size_t first = total * t / nw, last = total * (t + 1) / nw;
+        worker_init(&w[t], s, QB_BACKEND_SCALAR, last - first, first, total);
+        if (!w[t].ctx || frame(&w[t], s, 0, 0)) return NULL;
+    }
+    return w;
+}
+
+/* ns per vertex of LBS of one mesh: padded as loaded, or partitioned by influence count */
+static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pal, int partitioned, int reps)
+{
+    qb_options o = {.backend = be, .threads = 1};
+    qb_context *ctx;
+    if (qb_context_create(&o, &ctx)) return NAN;
+    const size_t V = me->vertex_count;
+    const int K = me->influences;
+    /* the parts: vertices with k real influences, streams of k each */
+    int parts = partitioned ? K : 1;
+    qb_skin_desc d[QB_ASSET_MAX_INFLUENCES];
+    void *mem[QB_ASSET_MAX_INFLUENCES] = {0};
+    float *out = zalloc(6 * V * sizeof(float));
+    size_t used = 0;
+    for (int p = 0; p < parts; p++) {
+        int k = partitioned ? p + 1 : K;
+        size_t n = 0;
+        for (size_t v = 0; v < V; v++) {
+            int real = 0;
+            for (int i = 0; i < K; i++) real += me->weights[v * (size_t)K + (size_t)i] > 0;
+            if (real < 1) real = 1;
+            n += !partitioned || real == k;
+        }
+        float *b = zalloc(n * (6 + (size_t)k) * sizeof(float) + n * (size_t)k * sizeof(uint16_t) + 64);
+        mem[p] = b;
+        float *pos = b, *nrm = b + 3 * n, *w = b + 6 * n;
+        uint16_t *j = (uint16_t *)(w + n * (size_t)k);
+        size_t at = 0;
+        for (size_t v = 0; v < V; v++) {
+            int real = 0;
+            for (int i = 0; i < K; i++) real += me->weights[v * (size_t)K + (size_t)i] > 0;
+            if (real < 1) real = 1;
+            if (partitioned && real != k) continue;
+            pos[at] = me->positions.x[v], pos[n + at] = me->positions.y[v], pos[2 * n + at] = me->positions.z[v];
+            nrm[at] = me->normals.x ? me->normals.x[v] : 0, nrm[n + at] = me->normals.x ? me->normals.y[v] : 0;
+            nrm[2 * n + at] = me->normals.x ? me->normals.z[v] : 1;
+            for (int i = 0; i < k; i++) {
+                w[at * (size_t)k + (size_t)i] = me->weights[v * (size_t)K + (size_t)i];
+                j[at * (size_t)k + (size_t)i] = me->joints[v * (size_t)K + (size_t)i];
+            }
+            at++;
+        }
+        float *o = out + 6 * used;
+        d[p] = (qb_skin_desc){.vertex_count = n, .influences = k, .joints = j, .joint_stride = 2 * (size_t)k,
+                              .weights = w, .weight_stride = 4 * (size_t)k,
+                              .positions = {pos, pos + n, pos + 2 * n, 4}, .normals = {nrm, nrm + n, nrm + 2 * n, 4},
+                              .out_positions = {o, o + n, o + 2 * n, 4}, .out_normals = {o + 3 * n, o + 4 * n, o + 5 * n, 4}};
+        used += n;
+    }
+    double *t = zalloc((size_t)reps * sizeof(double));
+    int inner = (int)(200000 / (V + 1)) + 1;
+    for (int r = -1; r < reps; r++) {
+        double t0 = now();
+        for (int i = 0; i < inner; i++)
+            for (int p = 0; p < parts; p++)
+                if (d[p].vertex_count) qb_skin_lbs(ctx, pal, me->palette_count, &d[p]);
+        if (r >= 0) t[r] = (now() - t0) / inner / (double)V * 1e9;
+    }
+    qsort(t, (size_t)reps, sizeof *t, cmp);
+    double med = t[reps / 2];
+    for (int p = 0; p < parts; p++) free(mem[p]);
+    free(t), free(out);
+    qb_context_destroy(ctx);
+    return med;
+}
+
+/* ns per vertex of LBS on synthetic data: V vertices, K influences, P palette entries */
+static double lbs_synthetic(size_t V, int K, size_t P, qb_backend be, const float *pal, int reps)
+{
+    uint64_t x = 88172645463325252ull;
+#define RND() (x ^= x << 13, x ^= x >> 7, x ^= x << 17, (double)(x >> 11) / 9007199254740992.0)
+    float *pos = zalloc(6 * V * sizeof(float)), *w = zalloc(V * (size_t)K * sizeof(float));
+    uint16_t *j = zalloc(V * (size_t)K * sizeof(uint16_t));
+    for (size_t v = 0; v < 6 * V; v++) pos[v] = (float)RND();
+    for (size_t v = 0; v < V; v++) {
+        double sum = 0;
+        for (int i = 0; i < K; i++) sum += w[v * (size_t)K + (size_t)i] = (float)(RND() + 0.01);
+        for (int i = 0; i < K; i++) {
+            w[v * (size_t)K + (size_t)i] = (float)(w[v * (size_t)K + (size_t)i] / sum);
+            j[v * (size_t)K + (size_t)i] = (uint16_t)(RND() * (double)P);
+        }
+    }
+#undef RND
+    qb_asset_mesh me = {.vertex_count = V, .influences = K, .joints = j, .weights = w,
+                        .positions = {pos, pos + V, pos + 2 * V}, .normals = {pos + 3 * V, pos + 4 * V, pos + 5 * V},
+                        .palette_count = P};
+    double r = lbs_layout(&me, be, pal, 0, reps);
+    free(pos), free(w), free(j);
+    return r;
+}
+
+int bench_asset_suite(const char *path, size_t instances, int reps)
+{
+    qb_context *ctx;
+    if (qb_context_create(NULL, &ctx)) return 3;
+    qb_asset *a;
+    if (qb_asset_load(ctx, path, QB_ASSET_NEED_ANIMATION | QB_ASSET_NEED_MESH, &a)) {
+        fprintf(stderr, "qbatch-bench: %s\n", qb_context_last_error(ctx));
+        qb_context_destroy(ctx);
+        return 2;
+    }
+    scene s = {.a = a, .clip = &a->clips[0], .rigid = 1};
+    size_t V = 0, P = 0, maxP = 1;
+    for (size_t k = 0; k < a->mesh_count; k++) {
+        V += a->meshes[k].vertex_count, P += a->meshes[k].palette_count;
+        if (a->meshes[k].palette_count > maxP) maxP = a->meshes[k].palette_count;
+    }
+    /* DQS runs when every palette of the clip's middle frame is rigid */
+    {
+        worker w;
+        worker_init(&w, &s, QB_BACKEND_SCALAR, 1, 0, 1);
+        if (!w.ctx || frame(&w, &s, 1, 0)) s.rigid = 0;
+        worker_free(&w, &s);
+    }
+    const int cores = omp_get_max_threads();
+    printf("qbatch-bench --suite skinning --asset %s --instances %zu\n", path, instances);
+    printf("%zu joints, clip '%s' (%.3g s), %zu meshes: %zu vertices after welding, %zu palette entries%s\n",
+           a->joint_count, s.clip->name, (double)s.clip->duration, a->mesh_count, V, P,
+           s.rigid ? "" : "; DQS n/a (a palette is not rigid)");
+    printf("one frame: sample every joint (slerp), local to model (affine), palettes and LBS (and DQS) of\n"
+           "every mesh; median of %d frames; ns per joint (sample, l2m), per palette entry, per vertex;\n"
+           "character-frames per second of the LBS pipeline; max |position - scalar's|.\n\n", reps);
+    printf("%-8s %9s %8s %7s %7s %7s %7s %7s %12s %10s\n", "backend", "instances", "threads", "sample",
+           "l2m", "palette", "lbs", "dqs", "frames/s", "max diff");
+    qb_backend bes[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512, QB_BACKEND_OPENCL};
+    size_t counts[2] = {1, instances};
+    int thr[2] = {1, cores};
+    for (int ci = 0; ci < 2; ci++)
+        for (int ti = 0; ti < 2; ti++) {
+            if (ti == 1 && cores == 1) continue;
+            worker *ref = reference(&s, counts[ci], thr[ti]);
+            size_t nw = (size_t)thr[ti] < counts[ci] ? (size_t)thr[ti] : counts[ci];
+            for (size_t b = 0; b < sizeof bes / sizeof bes[0]; b++) {
+                if (!qb_backend_available(bes[b])) continue;
+                /* OpenCL: the device's own parallelism, one host thread */
+                if (bes[b] == QB_BACKEND_OPENCL && ti == 1) continue;
+                row r = measure(&s, bes[b], counts[ci], thr[ti], reps, ref);
+                if (!r.ok) {
+                    printf("%-8s %9zu %8d   failed\n", qb_backend_name(bes[b]), counts[ci], thr[ti]);
+                    continue;
+                }
+                printf("%-8s %9zu %8zu %7.2f %7.2f %7.2f %7.3f %7.3f %12.0f %10.2g\n", qb_backend_name(bes[b]),
+                       counts[ci], nw, r.sample, r.l2m, r.pal, r.lbs, r.dqs, r.fps, r.diff);
+            }
+            if (ref) {
+                for (size_t t = 0; t < nw; t++) worker_free(&ref[t], &s);
+                free(ref);
+            }
+        }
+    /* the layout measurement and the synthetic comparison, best CPU backend, one thread */
+    qb_backend best = qb_backend_best();
+    float *pal = zalloc(12 * maxP * sizeof(float));
+    for (size_t e = 0; e < maxP; e++) {
+        static const float m[12] = {0.8f, -0.6f, 0, 0.1f, 0.6f, 0.8f, 0, 0.2f, 0, 0, 1, 0.3f};
+        memcpy(pal + 12 * e, m, sizeof m);
+    }
+    printf("\nLBS layouts, %s, one thread, ns per vertex (median of %d): influences padded to the\n"
+           "mesh's most (as loaded) against vertices partitioned by influence count (one call a\n"
+           "count), and synthetic data of the same size, influences and palette (random):\n", qb_backend_name(best), reps);
+    printf("%-24s %8s %3s %9s %12s %10s %8s\n", "mesh", "vertices", "k", "padded", "partitioned", "synthetic", "ratio");
+    for (size_t k = 0; k < a->mesh_count; k++) {
+        const qb_asset_mesh *me = &a->meshes[k];
+        double pad = lbs_layout(me, best, pal, 0, reps), part = lbs_layout(me, best, pal, 1, reps);
+        double syn = lbs_synthetic(me->vertex_count, me->influences, me->palette_count, best, pal, reps);
+        printf("%-24.24s %8zu %3d %9.3f %12.3f %10.3f %7.2fx\n", me->name[0] ? me->name : "(unnamed)",
+               me->vertex_count, me->influences, pad, part, syn, pad / syn);
+    }
+    free(pal);
+    qb_asset_destroy(a);
+    qb_context_destroy(ctx);
+    return 0;
+}
