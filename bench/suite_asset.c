@@ -104,17 +104,27 @@ static void worker_free(worker *w, const scene *s)
     qb_context_destroy(w->ctx);
 }
 
-static qb_skin_desc desc_of(const qb_asset_mesh *me, float *o)
+/* LBS or DQS of one mesh, one call a part (qb_asset_part); outputs: positions then normals,
+ * SoA over the mesh's vertices */
+static qb_status skin_mesh(qb_context *ctx, const qb_asset_mesh *me, const float *palette, int dqs, float *o)
 {
-    const size_t V = me->vertex_count;
-    return (qb_skin_desc){
-        .vertex_count = V, .influences = me->influences,
-        .joints = me->joints, .joint_stride = 2 * (size_t)me->influences,
-        .weights = me->weights, .weight_stride = 4 * (size_t)me->influences,
-        .positions = {me->positions.x, me->positions.y, me->positions.z, 4},
-        .normals = {me->normals.x, me->normals.y, me->normals.z, 4},
-        .out_positions = {o, o + V, o + 2 * V, 4},
-        .out_normals = {o + 3 * V, o + 4 * V, o + 5 * V, 4}};
+    const size_t n = me->vertex_count;
+    for (size_t i = 0; i < me->part_count; i++) {
+        const qb_asset_part *p = &me->parts[i];
+        const size_t f = p->first, k = (size_t)p->influences;
+        const float *nx = me->normals.x;
+        qb_skin_desc d = {
+            .vertex_count = p->count, .influences = p->influences,
+            .joints = p->joints, .joint_stride = 2 * k, .weights = p->weights, .weight_stride = 4 * k,
+            .positions = {me->positions.x + f, me->positions.y + f, me->positions.z + f, 4},
+            .normals = {nx ? nx + f : NULL, nx ? me->normals.y + f : NULL, nx ? me->normals.z + f : NULL, 4},
+            .out_positions = {o + f, o + n + f, o + 2 * n + f, 4},
+            .out_normals = {o + 3 * n + f, o + 4 * n + f, o + 5 * n + f, 4}};
+        qb_status st = dqs ? qb_skin_dqs(ctx, palette, me->palette_count, &d)
+                           : qb_skin_lbs(ctx, palette, me->palette_count, &d);
+        if (st) return st;
+    }
+    return QB_OK;
 }
 
 /* One frame of the worker's instances; stage times are added when `timed`. Returns non-zero
@@ -142,8 +152,7 @@ static int frame(worker *w, const scene *s, int dqs, int timed)
                 goto fail;
             if (dqs && qb_palette_dual_quats_from_matrices(w->ctx, pal, P, dq)) goto fail;
             double u1 = now();
-            qb_skin_desc d = desc_of(me, w->out[k] + 6 * me->vertex_count * i);
-            if (dqs ? qb_skin_dqs(w->ctx, dq, P, &d) : qb_skin_lbs(w->ctx, pal, P, &d)) goto fail;
+            if (skin_mesh(w->ctx, me, dqs ? dq : pal, dqs, w->out[k] + 6 * me->vertex_count * i)) goto fail;
             tp += u1 - u0, ts += now() - u1;
         }
     if (timed && dqs) w->t_dqs += ts;
@@ -238,73 +247,49 @@ static worker *reference(const scene *s, size_t total, int threads)
     return w;
 }
 
-/* ns per vertex of LBS of one mesh: padded as loaded, or partitioned by influence count */
-static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pal, int partitioned, int reps)
+/* ns per vertex of LBS of one mesh: partitioned by influence count as loaded (one call a
+ * part), or every vertex padded with zero weights to the mesh's most (one call) */
+static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pal, int padded, int reps)
 {
     qb_options o = {.backend = be, .threads = 1};
     qb_context *ctx;
     if (qb_context_create(&o, &ctx)) return NAN;
-    const size_t V = me->vertex_count;
-    const int K = me->influences;
-    /* the parts: vertices with k real influences, streams of k each */
-    int parts = partitioned ? K : 1;
-    qb_skin_desc d[QB_ASSET_MAX_INFLUENCES];
-    void *mem[QB_ASSET_MAX_INFLUENCES] = {0};
+    const size_t V = me->vertex_count, K = (size_t)me->influences;
     float *out = zalloc(6 * V * sizeof(float));
-    size_t used = 0;
-    for (int p = 0; p < parts; p++) {
-        int k = partitioned ? p + 1 : K;
-        size_t n = 0;
-        for (size_t v = 0; v < V; v++) {
-            int real = 0;
-            for (int i = 0; i < K; i++) real += me->weights[v * (size_t)K + (size_t)i] > 0;
-            if (real < 1) real = 1;
-            n += !partitioned || real == k;
+    qb_asset_mesh pm = *me;
+    qb_asset_part one;
+    float *w = NULL;
+    uint16_t *j = NULL;
+    if (padded && me->part_count > 1) {
+        w = zalloc(V * K * sizeof(float));
+        j = zalloc(V * K * sizeof(uint16_t));
+        for (size_t i = 0; i < me->part_count; i++) {
+            const qb_asset_part *p = &me->parts[i];
+            for (size_t v = 0; v < p->count; v++)
+                for (int e = 0; e < p->influences; e++) {
+                    w[(p->first + v) * K + (size_t)e] = p->weights[v * (size_t)p->influences + (size_t)e];
+                    j[(p->first + v) * K + (size_t)e] = p->joints[v * (size_t)p->influences + (size_t)e];
+                }
         }
-        float *b = zalloc(n * (6 + (size_t)k) * sizeof(float) + n * (size_t)k * sizeof(uint16_t) + 64);
-        mem[p] = b;
-        float *pos = b, *nrm = b + 3 * n, *w = b + 6 * n;
-        uint16_t *j = (uint16_t *)(w + n * (size_t)k);
-        size_t at = 0;
-        for (size_t v = 0; v < V; v++) {
-            int real = 0;
-            for (int i = 0; i < K; i++) real += me->weights[v * (size_t)K + (size_t)i] > 0;
-            if (real < 1) real = 1;
-            if (partitioned && real != k) continue;
-            pos[at] = me->positions.x[v], pos[n + at] = me->positions.y[v], pos[2 * n + at] = me->positions.z[v];
-            nrm[at] = me->normals.x ? me->normals.x[v] : 0, nrm[n + at] = me->normals.x ? me->normals.y[v] : 0;
-            nrm[2 * n + at] = me->normals.x ? me->normals.z[v] : 1;
-            for (int i = 0; i < k; i++) {
-                w[at * (size_t)k + (size_t)i] = me->weights[v * (size_t)K + (size_t)i];
-                j[at * (size_t)k + (size_t)i] = me->joints[v * (size_t)K + (size_t)i];
-            }
-            at++;
-        }
-        float *o = out + 6 * used;
-        d[p] = (qb_skin_desc){.vertex_count = n, .influences = k, .joints = j, .joint_stride = 2 * (size_t)k,
-                              .weights = w, .weight_stride = 4 * (size_t)k,
-                              .positions = {pos, pos + n, pos + 2 * n, 4}, .normals = {nrm, nrm + n, nrm + 2 * n, 4},
-                              .out_positions = {o, o + n, o + 2 * n, 4}, .out_normals = {o + 3 * n, o + 4 * n, o + 5 * n, 4}};
-        used += n;
+        one = (qb_asset_part){0, V, (int)K, j, w};
+        pm.part_count = 1, pm.parts = &one;
     }
     double *t = zalloc((size_t)reps * sizeof(double));
     int inner = (int)(200000 / (V + 1)) + 1;
-    for (int r = -1; r < reps; r++) {
+    for (int r = -3; r < reps; r++) {
         double t0 = now();
-        for (int i = 0; i < inner; i++)
-            for (int p = 0; p < parts; p++)
-                if (d[p].vertex_count) qb_skin_lbs(ctx, pal, me->palette_count, &d[p]);
+        for (int i = 0; i < inner; i++) skin_mesh(ctx, &pm, pal, 0, out);
         if (r >= 0) t[r] = (now() - t0) / inner / (double)V * 1e9;
     }
     qsort(t, (size_t)reps, sizeof *t, cmp);
     double med = t[reps / 2];
-    for (int p = 0; p < parts; p++) free(mem[p]);
-    free(t), free(out);
+    free(t), free(out), free(w), free(j);
     qb_context_destroy(ctx);
     return med;
 }
 
-/* ns per vertex of LBS on synthetic data: V vertices, K influences, P palette entries */
+/* ns per vertex of LBS on synthetic data: V vertices, K influences each (random joints and
+ * weights), P palette entries, as the synthetic skinning suite makes them */
 static double lbs_synthetic(size_t V, int K, size_t P, qb_backend be, const float *pal, int reps)
 {
     uint64_t x = 88172645463325252ull;
@@ -321,7 +306,8 @@ static double lbs_synthetic(size_t V, int K, size_t P, qb_backend be, const floa
         }
     }
 #undef RND
-    qb_asset_mesh me = {.vertex_count = V, .influences = K, .joints = j, .weights = w,
+    qb_asset_part one = {0, V, K, j, w};
+    qb_asset_mesh me = {.vertex_count = V, .influences = K, .part_count = 1, .parts = &one,
                         .positions = {pos, pos + V, pos + 2 * V}, .normals = {pos + 3 * V, pos + 4 * V, pos + 5 * V},
                         .palette_count = P};
     double r = lbs_layout(&me, be, pal, 0, reps);
@@ -394,16 +380,17 @@ int bench_asset_suite(const char *path, size_t instances, int reps)
         static const float m[12] = {0.8f, -0.6f, 0, 0.1f, 0.6f, 0.8f, 0, 0.2f, 0, 0, 1, 0.3f};
         memcpy(pal + 12 * e, m, sizeof m);
     }
-    printf("\nLBS layouts, %s, one thread, ns per vertex (median of %d): influences padded to the\n"
-           "mesh's most (as loaded) against vertices partitioned by influence count (one call a\n"
-           "count), and synthetic data of the same size, influences and palette (random):\n", qb_backend_name(best), reps);
-    printf("%-24s %8s %3s %9s %12s %10s %8s\n", "mesh", "vertices", "k", "padded", "partitioned", "synthetic", "ratio");
+    printf("\nLBS layouts, %s, one thread, ns per vertex (median of %d): vertices partitioned by\n"
+           "influence count (as loaded: one call a count) against every vertex padded with zero\n"
+           "weights to the mesh's most (one call), and synthetic data of the same size, most\n"
+           "influences and palette (random; the ratio is the real mesh's against it):\n", qb_backend_name(best), reps);
+    printf("%-24s %8s %3s %12s %9s %10s %8s\n", "mesh", "vertices", "k", "partitioned", "padded", "synthetic", "ratio");
     for (size_t k = 0; k < a->mesh_count; k++) {
         const qb_asset_mesh *me = &a->meshes[k];
-        double pad = lbs_layout(me, best, pal, 0, reps), part = lbs_layout(me, best, pal, 1, reps);
+        double part = lbs_layout(me, best, pal, 0, reps), pad = lbs_layout(me, best, pal, 1, reps);
         double syn = lbs_synthetic(me->vertex_count, me->influences, me->palette_count, best, pal, reps);
-        printf("%-24.24s %8zu %3d %9.3f %12.3f %10.3f %7.2fx\n", me->name[0] ? me->name : "(unnamed)",
-               me->vertex_count, me->influences, pad, part, syn, pad / syn);
+        printf("%-24.24s %8zu %3d %12.3f %9.3f %10.3f %7.2fx\n", me->name[0] ? me->name : "(unnamed)",
+               me->vertex_count, me->influences, part, pad, syn, part / syn);
     }
     free(pal);
     qb_asset_destroy(a);

@@ -85,19 +85,31 @@ static void check_streams(const qb_asset *a, const char *file)
         assert_true(K >= 1 && K <= QB_ASSET_MAX_INFLUENCES);
         assert_true(me->vertex_count >= 1 && me->vertex_count <= me->source_vertex_count);
         for (size_t b = 0; b < me->palette_count; b++) assert_true(me->joint_remap[b] < a->joint_count);
-        for (size_t v = 0; v < me->vertex_count; v++) {
-            double sum = 0;
-            for (int k = 0; k < K; k++) {
-                float w = me->weights[v * (size_t)K + (size_t)k];
-                if (!(w >= 0)) fail_msg("%s: mesh %zu vertex %zu weight %d is %g", file, m, v, k, (double)w);
-                if (k > 0 && w > me->weights[v * (size_t)K + (size_t)k - 1])
-                    fail_msg("%s: mesh %zu vertex %zu: weights not sorted", file, m, v);
-                sum += w;
-                if (me->joints[v * (size_t)K + (size_t)k] >= me->palette_count)
-                    fail_msg("%s: mesh %zu vertex %zu: palette entry out of range", file, m, v);
+        /* parts: contiguous, covering every vertex, by increasing influence count, the last
+         * at the mesh's most; every influence of a part real (weight > 0), sorted, summing to 1 */
+        size_t next = 0;
+        for (size_t p = 0; p < me->part_count; p++) {
+            const qb_asset_part *pt = &me->parts[p];
+            const size_t k = (size_t)pt->influences;
+            assert_int_equal(pt->first, next);
+            assert_true(pt->count > 0 && k >= 1 && (p == 0 || pt->influences > me->parts[p - 1].influences));
+            next += pt->count;
+            for (size_t v = 0; v < pt->count; v++) {
+                double sum = 0;
+                for (size_t e = 0; e < k; e++) {
+                    float w = pt->weights[v * k + e];
+                    if (!(w > 0)) fail_msg("%s: mesh %zu vertex %zu weight %zu is %g", file, m, pt->first + v, e, (double)w);
+                    if (e > 0 && w > pt->weights[v * k + e - 1])
+                        fail_msg("%s: mesh %zu vertex %zu: weights not sorted", file, m, pt->first + v);
+                    sum += w;
+                    if (pt->joints[v * k + e] >= me->palette_count)
+                        fail_msg("%s: mesh %zu vertex %zu: palette entry out of range", file, m, pt->first + v);
+                }
+                if (fabs(sum - 1) > 1e-6) fail_msg("%s: mesh %zu vertex %zu: weights sum to %.9g", file, m, pt->first + v, sum);
             }
-            if (fabs(sum - 1) > 1e-6) fail_msg("%s: mesh %zu vertex %zu: weights sum to %.9g", file, m, v, sum);
         }
+        assert_int_equal(next, me->vertex_count);
+        assert_int_equal(me->parts[me->part_count - 1].influences, K);
         /* every source vertex maps to a welded one with its position */
         for (size_t v = 0; v < me->source_vertex_count; v++)
             assert_true(me->source_vertex[v] < me->vertex_count);
@@ -154,8 +166,24 @@ static void test_details(void **state)
     qb_context_destroy(ctx);
 }
 
-/* welding is exact: without it every vertex is its own; with it each source vertex's
- * welded vertex holds its position, normal and influences bit for bit */
+/* welding is exact: without it every file vertex is one vertex (a permutation, by influence
+ * count); with it each file vertex's welded vertex holds its position, normal and influences
+ * bit for bit */
+/* vertex v's influences: its part's count, palette entries and weights */
+static int influences_of(const qb_asset_mesh *me, size_t v, const uint16_t **j, const float **w)
+{
+    for (size_t p = 0; p < me->part_count; p++) {
+        const qb_asset_part *pt = &me->parts[p];
+        if (v >= pt->first && v < pt->first + pt->count) {
+            *j = pt->joints + (v - pt->first) * (size_t)pt->influences;
+            *w = pt->weights + (v - pt->first) * (size_t)pt->influences;
+            return pt->influences;
+        }
+    }
+    fail_msg("vertex %zu is in no part", v);
+    return 0;
+}
+
 static void test_weld(void **state)
 {
     (void)state;
@@ -165,18 +193,26 @@ static void test_weld(void **state)
     for (size_t m = 0; m < w->mesh_count; m++) {
         const qb_asset_mesh *a = &w->meshes[m], *b = &r->meshes[m];
         assert_int_equal(b->vertex_count, b->source_vertex_count);
+        char *seen = calloc(b->vertex_count, 1);
+        for (size_t v = 0; v < b->source_vertex_count; v++) {
+            assert_false(seen[b->source_vertex[v]]); /* a permutation */
+            seen[b->source_vertex[v]] = 1;
+        }
+        free(seen);
         assert_true(a->vertex_count < b->vertex_count); /* the X file repeats corners */
         assert_int_equal(a->influences, b->influences);
-        const size_t K = (size_t)a->influences;
-        for (size_t v = 0; v < b->vertex_count; v++) {
-            assert_int_equal(b->source_vertex[v], v);
-            size_t u = a->source_vertex[v];
-            assert_memory_equal(&a->positions.x[u], &b->positions.x[v], sizeof(float));
-            assert_memory_equal(&a->positions.y[u], &b->positions.y[v], sizeof(float));
-            assert_memory_equal(&a->positions.z[u], &b->positions.z[v], sizeof(float));
-            assert_memory_equal(&a->normals.z[u], &b->normals.z[v], sizeof(float));
-            assert_memory_equal(&a->weights[u * K], &b->weights[v * K], K * sizeof(float));
-            assert_memory_equal(&a->joints[u * K], &b->joints[v * K], K * sizeof(uint16_t));
+        for (size_t v = 0; v < b->source_vertex_count; v++) {
+            size_t u = a->source_vertex[v], t = b->source_vertex[v];
+            assert_memory_equal(&a->positions.x[u], &b->positions.x[t], sizeof(float));
+            assert_memory_equal(&a->positions.y[u], &b->positions.y[t], sizeof(float));
+            assert_memory_equal(&a->positions.z[u], &b->positions.z[t], sizeof(float));
+            assert_memory_equal(&a->normals.z[u], &b->normals.z[t], sizeof(float));
+            const uint16_t *ja, *jb;
+            const float *wa, *wb;
+            int ka = influences_of(a, u, &ja, &wa), kb = influences_of(b, t, &jb, &wb);
+            assert_int_equal(ka, kb);
+            assert_memory_equal(wa, wb, (size_t)ka * sizeof(float));
+            assert_memory_equal(ja, jb, (size_t)ka * sizeof(uint16_t));
         }
     }
     qb_asset_destroy(w);
@@ -270,7 +306,7 @@ static void test_refusals(void **state)
     assert_int_equal(a->mesh_count, 1);
     assert_int_equal(a->meshes[0].unweighted, 3);
     assert_int_equal(a->meshes[0].palette_count, 1);
-    assert_true(a->meshes[0].weights[0] == 1.0f);
+    assert_true(a->meshes[0].parts[0].weights[0] == 1.0f);
     qb_asset_destroy(a);
     /* arguments */
     assert_int_equal(qb_asset_load(ctx, NULL, 0, &a), QB_ERR_INVALID_ARGUMENT);

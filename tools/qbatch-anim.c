@@ -305,6 +305,28 @@ typedef struct {
     size_t *first;    /* [mesh_count + 1]: first welded vertex of each mesh */
 } skinned;
 
+/* one skinning call a part of the mesh (qb_asset_part): outputs SoA over the mesh's
+ * vertices; normals NULL: none */
+static qb_status skin_parts(qb_context *ctx, const qb_asset_mesh *me, const float *palette, size_t P,
+                            int dqs, const float *nx, const float *ny, const float *nz, float *op, float *on)
+{
+    const size_t n = me->vertex_count;
+    for (size_t i = 0; i < me->part_count; i++) {
+        const qb_asset_part *p = &me->parts[i];
+        const size_t f = p->first, k = (size_t)p->influences;
+        qb_skin_desc d = {
+            .vertex_count = p->count, .influences = p->influences,
+            .joints = p->joints, .joint_stride = 2 * k, .weights = p->weights, .weight_stride = 4 * k,
+            .positions = {me->positions.x + f, me->positions.y + f, me->positions.z + f, 4},
+            .normals = {nx ? nx + f : NULL, nx ? ny + f : NULL, nx ? nz + f : NULL, 4},
+            .out_positions = {op + f, op + n + f, op + 2 * n + f, 4},
+            .out_normals = {on + f, on + n + f, on + 2 * n + f, 4}};
+        qb_status st = dqs ? qb_skin_dqs(ctx, palette, P, &d) : qb_skin_lbs(ctx, palette, P, &d);
+        if (st) return st;
+    }
+    return QB_OK;
+}
+
 static skinned skin_all(const character *c, const float *model, int dqs)
 {
     const qb_asset *a = c->asset;
@@ -320,21 +342,14 @@ static skinned skin_all(const character *c, const float *model, int dqs)
         if (qb_palette_matrices_affine(c->ctx, model, a->joint_count, me->joint_remap, me->inverse_bind, P, pal))
             fail_lib(c, "palette");
         float *op = s.pos + 3 * s.first[m], *on = s.nrm + 3 * s.first[m];
-        qb_skin_desc d = {
-            .vertex_count = n, .influences = me->influences,
-            .joints = me->joints, .joint_stride = 2 * (size_t)me->influences,
-            .weights = me->weights, .weight_stride = 4 * (size_t)me->influences,
-            .positions = {me->positions.x, me->positions.y, me->positions.z, 4},
-            .normals = {me->normals.x, me->normals.y, me->normals.z, 4},
-            .out_positions = {op, op + n, op + 2 * n, 4},
-            .out_normals = {on, on + n, on + 2 * n, 4}};
         if (dqs) {
             float *dq = xalloc(8 * P * sizeof(float));
             if (qb_palette_dual_quats_from_matrices(c->ctx, pal, P, dq)) fail_lib(c, "dqs palette");
-            if (qb_skin_dqs(c->ctx, dq, P, &d)) fail_lib(c, "dqs skinning");
+            if (skin_parts(c->ctx, me, dq, P, 1, me->normals.x, me->normals.y, me->normals.z, op, on))
+                fail_lib(c, "dqs skinning");
             free(dq);
         } else if (!me->normals.x) {
-            if (qb_skin_lbs(c->ctx, pal, P, &d)) fail_lib(c, "lbs skinning");
+            if (skin_parts(c->ctx, me, pal, P, 0, NULL, NULL, NULL, op, on)) fail_lib(c, "lbs skinning");
         } else {
             /* A normal goes by the inverse transpose of the blended matrix A_v (A_v n is only
              * parallel to it when A_v is a similarity; rigs carry per-axis scales): skinning the
@@ -343,10 +358,9 @@ static skinned skin_all(const character *c, const float *model, int dqs)
             float *basis = xalloc(3 * n * sizeof(float)), *col = xalloc(9 * n * sizeof(float));
             for (int k = 0; k < 3; k++) {
                 for (size_t v = 0; v < 3 * n; v++) basis[v] = v / n == (size_t)k;
-                d.normals = (qb_attr3){basis, basis + n, basis + 2 * n, 4};
-                float *ck = col + 3 * n * (size_t)k;
-                d.out_normals = (qb_attr3_out){ck, ck + n, ck + 2 * n, 4};
-                if (qb_skin_lbs(c->ctx, pal, P, &d)) fail_lib(c, "lbs skinning");
+                if (skin_parts(c->ctx, me, pal, P, 0, basis, basis + n, basis + 2 * n, op,
+                               col + 3 * n * (size_t)k))
+                    fail_lib(c, "lbs skinning");
             }
             for (size_t v = 0; v < n; v++) {
                 double A[3][3]; /* A[r][k]: row r, column k */
@@ -442,6 +456,10 @@ static int cmd_info(const options *o)
         printf("  %zu '%s': %zu vertices (%zu after welding), %zu triangles, at most %d influences, "
                "%zu palette entries%s\n", m, me->name, me->source_vertex_count, me->vertex_count,
                me->triangle_count, me->influences, me->palette_count, me->normals.x ? "" : ", no normals");
+        printf("      parts:");
+        for (size_t p = 0; p < me->part_count; p++)
+            printf(" %zu vertices with %d influence%s%s", me->parts[p].count, me->parts[p].influences,
+                   me->parts[p].influences > 1 ? "s" : "", p + 1 < me->part_count ? "," : "\n");
         printf("      weights renormalised on %zu vertices, truncated to 8 on %zu, %zu vertices "
                "without weight follow the mesh's node\n", me->renormalised, me->truncated, me->unweighted);
     }

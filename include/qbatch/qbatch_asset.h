@@ -45,20 +45,33 @@ typedef struct {
 } qb_asset_clip;
 
 /*
+ * Vertices of one influence count: vertices [first, first + count) of the mesh, each with
+ * `influences` influences, the palette entries and weights of vertex first + i at
+ * joints[i * influences ..] and weights[i * influences ..] (weights sorted, largest first,
+ * summing to 1). One qb_skin_lbs / qb_skin_dqs call a part.
+ */
+typedef struct {
+    size_t first, count;
+    int influences;         /* 1..8 */
+    const uint16_t *joints; /* [count * influences]: palette entries */
+    const float *weights;   /* [count * influences] */
+} qb_asset_part;
+
+/*
  * One mesh as ready-to-run skinning streams. Vertices identical in every attribute are
- * welded (as assimp's JoinIdenticalVertices step does); source_vertex maps each of the
- * file's vertices, in assimp's order, to its welded vertex. Every vertex has `influences`
- * influences (the most any vertex of the mesh has), fewer padded with weight 0 on palette
- * entry 0; weights are divided by their sum, and more than 8 keep the 8 largest. A vertex
- * with no weight follows its mesh's node: it gets one influence of weight 1 on a palette
- * entry for that node (a joint then) with the identity as inverse bind.
+ * welded (as assimp's JoinIdenticalVertices step does) and ordered by influence count into
+ * parts (as ozz-animation's mesh tool does: no vertex pays for influences it lacks; the
+ * measurement is in docs/assets.md); source_vertex maps each of the file's vertices, in
+ * assimp's order, to its vertex here. Weights are divided by their sum, and more than 8 keep
+ * the 8 largest. A vertex with no weight follows its mesh's node: one influence of weight 1
+ * on a palette entry for that node (a joint then) with the identity as inverse bind.
  */
 typedef struct {
     const char *name;
     size_t vertex_count;           /* welded */
-    int influences;                /* 1..8 */
-    const uint16_t *joints;        /* [vertex_count * influences]: palette entries */
-    const float *weights;          /* [vertex_count * influences]: each vertex's sum is 1 */
+    int influences;                /* 1..8: the most any vertex has */
+    size_t part_count;             /* parts, by increasing influence count */
+    const qb_asset_part *parts;
     qb_const_vec3_soa positions;   /* [vertex_count] each, the mesh's own space */
     qb_const_vec3_soa normals;     /* x == NULL when the file has none */
     size_t palette_count;          /* palette entries the mesh uses */

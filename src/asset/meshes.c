@@ -3,9 +3,10 @@
  * bone (its joint and its offset matrix, assimp's mesh-to-bone-space bind inverse), plus one
  * for the mesh's own node when some vertex has no weight; per vertex its influences sorted
  * by weight, the 8 largest kept and divided by their sum (as assimp's LimitBoneWeights step
- * and engines do), padded with weight 0 to the mesh's most; then vertices equal in position,
- * normal and influences welded into one (JoinIdenticalVertices, exact: equal bits only, so a
- * welded vertex skins to exactly what each of its copies would).
+ * and engines do); then vertices equal in position, normal and influences welded into one
+ * (JoinIdenticalVertices, exact: equal bits only, so a welded vertex skins to exactly what
+ * each of its copies would), ordered by influence count into parts, each part's streams
+ * packed at its own count (ozz-animation's mesh parts).
  */
 #include <math.h>
 #include <stdint.h>
@@ -298,30 +299,56 @@ static qb_status build_one(qb_asset_build *b, unsigned mi, qb_asset_mesh *out, i
         st = OOM(b);
         goto done;
     }
+    /* the welded vertices by influence count (a counting sort, stable): part k holds those
+     * with k influences, so none pays for the padding of another's */
     const size_t W = map.verts;
+    size_t per[QB_ASSET_MAX_INFLUENCES + 2] = {0};
+    for (size_t w = 0; w < W; w++) {
+        size_t n = in.count[map.first[w]];
+        per[(n ? n : 1) + 1]++;
+    }
+    for (int k = 1; k <= QB_ASSET_MAX_INFLUENCES + 1; k++) per[k] += per[k - 1];
+    /* per[k]: the first vertex with k influences */
     float *pos = qb_asset_grab(s, 3 * W * sizeof *pos);
     float *nrm = normals ? qb_asset_grab(s, 3 * W * sizeof *nrm) : NULL;
     uint16_t *joints = qb_asset_grab(s, W * (size_t)K * sizeof *joints);
     float *weights = qb_asset_grab(s, W * (size_t)K * sizeof *weights);
     uint32_t *source = qb_asset_grab(s, V * sizeof *source);
-    if (!pos || (normals && !nrm) || !joints || !weights || !source) {
+    qb_asset_part *parts = qb_asset_grab(s, (size_t)K * sizeof *parts);
+    uint32_t *place = malloc((W + 1) * sizeof *place);
+    if (!pos || (normals && !nrm) || !joints || !weights || !source || !parts || !place) {
+        free(place);
         st = OOM(b);
         goto done;
     }
+    size_t part_count = 0, fill[QB_ASSET_MAX_INFLUENCES + 1];
+    for (int k = 1; k <= K; k++) {
+        fill[k] = per[k];
+        if (per[k + 1] == per[k]) continue;
+        /* a part's streams start at k * first: each part is packed at its own stride */
+        parts[part_count++] = (qb_asset_part){per[k], per[k + 1] - per[k], k,
+                                              joints + per[k] * (size_t)K, weights + per[k] * (size_t)K};
+    }
     for (size_t w = 0; w < W; w++) {
+        size_t n = in.count[map.first[w]];
+        int k = n ? (int)n : 1;
+        size_t at = fill[k]++;
+        place[w] = (uint32_t)at;
         const uint32_t *r = rec + (size_t)map.first[w] * words;
         float f[6];
         memcpy(f, r, (normals ? 6 : 3) * sizeof *f);
-        for (int e = 0; e < 3; e++) pos[e * W + w] = f[e];
+        for (int e = 0; e < 3; e++) pos[e * W + at] = f[e];
         if (normals)
-            for (int e = 0; e < 3; e++) nrm[e * W + w] = f[3 + e];
+            for (int e = 0; e < 3; e++) nrm[e * W + at] = f[3 + e];
         const uint32_t *ij = r + (normals ? 6 : 3);
-        for (int k = 0; k < K; k++) {
-            joints[w * (size_t)K + k] = (uint16_t)ij[2 * k];
-            memcpy(&weights[w * (size_t)K + k], &ij[2 * k + 1], sizeof(float));
+        size_t base = per[k] * (size_t)K + (at - per[k]) * (size_t)k;
+        for (int i = 0; i < k; i++) {
+            joints[base + (size_t)i] = (uint16_t)ij[2 * i];
+            memcpy(&weights[base + (size_t)i], &ij[2 * i + 1], sizeof(float));
         }
     }
-    memcpy(source, map.source, V * sizeof *source);
+    for (size_t v = 0; v < V; v++) source[v] = place[map.source[v]];
+    free(place);
     /* triangles: faces of three corners as they are, larger polygons as fans */
     size_t tris = 0;
     for (unsigned f = 0; f < m->mNumFaces; f++)
@@ -353,8 +380,8 @@ static qb_status build_one(qb_asset_build *b, unsigned mi, qb_asset_mesh *out, i
     }
     out->vertex_count = W;
     out->influences = K;
-    out->joints = joints;
-    out->weights = weights;
+    out->part_count = part_count;
+    out->parts = parts;
     out->positions = (qb_const_vec3_soa){pos, pos + W, pos + 2 * W};
     out->normals = normals ? (qb_const_vec3_soa){nrm, nrm + W, nrm + 2 * W} : (qb_const_vec3_soa){0};
     out->palette_count = entries;
