@@ -71,12 +71,13 @@ typedef struct {
     int rigid; /* DQS can run: every palette is rigid */
 } scene;
 
-static void worker_init(worker *w, const scene *s, qb_backend be, size_t n, size_t first, size_t total)
+static void worker_init(worker *w, const scene *s, qb_backend be, int threads, size_t n, size_t first,
+                        size_t total)
 {
     const qb_asset *a = s->a;
     const size_t J = a->joint_count;
     memset(w, 0, sizeof *w);
-    qb_options o = {.backend = be, .threads = 1};
+    qb_options o = {.backend = be, .threads = threads};
     if (qb_context_create(&o, &w->ctx)) w->ctx = NULL;
     w->n = n;
     w->times = zalloc(n * sizeof(float));
@@ -127,8 +128,8 @@ static qb_status skin_mesh(qb_context *ctx, const qb_asset_mesh *me, const float
     return QB_OK;
 }
 
-/* One frame of the worker's instances; stage times are added when `timed`. Returns non-zero
- * on a failure (printed). */
+/* One frame of the worker's instances; stage times are added when `timed` > 0. Returns
+ * non-zero on a failure (printed unless `timed` < 0: a probe). */
 static int frame(worker *w, const scene *s, int dqs, int timed)
 {
     const qb_asset *a = s->a;
@@ -155,11 +156,11 @@ static int frame(worker *w, const scene *s, int dqs, int timed)
             if (skin_mesh(w->ctx, me, dqs ? dq : pal, dqs, w->out[k] + 6 * me->vertex_count * i)) goto fail;
             tp += u1 - u0, ts += now() - u1;
         }
-    if (timed && dqs) w->t_dqs += ts;
-    else if (timed) w->t_sample += t1 - t0, w->t_l2m += t2 - t1, w->t_pal += tp, w->t_lbs += ts;
+    if (timed > 0 && dqs) w->t_dqs += ts;
+    else if (timed > 0) w->t_sample += t1 - t0, w->t_l2m += t2 - t1, w->t_pal += tp, w->t_lbs += ts;
     return 0;
 fail:
-    fprintf(stderr, "qbatch-bench: %s\n", qb_context_last_error(w->ctx));
+    if (timed >= 0) fprintf(stderr, "qbatch-bench: %s\n", qb_context_last_error(w->ctx));
     return 1;
 }
 
@@ -185,16 +186,26 @@ static double max_diff(const scene *s, worker *w, worker *ref, size_t nw)
     return d;
 }
 
-/* runs the pipeline on `threads` workers over `total` instances: median of reps frames */
+/* workers and library threads for `total` instances on `threads` cores: a crowd splits its
+ * instances over workers of one thread each (an engine's job system); one instance runs on
+ * one worker whose calls the library splits over the cores */
+static size_t workers_of(size_t total, int threads, int *lib_threads)
+{
+    *lib_threads = total == 1 ? threads : 1;
+    return total == 1 ? 1 : (size_t)threads < total ? (size_t)threads : total;
+}
+
+/* runs the pipeline on `threads` cores over `total` instances: median of reps frames */
 static row measure(const scene *s, qb_backend be, size_t total, int threads, int reps, worker *ref)
 {
     row r = {0};
     const qb_asset *a = s->a;
-    size_t nw = (size_t)threads < total ? (size_t)threads : total;
+    int lib;
+    size_t nw = workers_of(total, threads, &lib);
     worker *w = zalloc(nw * sizeof *w);
     for (size_t t = 0; t < nw; t++) {
         size_t first = total * t / nw, last = total * (t + 1) / nw;
-        worker_init(&w[t], s, be, last - first, first, total);
+        worker_init(&w[t], s, be, lib, last - first, first, total);
         if (!w[t].ctx) goto out;
     }
     double *fr = zalloc((size_t)reps * sizeof(double));
@@ -237,11 +248,12 @@ out:
 /* the scalar outputs of `total` instances on `threads` workers, kept as the reference */
 static worker *reference(const scene *s, size_t total, int threads)
 {
-    size_t nw = (size_t)threads < total ? (size_t)threads : total;
+    int lib;
+    size_t nw = workers_of(total, threads, &lib);
     worker *w = zalloc(nw * sizeof *w);
     for (size_t t = 0; t < nw; t++) {
         size_t first = total * t / nw, last = total * (t + 1) / nw;
-        worker_init(&w[t], s, QB_BACKEND_SCALAR, last - first, first, total);
+        worker_init(&w[t], s, QB_BACKEND_SCALAR, lib, last - first, first, total);
         if (!w[t].ctx || frame(&w[t], s, 0, 0)) return NULL;
     }
     return w;
@@ -334,8 +346,8 @@ int bench_asset_suite(const char *path, size_t instances, int reps)
     /* DQS runs when every palette of the clip's middle frame is rigid */
     {
         worker w;
-        worker_init(&w, &s, QB_BACKEND_SCALAR, 1, 0, 1);
-        if (!w.ctx || frame(&w, &s, 1, 0)) s.rigid = 0;
+        worker_init(&w, &s, QB_BACKEND_SCALAR, 1, 1, 0, 1);
+        if (!w.ctx || frame(&w, &s, 1, -1)) s.rigid = 0;
         worker_free(&w, &s);
     }
     const int cores = omp_get_max_threads();
@@ -355,7 +367,8 @@ int bench_asset_suite(const char *path, size_t instances, int reps)
         for (int ti = 0; ti < 2; ti++) {
             if (ti == 1 && cores == 1) continue;
             worker *ref = reference(&s, counts[ci], thr[ti]);
-            size_t nw = (size_t)thr[ti] < counts[ci] ? (size_t)thr[ti] : counts[ci];
+            int lib;
+            size_t nw = workers_of(counts[ci], thr[ti], &lib);
             for (size_t b = 0; b < sizeof bes / sizeof bes[0]; b++) {
                 if (!qb_backend_available(bes[b])) continue;
                 /* OpenCL: the device's own parallelism, one host thread */
@@ -365,8 +378,8 @@ int bench_asset_suite(const char *path, size_t instances, int reps)
                     printf("%-8s %9zu %8d   failed\n", qb_backend_name(bes[b]), counts[ci], thr[ti]);
                     continue;
                 }
-                printf("%-8s %9zu %8zu %7.2f %7.2f %7.2f %7.3f %7.3f %12.0f %10.2g\n", qb_backend_name(bes[b]),
-                       counts[ci], nw, r.sample, r.l2m, r.pal, r.lbs, r.dqs, r.fps, r.diff);
+                printf("%-8s %9zu %8d %7.2f %7.2f %7.2f %7.3f %7.3f %12.0f %10.2g\n", qb_backend_name(bes[b]),
+                       counts[ci], thr[ti], r.sample, r.l2m, r.pal, r.lbs, r.dqs, r.fps, r.diff);
             }
             if (ref) {
                 for (size_t t = 0; t < nw; t++) worker_free(&ref[t], &s);

@@ -82,6 +82,26 @@ ceil = re.findall(r"^  (LBS|DQS) +([0-9.]+) ns a vertex +([0-9.]+) GB/s.*one thr
 check("skinning suite: the DRAM block gives LBS's and DQS's cache-resident ceilings",
       [c[0] for c in ceil] == ["LBS", "DQS"] and all(float(c[1]) > 0 and float(c[3]) > 0 for c in ceil), so)
 
+# ---- the skinning suite on a real character (the asset layer; skipped where it is not built) ----
+ASSET = "/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf"
+rc, so, se = run(["--suite", "skinning", "--asset", ASSET, "--instances", "3", "--repeat", "1"])
+if "built without assimp" in se or not os.path.exists(ASSET):
+    check("skinning suite --asset # SKIP no asset layer or no test model", True)
+else:
+    rows = [l.split() for l in so.splitlines() if l.split() and l.split()[0] in
+            ("scalar", "sse41", "avx2", "avx512", "opencl")]
+    # backend, instances, threads, sample, l2m, palette, lbs, dqs, frames/s, max diff
+    check("skinning suite --asset: exit 0, rows for 1 and 3 instances, the scalar row first",
+          rc == 0 and rows and rows[0][0] == "scalar" and {r[1] for r in rows} == {"1", "3"}, so + se)
+    check("skinning suite --asset: times and rates positive, every backend within 1e-5 of scalar",
+          all(float(r[3]) > 0 and float(r[6]) > 0 and float(r[8]) > 0 and float(r[9]) <= 1e-5 for r in rows), so)
+    check("skinning suite --asset: the layout rows (partitioned, padded, synthetic)",
+          re.search(r"^meshes\[0\] +10 +2 +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+x$", so, re.M) is not None, so)
+rc, so, se = run(["--suite", "skinning", "--asset", "/nonexistent.gltf"])
+check("skinning suite --asset: a missing file exits 2 naming it", rc == 2 and "/nonexistent.gltf" in se, se)
+rc, so, se = run(["--suite", "default", "--asset", ASSET])
+check("--asset without --suite skinning exits 2", rc == 2, se)
+
 # ---- isa suite: instruction rates at each width ----------------------------------------------
 rc, so, se = run(["--suite", "isa"])
 rows = {l.split()[0]: l.split()[1:] for l in so.splitlines() if l.split() and l.split()[0] in

@@ -35,7 +35,7 @@ note() { echo "# $1"; }
 # show a failing command's output as notes, so the log says why
 explain() { sed 's/^/#   /' "$1"; }
 
-FILES="BVH/01_01.bvh X/BCN_Epileptic.X FBX/animation_with_skeleton.fbx glTF2/simple_skin/simple_skin.gltf"
+FILES="BVH/01_01.bvh BVH/01_03.bvh X/BCN_Epileptic.X FBX/animation_with_skeleton.fbx glTF2/simple_skin/simple_skin.gltf"
 for f in $FILES; do
     if [ ! -f "$MODELS/$f" ]; then
         echo "SKIP assets: $MODELS/$f not found (Debian: assimp-testmodels)"
@@ -264,12 +264,24 @@ for f in $FILES; do
                 explain "$D/err"
                 continue
             fi
-            run_anim "$name" "$ANIM" skin "$F" --clip 0 --time "$T" --method $method -o "$O/out.csv"
-            case $? in
-            0) cmp_skin "$name" "$D/ref.csv" "$O/out.csv" ;;
-            1) ;;
-            *) fail "$name (exit status)"; explain "$D/stderr" ;;
-            esac
+            # every backend at the first time, the default one after
+            bes=auto
+            [ "$T" = "$(calc "$DUR * 0.61")" ] && bes=$BACKENDS
+            sname=$name # run_anim sets name (sh functions share variables)
+            for be in $bes; do
+                bname="$sname $be"
+                run_anim "$bname" "$ANIM" skin "$F" --clip 0 --time "$T" --method $method --backend "$be" -o "$O/out.csv"
+                case $? in
+                0) cmp_skin "$bname" "$D/ref.csv" "$O/out.csv" ;;
+                1) ;;
+                *)  if [ "$be" != scalar ] && [ "$be" != auto ] && grep -qiE 'backend.*(cannot run|not available)' "$D/stderr"; then
+                        skip "$bname ($(head -n 1 "$D/stderr"))"
+                    else
+                        fail "$bname (exit status)"
+                        explain "$D/stderr"
+                    fi ;;
+                esac
+            done
         done
     done
 done
