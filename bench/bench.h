@@ -199,6 +199,8 @@ void data_transpose(const qbt_buffers *from, qbt_buffers *to);
 
 /* timer.c */
 double timer_now(void);
+/* qsort's comparison of doubles, ascending */
+int timer_cmp_double(const void *a, const void *b);
 double timer_cpu(void);
 void timer_pin(int threads);
 void timer_pin_setup(bench_machine *m, char **argv);

@@ -14,7 +14,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "bench.h"
 #include "qbatch/qbatch_anim.h"
@@ -27,18 +26,6 @@ static int omp_get_max_threads(void) { return 1; }
 static int omp_get_thread_num(void) { return 0; }
 #endif
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 static void *zalloc(size_t bytes)
 {
@@ -135,26 +122,26 @@ static int frame(worker *w, const scene *s, int dqs, int timed)
     const qb_asset *a = s->a;
     const size_t J = a->joint_count, n = w->n;
     qb_sample_mode mode = {QB_INTERP_SLERP, QB_WRAP_LOOP};
-    double t0 = now();
+    double t0 = timer_now();
     if (qb_sample_clip_instances3(w->ctx, s->clip->clip, w->times, n, mode, w->p)) goto fail;
-    double t1 = now();
+    double t1 = timer_now();
     qb_const_pose3_soa l = {{w->p.rotation.x, w->p.rotation.y, w->p.rotation.z, w->p.rotation.w},
                             {w->p.translation.x, w->p.translation.y, w->p.translation.z},
                             {w->p.scale.x, w->p.scale.y, w->p.scale.z}};
     if (qb_local_to_model_affine_batch(w->ctx, a->parents, J, n, l, w->model)) goto fail;
-    double t2 = now(), tp = 0, ts = 0;
+    double t2 = timer_now(), tp = 0, ts = 0;
     for (size_t i = 0; i < n; i++)
         for (size_t k = 0; k < a->mesh_count; k++) {
             const qb_asset_mesh *me = &a->meshes[k];
             const size_t P = me->palette_count;
-            double u0 = now();
+            double u0 = timer_now();
             float *pal = w->pal[k] + 12 * P * i, *dq = w->dq[k] + 8 * P * i;
             if (qb_palette_matrices_affine(w->ctx, w->model + 12 * J * i, J, me->joint_remap, me->inverse_bind, P, pal))
                 goto fail;
             if (dqs && qb_palette_dual_quats_from_matrices(w->ctx, pal, P, dq)) goto fail;
-            double u1 = now();
+            double u1 = timer_now();
             if (skin_mesh(w->ctx, me, dqs ? dq : pal, dqs, w->out[k] + 6 * me->vertex_count * i)) goto fail;
-            tp += u1 - u0, ts += now() - u1;
+            tp += u1 - u0, ts += timer_now() - u1;
         }
     if (timed > 0 && dqs) w->t_dqs += ts;
     else if (timed > 0) w->t_sample += t1 - t0, w->t_l2m += t2 - t1, w->t_pal += tp, w->t_lbs += ts;
@@ -195,31 +182,45 @@ static size_t workers_of(size_t total, int threads, int *lib_threads)
     return total == 1 ? 1 : (size_t)threads < total ? (size_t)threads : total;
 }
 
+/* the workers of `total` instances on `threads` cores (*nw of them), or NULL when a context
+ * cannot be made */
+static worker *workers_new(const scene *s, qb_backend be, size_t total, int threads, size_t *nw)
+{
+    int lib;
+    *nw = workers_of(total, threads, &lib);
+    worker *w = zalloc(*nw * sizeof *w);
+    for (size_t t = 0; t < *nw; t++) {
+        size_t first = total * t / *nw, last = total * (t + 1) / *nw;
+        worker_init(&w[t], s, be, lib, last - first, first, total);
+        if (!w[t].ctx) {
+            for (size_t u = 0; u <= t; u++) worker_free(&w[u], s);
+            free(w);
+            return NULL;
+        }
+    }
+    return w;
+}
+
 /* runs the pipeline on `threads` cores over `total` instances: median of reps frames */
 static row measure(const scene *s, qb_backend be, size_t total, int threads, int reps, worker *ref)
 {
     row r = {0};
     const qb_asset *a = s->a;
-    int lib;
-    size_t nw = workers_of(total, threads, &lib);
-    worker *w = zalloc(nw * sizeof *w);
-    for (size_t t = 0; t < nw; t++) {
-        size_t first = total * t / nw, last = total * (t + 1) / nw;
-        worker_init(&w[t], s, be, lib, last - first, first, total);
-        if (!w[t].ctx) goto out;
-    }
+    size_t nw;
+    worker *w = workers_new(s, be, total, threads, &nw);
+    if (!w) return r;
     double *fr = zalloc((size_t)reps * sizeof(double));
     int bad = 0;
     for (int dqs = 0; dqs <= s->rigid; dqs++) {
         for (size_t t = 0; t < nw; t++) bad |= frame(&w[t], s, dqs, 0); /* warm */
         for (int k = 0; k < reps && !bad; k++) {
-            double t0 = now();
+            double t0 = timer_now();
 #pragma omp parallel for num_threads((int)nw) schedule(static, 1) reduction(| : bad)
             for (long t = 0; t < (long)nw; t++) bad |= frame(&w[t], s, dqs, 1);
-            fr[k] = now() - t0;
+            fr[k] = timer_now() - t0;
         }
         if (!dqs && !bad) {
-            qsort(fr, (size_t)reps, sizeof *fr, cmp);
+            qsort(fr, (size_t)reps, sizeof *fr, timer_cmp_double);
             r.fps = (double)total / fr[reps / 2];
             if (ref) r.diff = max_diff(s, w, ref, nw);
         }
@@ -248,14 +249,9 @@ out:
 /* the scalar outputs of `total` instances on `threads` workers, kept as the reference */
 static worker *reference(const scene *s, size_t total, int threads)
 {
-    int lib;
-    size_t nw = workers_of(total, threads, &lib);
-    worker *w = zalloc(nw * sizeof *w);
-    for (size_t t = 0; t < nw; t++) {
-        size_t first = total * t / nw, last = total * (t + 1) / nw;
-        worker_init(&w[t], s, QB_BACKEND_SCALAR, lib, last - first, first, total);
-        if (!w[t].ctx || frame(&w[t], s, 0, 0)) return NULL;
-    }
+    size_t nw;
+    worker *w = workers_new(s, QB_BACKEND_SCALAR, total, threads, &nw);
+    for (size_t t = 0; w && t < nw; t++) frame(&w[t], s, 0, 0);
     return w;
 }
 
@@ -289,11 +285,11 @@ static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pa
     double *t = zalloc((size_t)reps * sizeof(double));
     int inner = (int)(200000 / (V + 1)) + 1;
     for (int r = -3; r < reps; r++) {
-        double t0 = now();
+        double t0 = timer_now();
         for (int i = 0; i < inner; i++) skin_mesh(ctx, &pm, pal, 0, out);
-        if (r >= 0) t[r] = (now() - t0) / inner / (double)V * 1e9;
+        if (r >= 0) t[r] = (timer_now() - t0) / inner / (double)V * 1e9;
     }
-    qsort(t, (size_t)reps, sizeof *t, cmp);
+    qsort(t, (size_t)reps, sizeof *t, timer_cmp_double);
     double med = t[reps / 2];
     free(t), free(out), free(w), free(j);
     qb_context_destroy(ctx);

@@ -100,7 +100,7 @@ void timer_pin(int threads)
     }
 }
 
-static int cmp_double(const void *a, const void *b)
+int timer_cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
@@ -159,7 +159,7 @@ int timer_measure(timed_fn fn, void *arg, size_t n, double min_time, int repeat,
         cpu[s] = (c1 - c0) / (double)k;
     }
     memcpy(sorted, wall, sizeof(double) * (size_t)samples);
-    qsort(sorted, (size_t)samples, sizeof(double), cmp_double);
+    qsort(sorted, (size_t)samples, sizeof(double), timer_cmp_double);
     double med = samples % 2 ? sorted[samples / 2] : 0.5 * (sorted[samples / 2 - 1] + sorted[samples / 2]);
     /* CPU time of the sample nearest the median */
     int best = 0;

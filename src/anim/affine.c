@@ -89,10 +89,7 @@ static qb_status affine(qb_context *ctx, const char *fn, const int16_t *parents,
     if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
     if (J == 0 || N == 0) return QB_OK;
     qb_status st;
-    if (J > 32768)
-        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints (int16 parents allow 32768)", fn, J);
-    if (N > SIZE_MAX / 64 / J)
-        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
+    if ((st = qb_check_skeleton_size(ctx, fn, J, N))) return st;
     const qb_required req[] = {{parents, "parents"}, {model, "model"}};
     if ((st = qb_check_required(ctx, fn, req, 2)) || (st = qb_check_pose3_arrays(ctx, fn, "local", local)))
         return st;

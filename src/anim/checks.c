@@ -63,6 +63,15 @@ qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, si
     return QB_OK;
 }
 
+qb_status qb_check_skeleton_size(qb_context *ctx, const char *fn, size_t J, size_t N)
+{
+    if (J > 32768)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints (int16 parents allow 32768)", fn, J);
+    if (N > SIZE_MAX / 64 / J)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
+    return QB_OK;
+}
+
 qb_status qb_check_parents(qb_context *ctx, const char *fn, const int16_t *parents, size_t J)
 {
     for (size_t j = 0; j < J; j++)

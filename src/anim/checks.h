@@ -59,6 +59,10 @@ qb_status qb_check_fields(qb_context *ctx, const char *fn, const qb_field *f, si
 /* Sampling times: QB_OK, or QB_ERR_INVALID_INPUT naming the first non-finite times[i]. */
 qb_status qb_check_times(qb_context *ctx, const char *fn, const float *times, size_t n);
 
+/* A skeleton of J > 0 joints (int16 parents: at most 32768) in N > 0 instances whose arrays
+ * of 64-byte elements stay addressable: QB_OK or QB_ERR_INVALID_ARGUMENT. */
+qb_status qb_check_skeleton_size(qb_context *ctx, const char *fn, size_t J, size_t N);
+
 /* Parents of a skeleton of J joints in topological order, -1 <= parents[j] < j: QB_OK, or
  * QB_ERR_INVALID_INPUT naming the first joint that breaks it. */
 qb_status qb_check_parents(qb_context *ctx, const char *fn, const int16_t *parents, size_t J);

@@ -151,6 +151,21 @@ static qb_status check_crowd(qb_context *ctx, const char *fn, size_t tracks, con
     return QB_OK;
 }
 
+/* the arguments of a one-clip crowd: ctx, clip, then (for instances > 0) times and the
+ * crowd checks */
+static qb_status crowd_args(qb_context *ctx, const char *fn, const qb_clip *clip, const float *times,
+                            size_t instances, qb_sample_mode mode, const qb_pose_soa *out,
+                            const qb_pose3_soa *out3)
+{
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    qb_status st;
+    const qb_required req[] = {{clip, "clip"}};
+    if ((st = qb_check_required(ctx, fn, req, 1)) || instances == 0) return st;
+    const qb_required req_t[] = {{times, "times"}};
+    if ((st = qb_check_required(ctx, fn, req_t, 1))) return st;
+    return check_crowd(ctx, fn, clip->tracks, times, instances, mode, out, out3);
+}
+
 /* instances [i0, i0 + n) of a crowd of `stride` instances playing one clip at times[0..n):
  * lanes = instances, every track, into element (track j, instance i) at j * stride + i */
 static qb_status sample_instances(qb_context *ctx, const qb_clip *clip, const float *times, size_t i0, size_t n,
@@ -164,14 +179,8 @@ qb_status qb_sample_clip_instances(qb_context *ctx, const qb_clip *clip, const f
                                    size_t instances, qb_sample_mode mode, qb_pose_soa out)
 {
     static const char fn[] = "qb_sample_clip_instances";
-    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
     qb_status st;
-    const qb_required req[] = {{clip, "clip"}};
-    if ((st = qb_check_required(ctx, fn, req, 1))) return st;
-    if (instances == 0) return QB_OK;
-    const qb_required req_t[] = {{times, "times"}};
-    if ((st = qb_check_required(ctx, fn, req_t, 1))) return st;
-    if ((st = check_crowd(ctx, fn, clip->tracks, times, instances, mode, &out, NULL))) return st;
+    if ((st = crowd_args(ctx, fn, clip, times, instances, mode, &out, NULL)) || instances == 0) return st;
     if (clip->s3 && out.scale) return refuse_scales3(ctx, fn, "the clip");
     return sample_instances(ctx, clip, times, 0, instances, instances, mode, &out);
 }
@@ -276,14 +285,8 @@ qb_status qb_sample_clip_instances3(qb_context *ctx, const qb_clip *clip, const 
                                     size_t instances, qb_sample_mode mode, qb_pose3_soa out)
 {
     static const char fn[] = "qb_sample_clip_instances3";
-    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
     qb_status st;
-    const qb_required req[] = {{clip, "clip"}};
-    if ((st = qb_check_required(ctx, fn, req, 1))) return st;
-    if (instances == 0) return QB_OK;
-    const qb_required req_t[] = {{times, "times"}};
-    if ((st = qb_check_required(ctx, fn, req_t, 1))) return st;
-    if ((st = check_crowd(ctx, fn, clip->tracks, times, instances, mode, NULL, &out))) return st;
+    if ((st = crowd_args(ctx, fn, clip, times, instances, mode, NULL, &out)) || instances == 0) return st;
     if (clip->s3 && out.scale.x) {
         qb_pose_soa sc = scales_out(&out);
         if ((st = sample_instances(ctx, clip->s3, times, 0, instances, instances, scales_mode(mode), &sc)) != QB_OK)
