@@ -278,6 +278,42 @@ static const char *tmp_file(const char *name, const void *data, size_t len)
     return path;
 }
 
+/* more than 8 influences: the 8 largest kept, divided by their sum (0.95 here), counted as
+ * truncated; QB_ASSET_NO_TRUNCATE refuses instead (an SMD file: assimp keeps all its links) */
+static void test_truncation(void **state)
+{
+    (void)state;
+    static const float w[10] = {0.3f, 0.2f, 0.1f, 0.1f, 0.08f, 0.07f, 0.06f, 0.04f, 0.03f, 0.02f};
+    char smd[4096];
+    int n = snprintf(smd, sizeof smd, "version 1\nnodes\n");
+    for (int b = 0; b < 10; b++) n += snprintf(smd + n, sizeof smd - (size_t)n, "%d \"bone%d\" %d\n", b, b, b - 1);
+    n += snprintf(smd + n, sizeof smd - (size_t)n, "end\nskeleton\ntime 0\n");
+    for (int b = 0; b < 10; b++) n += snprintf(smd + n, sizeof smd - (size_t)n, "%d %d 0 0 0 0 0\n", b, b > 0);
+    n += snprintf(smd + n, sizeof smd - (size_t)n, "end\ntriangles\nmat.bmp\n0 0 0 0 0 0 1 0 0 10");
+    for (int b = 0; b < 10; b++) n += snprintf(smd + n, sizeof smd - (size_t)n, " %d %g", b, (double)w[b]);
+    n += snprintf(smd + n, sizeof smd - (size_t)n, "\n0 1 0 0 0 0 1 1 0 1 1 1.0\n0 0 1 0 0 0 1 0 1 1 2 1.0\nend\n");
+    const char *path = tmp_file("ten.smd", smd, (size_t)n);
+    qb_context *ctx = ctx_new();
+    qb_asset *a;
+    if (qb_asset_load(ctx, path, 0, &a)) fail_msg("%s", qb_context_last_error(ctx));
+    const qb_asset_mesh *me = &a->meshes[0];
+    assert_int_equal(me->truncated, 1);
+    assert_int_equal(me->renormalised, 0); /* the file's ten weights sum to 1 */
+    assert_int_equal(me->influences, 8);
+    const qb_asset_part *p = &me->parts[me->part_count - 1];
+    assert_int_equal(p->influences, 8);
+    assert_int_equal(p->count, 1);
+    for (int k = 0; k < 8; k++) {
+        assert_true(fabsf(p->weights[k] - w[k] / 0.95f) < 1e-6f);
+        char name[8];
+        snprintf(name, sizeof name, "bone%d", k);
+        assert_string_equal(a->joint_names[me->joint_remap[p->joints[k]]], name);
+    }
+    qb_asset_destroy(a);
+    expect_refusal(ctx, path, QB_ASSET_NO_TRUNCATE, "more than 8");
+    qb_context_destroy(ctx);
+}
+
 static void test_refusals(void **state)
 {
     (void)state;
@@ -326,7 +362,7 @@ int main(int argc, char **argv)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_models),   cmocka_unit_test(test_details),
         cmocka_unit_test(test_weld),     cmocka_unit_test(test_bind_round_trip),
-        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_truncation), cmocka_unit_test(test_refusals),
     };
     int r = cmocka_run_group_tests_name("asset", tests, NULL, NULL);
     char cmd[512];
