@@ -313,4 +313,47 @@ for b in $BADFILES; do
     done
 done
 
+# the other outputs: PLY and OBJ hold every vertex of every mesh (as many as the CSV's rows)
+# and the triangles; render writes a PNG of one 480 x 640 panel a time
+F="$MODELS/X/BCN_Epileptic.X"
+rm -rf "$O" && mkdir "$O"
+if "$ANIM" skin "$F" --time 1 -o "$O/a.csv" && "$ANIM" skin "$F" --time 1 -o "$O/a.ply" &&
+    "$ANIM" skin "$F" --time 1 -o "$O/a.obj"; then
+    rows=$(($(wc -l < "$O/a.csv") - 1))
+    plyv=$(sed -n 's/^element vertex //p' "$O/a.ply")
+    plyf=$(sed -n 's/^element face //p' "$O/a.ply")
+    plylines=$(($(wc -l < "$O/a.ply") - $(grep -n '^end_header' "$O/a.ply" | cut -d: -f1)))
+    objv=$(grep -c '^v ' "$O/a.obj")
+    objf=$(grep -c '^f ' "$O/a.obj")
+    if [ "$rows" = 15378 ] && [ "$plyv" = "$rows" ] && [ "$objv" = "$rows" ] && [ "$plyf" = "$objf" ] &&
+        [ "$plyf" = 5126 ] && [ "$plylines" = $((plyv + plyf)) ]; then
+        pass "skin-ply-obj X/BCN_Epileptic.X ($rows vertices, $plyf triangles)"
+    else
+        fail "skin-ply-obj X/BCN_Epileptic.X (csv $rows, ply $plyv/$plyf ($plylines lines), obj $objv/$objf)"
+    fi
+else
+    fail "skin-ply-obj X/BCN_Epileptic.X (exit status)"
+fi
+if "$ANIM" render "$F" --times 0,1.5,3 --no-progress -o "$O/r.png" 2> "$D/stderr" &&
+    "$PY" - "$O/r.png" <<'PY'
+import struct, sys
+d = open(sys.argv[1], "rb").read(24)
+ok = d[:8] == b"\x89PNG\r\n\x1a\n" and d[12:16] == b"IHDR" and struct.unpack(">II", d[16:24]) == (3 * 480, 640)
+sys.exit(0 if ok else 1)
+PY
+then
+    pass "render X/BCN_Epileptic.X (a 1440 x 640 PNG)"
+else
+    fail "render X/BCN_Epileptic.X"
+    explain "$D/stderr"
+fi
+rm -rf "$O" && mkdir "$O"
+if "$ANIM" render "$F" --times 0 -o "$O/r.jpg" 2> "$D/stderr"; then
+    fail "render -o r.jpg (accepted)"
+elif [ -z "$(ls -A "$O")" ]; then
+    pass "render -o r.jpg refused, nothing written"
+else
+    fail "render -o r.jpg (left $(ls -A "$O"))"
+fi
+
 [ $fails = 0 ]
