@@ -26,7 +26,9 @@
 #define BENCH_MAX_PEERS 8
 
 /* exit statuses */
-enum { EXIT_BENCH_OK = 0, EXIT_BENCH_FAILED = 1, EXIT_BENCH_USAGE = 2, EXIT_BENCH_RUNTIME = 3 };
+/* a failed output write is EXIT_BENCH_OUTPUT (2), as qbatch-traj and qbatch-anim exit on bad
+ * input or output: nothing partial is left (tools/outfile.h) */
+enum { EXIT_BENCH_OK = 0, EXIT_BENCH_FAILED = 1, EXIT_BENCH_USAGE = 2, EXIT_BENCH_OUTPUT = 2, EXIT_BENCH_RUNTIME = 3 };
 
 typedef enum { FMT_TABLE, FMT_CSV, FMT_JSON } bench_format;
 typedef enum { LEVEL_L1, LEVEL_L2, LEVEL_L3, LEVEL_DRAM } bench_level;

@@ -4,6 +4,7 @@
  * accuracy. `qbatch-bench --help` and docs/bench.md describe the command line.
  */
 #include "bench.h"
+#include "outfile.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -49,8 +50,9 @@ static const char *g_help =
     "  --help, --version\n"
     "\n"
     "Exit status: 0 success; 1 an accuracy bound failed (or a row failed); 2 bad command line,\n"
-    "unavailable backend or a size too large for memory (nothing is run or written);\n"
-    "3 a run-time failure (allocation, library error).\n";
+    "unavailable backend or a size too large for memory (nothing is run or written), or an\n"
+    "output (--out, --plot) that could not be written (no partial file is left; an existing\n"
+    "--out file keeps its contents); 3 a run-time failure (allocation, library error).\n";
 
 static char g_ops_list[512];
 
@@ -665,25 +667,28 @@ int main(int argc, char **argv)
     r.wall_s = timer_now() - t0;
     report_note(&r, "time: roof %.1f s, timed rows %.1f s (inputs generated included), accuracy comparison %.1f s",
                 t_roof, t_rows, t_cmp);
+    /* the report: a regular file is replaced only by a complete, synced one (tools/outfile.h) */
     FILE *out = stdout;
+    qb_outfile of;
+    char err[4400];
     if (c->out_path) {
-        out = fopen(c->out_path, "w");
-        if (!out) {
-            fprintf(stderr, "qbatch-bench: cannot write '%s': %s\n", c->out_path, strerror(errno));
-            return EXIT_BENCH_RUNTIME;
+        if (qb_outfile_open(&of, c->out_path, err, sizeof err)) {
+            fprintf(stderr, "qbatch-bench: %s\n", err);
+            return EXIT_BENCH_OUTPUT;
         }
+        out = of.f;
     }
     if (c->format == FMT_JSON) report_json(out, &r);
     else if (c->format == FMT_CSV) report_csv(out, &r);
     else report_table(out, &r);
-    if (out != stdout) {
-        if (fclose(out)) {
-            fprintf(stderr, "qbatch-bench: writing '%s' failed\n", c->out_path);
-            return EXIT_BENCH_RUNTIME;
+    if (c->out_path) {
+        if (qb_outfile_commit(&of, err, sizeof err)) {
+            fprintf(stderr, "qbatch-bench: %s\n", err);
+            return EXIT_BENCH_OUTPUT;
         }
         fprintf(stderr, "qbatch-bench: report written to %s\n", c->out_path);
     }
-    if (c->plot_dir && r.n_rows && plot_write(&r, c->plot_dir, stderr)) return EXIT_BENCH_RUNTIME;
+    if (c->plot_dir && r.n_rows && plot_write(&r, c->plot_dir, stderr)) return EXIT_BENCH_OUTPUT;
     for (int i = 0; i < g_nctx; i++) qb_context_destroy(g_ctx[i].ctx);
     free(r.rows);
     free(r.cmp);

@@ -4,7 +4,8 @@
 
 bench_src = files('main.c', 'suite.c', 'data.c', 'timer.c', 'roof.c', 'machine.c', 'compare.c',
                   'report_table.c', 'report_csv.c', 'report_json.c', 'plot.c', 'progress.c',
-                  'suite_skinning.c', 'suite_asset.c', 'isa_rates.c', 'peers/peers.c', 'peers/liegroup.c')
+                  'suite_skinning.c', 'suite_asset.c', 'isa_rates.c', 'peers/peers.c', 'peers/liegroup.c',
+                  '../tools/outfile.c')
 bench_args = [
   '-DQB_BENCH_COMPILER="@0@ @1@"'.format(cc.get_id(), cc.version()),
   '-DQB_BENCH_BUILDTYPE="@0@"'.format(get_option('buildtype')),
@@ -44,7 +45,7 @@ peer_summary += 'lie (built in)'
 qbatch_bench = executable('qbatch-bench', bench_src,
   c_args : bench_args,
   cpp_args : ['-DEIGEN_NO_DEBUG'],
-  include_directories : include_directories('..', '../tests'),
+  include_directories : include_directories('..', '../tests', '../tools'),
   dependencies : bench_deps,
   install : true)
 

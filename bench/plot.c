@@ -3,6 +3,7 @@
  * Writes DIR/<op>.dat and DIR/<op>.gp always, and renders DIR/<op>.png and .svg when gnuplot
  * is installed (Debian's gnuplot-nox); otherwise `gnuplot DIR/<op>.gp` renders them later. */
 #include "bench.h"
+#include "outfile.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -75,11 +76,13 @@ int plot_write(const bench_report *r, const char *dir, FILE *msg)
         char base[64], path[4200];
         snprintf(base, sizeof base, "%s%s%s", w0->op->name, w0->acc >= 0 ? "-" : "", w0->acc >= 0 ? acc_name(w0->acc) : "");
         snprintf(path, sizeof path, "%s/%s.dat", dir, base);
-        FILE *f = fopen(path, "w");
-        if (!f) {
-            fprintf(msg, "qbatch-bench: %s: %s\n", path, strerror(errno));
+        qb_outfile of;
+        char err[4400];
+        if (qb_outfile_open(&of, path, err, sizeof err)) {
+            fprintf(msg, "qbatch-bench: %s\n", err);
             return -1;
         }
+        FILE *f = of.f;
         fprintf(f, "# %s: Melem/s per series; ? = not measured\n# n", base);
         for (int k = 0; k < ns; k++) fprintf(f, "\t\"%s\"", s[k].label);
         fprintf(f, "\n");
@@ -98,13 +101,16 @@ int plot_write(const bench_report *r, const char *dir, FILE *msg)
             }
             fprintf(f, "\n");
         }
-        fclose(f);
-        snprintf(path, sizeof path, "%s/%s.gp", dir, base);
-        f = fopen(path, "w");
-        if (!f) {
-            fprintf(msg, "qbatch-bench: %s: %s\n", path, strerror(errno));
+        if (qb_outfile_commit(&of, err, sizeof err)) {
+            fprintf(msg, "qbatch-bench: %s\n", err);
             return -1;
         }
+        snprintf(path, sizeof path, "%s/%s.gp", dir, base);
+        if (qb_outfile_open(&of, path, err, sizeof err)) {
+            fprintf(msg, "qbatch-bench: %s\n", err);
+            return -1;
+        }
+        f = of.f;
         fprintf(f, "# gnuplot script written by qbatch-bench; run it from any directory: gnuplot %s.gp\n", base);
         fprintf(f, "cd '%s'\nset datafile missing '?'\nset logscale x 10\nset logscale y 10\n", dir);
         fprintf(f, "set xlabel 'batch size n (elements)'\nset ylabel 'throughput (Melem/s)'\n");
@@ -129,7 +135,10 @@ int plot_write(const bench_report *r, const char *dir, FILE *msg)
                             t ? "#555555" : "#000000", thr_seen[t], w0->op->bytes);
             fprintf(f, "\n");
         }
-        fclose(f);
+        if (qb_outfile_commit(&of, err, sizeof err)) {
+            fprintf(msg, "qbatch-bench: %s\n", err);
+            return -1;
+        }
         written++;
         if (gp) {
             char cmd[4400];

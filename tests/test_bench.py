@@ -240,6 +240,26 @@ if shutil.which("gnuplot"):
 check("--plot DIR: data and gnuplot script (and PNG/SVG when gnuplot is installed)", ok, repr(files) + se)
 shutil.rmtree(tmp)
 
+# ---- outputs that never lie: a failed write exits 2 naming the output, nothing partial left ----
+small = ["--op", "rotate", "--backend", "scalar", "--n", "100", "--threads", "1", "--repeat", "1",
+         "--min-time", "0.001", "--no-roof", "--no-compare", "--no-progress"]
+if os.path.exists("/dev/full"):
+    rc, so, se = run(small + ["--out", "/dev/full"])
+    check("--out /dev/full: exit 2, 'qbatch-bench: /dev/full: reason'", rc == 2 and "/dev/full: No space left" in se, se)
+keep = os.path.join(tempfile.mkdtemp(prefix="qbatch-bench-out-"), "report.csv")
+open(keep, "w").write("old\n")
+os.chmod(keep, 0o640)
+rc, so, se = run(small + ["--out", keep])
+st = os.stat(keep)
+body = open(keep).read()
+check("--out over an existing file: replaced by the whole CSV report", rc == 0 and body != "old\n" and
+      "," in body.splitlines()[0] and len(body.splitlines()) >= 2, se + body[:200])
+check("--out: permissions kept and nothing beside it", (st.st_mode & 0o777) == 0o640 and os.listdir(os.path.dirname(keep)) == ["report.csv"],
+      "%o %r" % (st.st_mode & 0o777, os.listdir(os.path.dirname(keep))))
+shutil.rmtree(os.path.dirname(keep))
+rc, so, se = run(small + ["--plot", "/dev/null/plots"])
+check("--plot into an impossible directory: exit 2 naming it", rc == 2 and "/dev/null/plots" in se, "rc=%d %s" % (rc, se))
+
 # ---- TAP -------------------------------------------------------------------------------------------
 print("1..%d" % len(results))
 fails = 0
