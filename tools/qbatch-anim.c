@@ -702,8 +702,10 @@ int main(int argc, char **argv)
     options o = parse_args(argc, argv);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    if (!strcmp(o.cmd, "info")) return cmd_info(&o);
-    if (!strcmp(o.cmd, "sample")) return cmd_sample(&o);
-    if (!strcmp(o.cmd, "skin")) return cmd_skin(&o);
-    return cmd_render(&o);
+    int rc = !strcmp(o.cmd, "info")     ? cmd_info(&o)
+             : !strcmp(o.cmd, "sample") ? cmd_sample(&o)
+             : !strcmp(o.cmd, "skin")   ? cmd_skin(&o)
+                                        : cmd_render(&o);
+    free(o.times);
+    return rc;
 }
