@@ -105,11 +105,38 @@ typedef struct {
     int stream;   /* non-temporal stores of the outputs (SoA, 64-byte aligned, beyond the caches) */
 } qb_skin_job;
 
+/*
+ * A pose blend (qb_blend_poses, qb_blend_poses_instances) over rows x lanes elements. One
+ * character: one row, lane = joint; a crowd: row = joint, lane = instance. Element (row, lane)
+ * of the layer poses and of the output is at row * stride + lane; the rest pose, the joint
+ * weights and the layer weights are read per lane or broadcast, after `crowd`:
+ *   crowd 0: rest[lane], joint_weights[lane], *weight (one float, every lane)
+ *   crowd 1: rest[row],  joint_weights[row],  weight[lane]
+ * so that one kernel serves both, the same arithmetic per element.
+ */
+typedef struct {
+    const float *r[4], *t[3], *s; /* t[0] NULL: zero translations; s NULL: unit scales */
+    const float *w;               /* the layer's weight(s) */
+    const float *jw;              /* NULL, or per-joint weights (negative read as 0) */
+} qb_blend_src;
+
+typedef struct {
+    size_t rows, lanes, stride;
+    int crowd;
+    size_t layers, additive;
+    const qb_blend_src *src; /* layers, then additive layers */
+    qb_blend_src rest;       /* w and jw unused */
+    float threshold;
+    float *out_r[4], *out_t[3], *out_s; /* out_t[0], out_s NULL: not written */
+} qb_blend_job;
+
 typedef struct {
     void (*sample)(const qb_sample_job *j, size_t n);
     void (*l2m)(const qb_l2m_job *j, size_t i0, size_t i1);
     void (*skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1);
     void (*skin_dqs)(const qb_skin_job *j, size_t v0, size_t v1);
+    /* lanes [l0, l1) of row `row` */
+    void (*blend)(const qb_blend_job *j, size_t row, size_t l0, size_t l1);
 } qb_anim_table;
 
 extern const qb_anim_table qb_anim_table_scalar;

@@ -27,6 +27,8 @@ typedef struct {
     qb_status (*l2m)(qb_context *ctx, const qb_l2m_job *j, size_t N);
     /* LBS (dqs 0) or DQS skinning of vertices [0, n) */
     qb_status (*skin)(qb_context *ctx, int dqs, const qb_skin_job *j, size_t n);
+    /* a pose blend: every row of lanes [0, j->lanes) */
+    qb_status (*blend)(qb_context *ctx, const qb_blend_job *j);
 } qb_exec;
 
 extern const qb_exec qb_exec_cpu;

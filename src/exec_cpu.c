@@ -14,6 +14,7 @@
 #define GRAIN_SAMPLE 4096
 #define GRAIN_SKIN 4096
 #define GRAIN_L2M 256
+#define GRAIN_BLEND 2048 /* elements (lanes x rows) */
 
 /* ---- core operations ---------------------------------------------------------------------- */
 
@@ -154,10 +155,30 @@ static qb_status cpu_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t
     return QB_OK;
 }
 
+/* ---- blending ---------------------------------------------------------------------------- */
+
+/* threads split the lanes (joints of one character, instances of a crowd); each range runs
+ * every row */
+static void blend_range(void *arg, size_t b, size_t e)
+{
+    const job_range *a = arg;
+    const qb_blend_job *j = a->job;
+    for (size_t r = 0; r < j->rows; r++) a->ctx->anim->blend(j, r, b, e);
+}
+
+static qb_status cpu_blend(qb_context *ctx, const qb_blend_job *j)
+{
+    job_range a = {ctx, j, 0};
+    size_t grain = GRAIN_BLEND / j->rows;
+    qb_parallel_for(ctx->threads, j->lanes, grain < QB_PAR_ALIGN ? QB_PAR_ALIGN : grain, blend_range, &a);
+    return QB_OK;
+}
+
 const qb_exec qb_exec_cpu = {
     .run = cpu_run,
     .sample = cpu_sample,
     .sample_track = cpu_sample_track,
     .l2m = cpu_l2m,
     .skin = cpu_skin,
+    .blend = cpu_blend,
 };

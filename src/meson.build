@@ -2,11 +2,11 @@
 
 core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'exec_cpu.c',
                  'ops.c', 'parallel.c',
-                 'anim/affine.c', 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
+                 'anim/affine.c', 'anim/blend.c', 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
                  'anim/skin.c', 'anim/spline.c')
 ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c',
                 'ref/slerp.c', 'ref/table.c',
-                'ref/anim_table.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
+                'ref/anim_table.c', 'ref/blend.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
 isa_libs = []
@@ -26,7 +26,7 @@ kernel_groups = {
   'latency' : {
     'sources' : files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
                       'simd/slerp.c', 'simd/table.c',
-                      'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
+                      'simd/anim/blend.c', 'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
                       'simd/anim/table.c'),
     'flags' : ['-fschedule-insns', '-fsched-pressure'],
   },

@@ -74,7 +74,7 @@ endif
 # tails, misaligned and guarded arrays, validation messages, the bent two-bone tube; backends
 # missing here skip. A job with OpenCL cases runs them again on the discrete-device path
 # (staged copies).
-foreach job : [['clip', false], ['sample', true], ['l2m', true], ['palette', true], ['affine', true],
+foreach job : [['clip', false], ['sample', true], ['l2m', true], ['palette', true], ['affine', true], ['blend', true],
                ['skin', true]]
   anim_exe = executable('test_' + job[0], 'test_' + job[0] + '.c', dependencies : [qbt_test_dep, m_dep])
   test('anim-' + job[0], anim_exe, env : test_env, timeout : 300)

@@ -14,7 +14,8 @@
  * per-element input checks described per function. Structural checks (NULL pointers,
  * counts, parent order, index ranges of clips) are always on. Failures return a status and
  * leave a message naming the track and key, the joint, or the vertex and influence, in
- * qb_context_last_error(ctx); nothing is written then.
+ * qb_context_last_error(ctx); nothing is written then. Blending (qb_blend_poses) runs on
+ * every backend, OpenCL on the device.
  *
  * A transform (rotation q, translation t, uniform scale s) maps a point p to s R(q) p + t.
  * Transforms compose as (q1, t1, s1) (q2, t2, s2) = (q1 q2, t1 + s1 R(q1) t2, s1 s2).
@@ -296,6 +297,83 @@ QB_API qb_status qb_skin_lbs(qb_context *ctx, const float *palette, size_t joint
  */
 QB_API qb_status qb_skin_dqs(qb_context *ctx, const float *palette, size_t joint_count,
                              const qb_skin_desc *desc);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Blending                                                                                     */
+
+/*
+ * Pose blending with ozz-animation's BlendingJob semantics (ozz/animation/runtime/
+ * blending_job.h), with exact normalisation where ozz uses reciprocal square-root estimates.
+ * For each joint j (and, in the crowd form, each instance):
+ *
+ * 1. Normal layers, in order. A layer contributes where its weight is > 0 (others are
+ *    skipped); it adds with w = weight x max(joint_weights[j], 0), or w = weight without
+ *    joint weights:
+ *        T += w t,  S += w s,  W += w,
+ *        Q += w q, with q negated first where Q . q < 0 (shortest path; Q starts at 0, so the
+ *        first contributing layer is taken as it is).
+ * 2. The rest pose: where W < threshold it adds as a layer of weight threshold - W, and W
+ *    becomes threshold. ozz decides this per joint when a contributing layer has joint
+ *    weights and once for the pose (against the summed layer weights) otherwise; without
+ *    joint weights every joint's W is that sum, so the per-joint rule gives the same result
+ *    in both cases. With no contributing layer at all the output is the rest pose exactly.
+ * 3. Normalisation: q = Q / |Q|, t = T / W, s = S / W (exact square root and divisions).
+ * 4. Additive layers, in order, each with w = |weight| x max(joint_weights[j], 0) (or
+ *    |weight|); weight 0 is skipped. The additive rotation a is first negated where a_w < 0:
+ *        t += w t_a,  q = normalise(w a_x, w a_y, w a_z, w (a_w - 1) + 1) q  (pre-multiplied),
+ *        s *= (1 - w) + w s_a;
+ *    a negative weight subtracts, as ozz does: t -= w t_a, the rotation's conjugate, s /= ...
+ *
+ * Poses: rest and every layer hold joint_count transforms; translation.x == NULL reads as
+ * zero translations and scale == NULL as unit scales; out.translation.x == NULL or out.scale
+ * == NULL is not written. out may be the very arrays of rest or of one layer (in place); any
+ * other overlap of out with an input (or of out's arrays with one another) is refused with
+ * QB_ERR_INVALID_ARGUMENT. threshold must be finite and > 0 (ozz's default is 0.1).
+ * Refused with QB_ERR_INVALID_ARGUMENT: NULL ctx, rest, out or layer rotation arrays, NULL
+ * layers or additive with a count, joint_count 0 with layers, a translation with x set but
+ * y or z NULL, a bad threshold. check_inputs adds: non-finite weights and joint weights, and
+ * non-finite or zero rotations, non-finite translations and scales are refused with
+ * QB_ERR_INVALID_INPUT naming the layer and joint ("layers[1] joint 4: rotation is not
+ * finite", "additive[0]: weight nan is not finite", "rest joint 2: ...").
+ * Accuracy: within 3e-7 of the formulas in exact arithmetic per rotation component, and
+ * relative to 1 + |value| for translations and scales (the scalar backend computes in double
+ * and rounds once). CPU threads split the joints; OpenCL blends on the device, one element a
+ * work-item (kernels/blend.cl), from a staged copy of the layers.
+ */
+typedef struct {
+    qb_const_pose_soa pose;     /* joint_count local transforms */
+    float weight;               /* the layer's weight; a layer with weight <= 0 is skipped
+                                   (additive layers: < 0 subtracts, see above) */
+    const float *joint_weights; /* NULL, or joint_count per-joint weights (negative read as 0) */
+} qb_blend_layer;
+
+QB_API qb_status qb_blend_poses(qb_context *ctx, size_t joint_count, qb_const_pose_soa rest,
+                                const qb_blend_layer *layers, size_t layer_count,
+                                const qb_blend_layer *additive, size_t additive_count,
+                                float threshold, qb_pose_soa out);
+
+/*
+ * The crowd form: `instances` characters of one skeleton, SoA across instances as
+ * qb_sample_clip_instances writes them (element (joint j, instance i) at j * instances + i),
+ * so the wide backends fill their lanes with instances. Every layer's weight is per instance
+ * (weights[i]); joint weights and the rest pose (joint_count transforms) are shared. Which
+ * layers contribute, and the rest pose's share, are decided per instance. Each instance is
+ * bit-identical to qb_blend_poses on that instance's pose, weights and the shared rest, on
+ * every backend. In place as for qb_blend_poses (out may be the arrays of one layer; the rest
+ * pose only when instances is 1). check_inputs names "layers[k] joint j instance i" and
+ * "layers[k] weights[i]". CPU threads split the instances.
+ */
+typedef struct {
+    qb_const_pose_soa pose;     /* joint_count x instances: element (j, i) at j * instances + i */
+    const float *weights;       /* [instances]: the layer's weight for each instance */
+    const float *joint_weights; /* NULL, or joint_count per-joint weights, shared by the instances */
+} qb_blend_crowd_layer;
+
+QB_API qb_status qb_blend_poses_instances(qb_context *ctx, size_t joint_count, size_t instances,
+                                          qb_const_pose_soa rest, /* joint_count, shared */
+                                          const qb_blend_crowd_layer *layers, size_t layer_count,
+                                          const qb_blend_crowd_layer *additive, size_t additive_count,
+                                          float threshold, qb_pose_soa out);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Per-axis scales and affine model space                                                       */

@@ -230,6 +230,12 @@ static qb_status cl_sample_track(qb_context *ctx, const qb_sample_job *j, size_t
     return qb_opencl_sample(ctx, j, n, 1, 0); /* one launch, a binary search a lane */
 }
 
+/* blending runs on the best CPU backend's kernel (the context's animation table) */
+static qb_status cl_blend(qb_context *ctx, const qb_blend_job *j)
+{
+    return qb_exec_cpu.blend(ctx, j);
+}
+
 const qb_exec qb_exec_opencl = {
     .create = cl_create,
     .destroy = cl_destroy,
@@ -239,4 +245,5 @@ const qb_exec qb_exec_opencl = {
     .sample_track = cl_sample_track,
     .l2m = cl_l2m,
     .skin = qb_opencl_skin,
+    .blend = cl_blend,
 };

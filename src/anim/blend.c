@@ -1,0 +1,223 @@
+/*
+ * Pose blending (qb_blend_poses, qb_blend_poses_instances): ozz-animation's BlendingJob with
+ * exact normalisation (formulas in include/qbatch/qbatch_anim.h). The API checks, then the
+ * context's executor runs one qb_blend_job (src/anim_jobs.h): one row of joint lanes for a
+ * character, one row a joint of instance lanes for a crowd.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "checks.h"
+
+/* a layer of either form, as the checks see it */
+typedef struct {
+    qb_const_pose_soa pose;
+    const float *w; /* one float (a character) or N (a crowd) */
+    const float *jw;
+} layer_in;
+
+typedef struct {
+    const char *what; /* "layers", "additive", "rest" */
+    size_t k, N;
+    int crowd;
+} elem_name;
+
+static void name_elem(char *buf, size_t len, size_t e, const void *arg)
+{
+    const elem_name *a = arg;
+    char head[40];
+    if (a->k == SIZE_MAX) snprintf(head, sizeof head, "%s", a->what);
+    else snprintf(head, sizeof head, "%s[%zu]", a->what, a->k);
+    if (a->crowd) snprintf(buf, len, "%s joint %zu instance %zu", head, e / a->N, e % a->N);
+    else snprintf(buf, len, "%s joint %zu", head, e);
+}
+
+typedef struct {
+    const void *p;
+    size_t bytes;
+    int pose; /* a pose array: out may be it exactly */
+} span;
+
+static int overlaps(const span *a, const span *b)
+{
+    uintptr_t a0 = (uintptr_t)a->p, b0 = (uintptr_t)b->p;
+    return a0 < b0 + b->bytes && b0 < a0 + a->bytes;
+}
+
+/* a pose's arrays: rotation required, translation all three or none */
+static qb_status pose_arrays(qb_context *ctx, const char *fn, const char *what, qb_const_pose_soa p)
+{
+    const float *r[4] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w};
+    for (int k = 0; k < 4; k++)
+        if (!r[k]) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s.rotation.%c is NULL", fn, what, "xyzw"[k]);
+    if (p.translation.x && (!p.translation.y || !p.translation.z))
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                       "%s: %s.translation.x is set but y or z is NULL (all three or none)", fn, what);
+    return QB_OK;
+}
+
+static size_t pose_spans(qb_const_pose_soa p, size_t bytes, span *s)
+{
+    const float *c[8] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w,
+                         p.translation.x, p.translation.y, p.translation.z, p.scale};
+    size_t n = 0;
+    for (int k = 0; k < 8; k++)
+        if (c[k] && (k < 4 || k == 7 || p.translation.x)) s[n++] = (span){c[k], bytes, 1};
+    return n;
+}
+
+static qb_status check_values(qb_context *ctx, const char *fn, const char *what, const layer_in *l, size_t nl,
+                              size_t J, size_t N, int crowd)
+{
+    qb_status st;
+    for (size_t k = 0; k < nl; k++) {
+        for (size_t i = 0; i < (crowd ? N : 1); i++)
+            if (!isfinite(l[k].w[i])) {
+                if (crowd)
+                    return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s[%zu] weights[%zu] = %g is not finite", fn,
+                                   what, k, i, (double)l[k].w[i]);
+                return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s[%zu]: weight %g is not finite", fn, what, k,
+                               (double)l[k].w[i]);
+            }
+        if (l[k].jw)
+            for (size_t j = 0; j < J; j++)
+                if (!isfinite(l[k].jw[j]))
+                    return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s[%zu]: joint_weights[%zu] = %g is not finite",
+                                   fn, what, k, j, (double)l[k].jw[j]);
+        qb_field f[3];
+        qb_pose_fields(l[k].pose, f);
+        f[0].kind = QB_FIELD_NONZERO_QUAT;
+        elem_name en = {what, k, N, crowd};
+        if ((st = qb_check_fields(ctx, fn, f, 3, J * N, name_elem, &en))) return st;
+    }
+    return QB_OK;
+}
+
+static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int crowd, qb_const_pose_soa rest,
+                       const layer_in *in, size_t nl, size_t na, float threshold, qb_pose_soa out)
+{
+    qb_status st;
+    if (!(threshold > 0) || !isfinite(threshold))
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: threshold %g is not finite and > 0", fn, (double)threshold);
+    if (J == 0 || N == 0) {
+        if (nl + na == 0) return QB_OK;
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s is 0 with layers", fn,
+                       J == 0 ? "joint_count" : "instances");
+    }
+    if (N > SIZE_MAX / 64 / J)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
+    qb_const_pose_soa oc = {{out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w},
+                            {out.translation.x, out.translation.y, out.translation.z}, out.scale};
+    if ((st = pose_arrays(ctx, fn, "rest", rest)) || (st = pose_arrays(ctx, fn, "out", oc))) return st;
+    for (size_t k = 0; k < nl + na; k++) {
+        char what[48];
+        snprintf(what, sizeof what, "%s[%zu].pose", k < nl ? "layers" : "additive", k < nl ? k : k - nl);
+        if ((st = pose_arrays(ctx, fn, what, in[k].pose))) return st;
+        if (!in[k].w)
+            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s[%zu].weights is NULL", fn,
+                           k < nl ? "layers" : "additive", k < nl ? k : k - nl);
+    }
+    /* out's arrays: disjoint from one another; each an input pose array of its own size
+     * exactly (in place) or disjoint from every input */
+    const size_t E = J * N * sizeof(float);
+    span os[8];
+    size_t no = pose_spans(oc, E, os);
+    for (size_t a = 0; a < no; a++)
+        for (size_t b = a + 1; b < no; b++)
+            if (overlaps(&os[a], &os[b])) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
+    for (size_t k = 0; k <= nl + na; k++) {
+        span is[10];
+        size_t ni = k < nl + na ? pose_spans(in[k].pose, E, is) : pose_spans(rest, J * sizeof(float), is);
+        if (k < nl + na) {
+            is[ni++] = (span){in[k].w, (crowd ? N : 1) * sizeof(float), 0};
+            if (in[k].jw) is[ni++] = (span){in[k].jw, J * sizeof(float), 0};
+        }
+        for (size_t a = 0; a < no; a++)
+            for (size_t b = 0; b < ni; b++)
+                if (overlaps(&os[a], &is[b]) && !(is[b].pose && is[b].p == os[a].p && is[b].bytes == os[a].bytes)) {
+                    if (k == nl + na) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps rest", fn);
+                    return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps %s[%zu] (only the very "
+                                   "arrays of one pose may be shared)", fn, k < nl ? "layers" : "additive",
+                                   k < nl ? k : k - nl);
+                }
+    }
+    if (ctx->check_inputs) {
+        if ((st = check_values(ctx, fn, "layers", in, nl, J, N, crowd)) ||
+            (st = check_values(ctx, fn, "additive", in + nl, na, J, N, crowd)))
+            return st;
+        qb_field f[3];
+        qb_pose_fields(rest, f);
+        f[0].kind = QB_FIELD_NONZERO_QUAT;
+        elem_name en = {"rest", SIZE_MAX, 1, 0};
+        if ((st = qb_check_fields(ctx, fn, f, 3, J, name_elem, &en))) return st;
+    }
+    qb_blend_src stack[16], *src = nl + na <= 16 ? stack : malloc((nl + na) * sizeof *src);
+    if (!src) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: no memory for %zu layers", fn, nl + na);
+    for (size_t k = 0; k < nl + na; k++) {
+        qb_const_pose_soa p = in[k].pose;
+        src[k] = (qb_blend_src){{p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w},
+                                {p.translation.x, p.translation.y, p.translation.z}, p.scale, in[k].w, in[k].jw};
+    }
+    qb_blend_job jb = {.rows = crowd ? J : 1, .lanes = crowd ? N : J, .stride = crowd ? N : J, .crowd = crowd,
+                       .layers = nl, .additive = na, .src = src,
+                       .rest = {{rest.rotation.x, rest.rotation.y, rest.rotation.z, rest.rotation.w},
+                                {rest.translation.x, rest.translation.y, rest.translation.z}, rest.scale, NULL, NULL},
+                       .threshold = threshold,
+                       .out_r = {out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w},
+                       .out_t = {out.translation.x, out.translation.y, out.translation.z},
+                       .out_s = out.scale};
+    st = ctx->exec->blend(ctx, &jb);
+    if (src != stack) free(src);
+    return st;
+}
+
+static qb_status gather(qb_context *ctx, const char *fn, size_t nl, size_t na, const void *layers,
+                        const void *additive, layer_in **out, layer_in *stack)
+{
+    if (nl && !layers) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: layers is NULL", fn);
+    if (na && !additive) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: additive is NULL", fn);
+    if (nl > SIZE_MAX / 2 / sizeof **out || na > SIZE_MAX / 2 / sizeof **out)
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: too many layers", fn);
+    *out = nl + na <= 16 ? stack : malloc((nl + na) * sizeof **out);
+    if (!*out) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: no memory for %zu layers", fn, nl + na);
+    return QB_OK;
+}
+
+qb_status qb_blend_poses(qb_context *ctx, size_t joint_count, qb_const_pose_soa rest, const qb_blend_layer *layers,
+                         size_t layer_count, const qb_blend_layer *additive, size_t additive_count, float threshold,
+                         qb_pose_soa out)
+{
+    static const char fn[] = "qb_blend_poses";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    layer_in stack[16], *in;
+    qb_status st = gather(ctx, fn, layer_count, additive_count, layers, additive, &in, stack);
+    if (st) return st;
+    for (size_t k = 0; k < layer_count + additive_count; k++) {
+        const qb_blend_layer *l = k < layer_count ? &layers[k] : &additive[k - layer_count];
+        in[k] = (layer_in){l->pose, &l->weight, l->joint_weights};
+    }
+    st = blend(ctx, fn, joint_count, 1, 0, rest, in, layer_count, additive_count, threshold, out);
+    if (in != stack) free(in);
+    return st;
+}
+
+qb_status qb_blend_poses_instances(qb_context *ctx, size_t joint_count, size_t instances, qb_const_pose_soa rest,
+                                   const qb_blend_crowd_layer *layers, size_t layer_count,
+                                   const qb_blend_crowd_layer *additive, size_t additive_count, float threshold,
+                                   qb_pose_soa out)
+{
+    static const char fn[] = "qb_blend_poses_instances";
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
+    layer_in stack[16], *in;
+    qb_status st = gather(ctx, fn, layer_count, additive_count, layers, additive, &in, stack);
+    if (st) return st;
+    for (size_t k = 0; k < layer_count + additive_count; k++) {
+        const qb_blend_crowd_layer *l = k < layer_count ? &layers[k] : &additive[k - layer_count];
+        in[k] = (layer_in){l->pose, l->weights, l->joint_weights};
+    }
+    st = blend(ctx, fn, joint_count, instances, 1, rest, in, layer_count, additive_count, threshold, out);
+    if (in != stack) free(in);
+    return st;
+}

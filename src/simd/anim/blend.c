@@ -1,0 +1,80 @@
+/*
+ * SIMD pose blending, compiled per ISA: lanes are the joints of one character or the
+ * instances of a crowd (src/anim_jobs.h's qb_blend_job), the maths src/simd/anim/blend.h,
+ * shared with the OpenCL kernel. A layer's weight is broadcast (one character) or loaded per
+ * lane (a crowd), its joint weights loaded per lane or broadcast: the same operations either
+ * way, so a crowd's instance has the bits of the one-character call.
+ */
+#include "../../anim_jobs.h"
+#include "blend.h"
+#include "../vec.h"
+
+QB_INLINE vf ldm(const float *p, size_t e, size_t m) { return m == QB_W ? v_load(p + e) : v_load_n(p + e, m); }
+QB_INLINE void stm(float *p, size_t e, size_t m, vf a)
+{
+    if (m == QB_W) v_store(p + e, a);
+    else v_store_n(p + e, a, m);
+}
+
+/* a source's pose at element e (m lanes), or broadcast element e when bc */
+QB_INLINE void load_src(const qb_blend_src *s, size_t e, size_t m, int bc, qb_bxf *x)
+{
+    QB_UNROLL for (int k = 0; k < 4; k++) x->r[k] = bc ? v_set1(s->r[k][e]) : ldm(s->r[k], e, m);
+    if (s->t[0]) {
+        QB_UNROLL for (int k = 0; k < 3; k++) x->t[k] = bc ? v_set1(s->t[k][e]) : ldm(s->t[k], e, m);
+    } else {
+        x->t[0] = x->t[1] = x->t[2] = v_set1(0.0f);
+    }
+    x->s = s->s ? (bc ? v_set1(s->s[e]) : ldm(s->s, e, m)) : v_set1(1.0f);
+}
+
+/* the layer weight lw and w = lw x max(joint weight, 0) (or lw) of lanes [l, l + m) */
+QB_INLINE vf weights(const qb_blend_job *j, const qb_blend_src *s, size_t row, size_t l, size_t m, vf *lw)
+{
+    *lw = j->crowd ? ldm(s->w, l, m) : v_set1(s->w[0]);
+    if (!s->jw) return *lw;
+    vf jw = j->crowd ? v_set1(s->jw[row]) : ldm(s->jw, l, m);
+    return v_mul(*lw, v_max(jw, v_set1(0.0f)));
+}
+
+QB_INLINE void blend_block(const qb_blend_job *j, size_t row, size_t l, size_t m)
+{
+    const size_t e = row * j->stride + l;
+    const vf zero = v_set1(0.0f);
+    qb_bxf acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero}, x;
+    vf accw = zero;
+    vm any = v_gt(zero, zero);
+    for (size_t k = 0; k < j->layers; k++) {
+        const qb_blend_src *s = &j->src[k];
+        if (!j->crowd && !(s->w[0] > 0)) continue; /* skipped in every lane */
+        vf lw, w = weights(j, s, row, l, m, &lw);
+        vm c = v_gt(lw, zero);
+        load_src(s, e, m, 0, &x);
+        qb_blend_acc(&acc, &accw, &x, w, c);
+        any = v_mor(any, c);
+    }
+    qb_bxf rest;
+    if (j->crowd) load_src(&j->rest, row, m, 1, &rest);
+    else load_src(&j->rest, l, m, 0, &rest);
+    qb_bxf o = qb_blend_finish(acc, accw, &rest, v_set1(j->threshold), any);
+    for (size_t k = j->layers; k < j->layers + j->additive; k++) {
+        const qb_blend_src *s = &j->src[k];
+        if (!j->crowd && (s->w[0] == 0 || s->w[0] != s->w[0])) continue;
+        vf lw, w = weights(j, s, row, l, m, &lw);
+        vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
+        w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
+        load_src(s, e, m, 0, &x);
+        qb_blend_add(&o, &x, w, neg, c);
+    }
+    for (int k = 0; k < 4; k++) stm(j->out_r[k], e, m, o.r[k]);
+    if (j->out_t[0])
+        for (int k = 0; k < 3; k++) stm(j->out_t[k], e, m, o.t[k]);
+    if (j->out_s) stm(j->out_s, e, m, o.s);
+}
+
+void QB_FN(anim_blend)(const qb_blend_job *j, size_t row, size_t l0, size_t l1)
+{
+    size_t l = l0;
+    for (; l + QB_W <= l1; l += QB_W) blend_block(j, row, l, QB_W);
+    if (l < l1) blend_block(j, row, l, l1 - l);
+}

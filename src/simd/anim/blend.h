@@ -1,0 +1,79 @@
+/*
+ * Pose blending, the maths of one lane (ozz-animation's BlendingJob with exact
+ * normalisation; include/qbatch/qbatch_anim.h has the formulas). Written once against the
+ * vector layer: src/simd/anim/blend.c builds the CPU kernels from it per ISA, and the OpenCL
+ * animation program embeds it (kernels/blend.cl, one element a work-item). Every decision is
+ * a per-lane mask, so lanes that are joints of one character and lanes that are instances of
+ * a crowd run the same arithmetic.
+ */
+#ifndef QBATCH_SIMD_BLEND_H
+#define QBATCH_SIMD_BLEND_H
+
+#include "../vec.h"
+
+typedef struct {
+    vf r[4], t[3], s;
+} qb_bxf;
+
+/* where c: acc += w x (the rotation negated where its dot with acc is < 0), accw += w */
+QB_INLINE void qb_blend_acc(qb_bxf *acc, vf *accw, const qb_bxf *x, vf w, vm c)
+{
+    vf d = v_dot4(acc->r, x->r);
+    vm flip = v_lt(d, v_set1(0.0f));
+    QB_UNROLL for (int k = 0; k < 4; k++) {
+        vf q = v_sel(flip, v_xor(x->r[k], v_signmask()), x->r[k]);
+        acc->r[k] = v_sel(c, v_fma(w, q, acc->r[k]), acc->r[k]);
+    }
+    QB_UNROLL for (int k = 0; k < 3; k++) acc->t[k] = v_sel(c, v_fma(w, x->t[k], acc->t[k]), acc->t[k]);
+    acc->s = v_sel(c, v_fma(w, x->s, acc->s), acc->s);
+    *accw = v_sel(c, v_add(*accw, w), *accw);
+}
+
+/* the rest pose with weight max(threshold - accw, 0), then the normalisation: rotation /
+ * |rotation|, translation and scale / max(threshold, accw); lanes without any contributing
+ * layer (any false) take the rest pose as it is */
+QB_INLINE qb_bxf qb_blend_finish(qb_bxf acc, vf accw, const qb_bxf *rest, vf thr, vm any)
+{
+    vf zero = v_set1(0.0f);
+    vf bp = v_sub(thr, accw);
+    vm need = v_gt(bp, zero);
+    qb_blend_acc(&acc, &accw, rest, bp, need);
+    accw = v_sel(need, thr, accw);
+    vf n = v_sqrt(v_dot4(acc.r, acc.r));
+    qb_bxf o;
+    QB_UNROLL for (int k = 0; k < 4; k++) o.r[k] = v_sel(any, v_div(acc.r[k], n), rest->r[k]);
+    QB_UNROLL for (int k = 0; k < 3; k++) o.t[k] = v_sel(any, v_div(acc.t[k], accw), rest->t[k]);
+    o.s = v_sel(any, v_div(acc.s, accw), rest->s);
+    return o;
+}
+
+/*
+ * One additive layer where c (its weight lw != 0), w = |lw| x max(joint weight, 0):
+ *   t += sign(lw) w t_a;  q_a fixed to w >= 0, iq = normalise(w x, w y, w z, w (qw - 1) + 1),
+ *   conjugated where lw < 0, q = iq q;  s *= (1 - w) + w s_a, or s /= it where lw < 0.
+ */
+QB_INLINE void qb_blend_add(qb_bxf *o, const qb_bxf *x, vf w, vm neg, vm c)
+{
+    vf sm = v_signmask(), one = v_set1(1.0f), zero = v_set1(0.0f);
+    vf ws = v_sel(neg, v_xor(w, sm), w);
+    QB_UNROLL for (int k = 0; k < 3; k++) o->t[k] = v_sel(c, v_fma(ws, x->t[k], o->t[k]), o->t[k]);
+    vm fix = v_lt(x->r[3], zero);
+    vf a[4];
+    QB_UNROLL for (int k = 0; k < 4; k++) a[k] = v_sel(fix, v_xor(x->r[k], sm), x->r[k]);
+    vf iq[4] = {v_mul(w, a[0]), v_mul(w, a[1]), v_mul(w, a[2]), v_fma(w, v_sub(a[3], one), one)};
+    vf n = v_sqrt(v_dot4(iq, iq));
+    QB_UNROLL for (int k = 0; k < 4; k++) iq[k] = v_div(iq[k], n);
+    QB_UNROLL for (int k = 0; k < 3; k++) iq[k] = v_sel(neg, v_xor(iq[k], sm), iq[k]);
+    /* Hamilton product iq q */
+    const vf *p = iq, *l = o->r;
+    vf m0 = v_add(v_fma(p[3], l[0], v_mul(p[0], l[3])), v_fms(p[1], l[2], v_mul(p[2], l[1])));
+    vf m1 = v_add(v_fms(p[3], l[1], v_mul(p[0], l[2])), v_fma(p[1], l[3], v_mul(p[2], l[0])));
+    vf m2 = v_add(v_fma(p[3], l[2], v_mul(p[0], l[1])), v_fms(p[2], l[3], v_mul(p[1], l[0])));
+    vf m3 = v_sub(v_fms(p[3], l[3], v_mul(p[0], l[0])), v_fma(p[1], l[1], v_mul(p[2], l[2])));
+    o->r[0] = v_sel(c, m0, o->r[0]), o->r[1] = v_sel(c, m1, o->r[1]);
+    o->r[2] = v_sel(c, m2, o->r[2]), o->r[3] = v_sel(c, m3, o->r[3]);
+    vf sc = v_fma(w, x->s, v_sub(one, w));
+    o->s = v_sel(c, v_sel(neg, v_div(o->s, sc), v_mul(o->s, sc)), o->s);
+}
+
+#endif /* QBATCH_SIMD_BLEND_H */
