@@ -74,8 +74,9 @@ if have_opencl
   # vertex, instance or lane a work-item
   cl_anim_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/trig.h',
                         'simd/slerp.h', 'simd/quat_mul.h', 'simd/anim/sample.h', 'simd/anim/skin.h',
-                        'simd/anim/l2m.h',
-                        '../kernels/skin.cl', '../kernels/l2m.cl', '../kernels/sample.cl')
+                        'simd/anim/l2m.h', 'simd/anim/blend.h',
+                        '../kernels/skin.cl', '../kernels/l2m.cl', '../kernels/sample.cl',
+                        '../kernels/blend.cl')
   cl_anim_c = custom_target('qbatch_cl_anim_kernels', input : cl_anim_files,
     output : 'qbatch_cl_anim_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '--name', 'qb_opencl_anim_source',

@@ -1,7 +1,8 @@
 /*
  * The animation paths on the OpenCL device: skinning (kernels/skin.cl, one vertex a
- * work-item), batched local to model (kernels/l2m.cl, one instance a work-item) and clip
- * sampling (kernels/sample.cl, one lane a work-item).
+ * work-item), batched local to model (kernels/l2m.cl, one instance a work-item), clip
+ * sampling (kernels/sample.cl, one lane a work-item) and pose blending (kernels/blend.cl, one
+ * element a work-item, from staged copies).
  *
  * The caller's streams (joint indices, weights, positions, normals and their outputs; the
  * pose arrays) become as few buffers as the byte ranges they span: overlapping ranges merge,
@@ -143,6 +144,23 @@ static cl_int set_sample_args(cl_kernel k, const qb_sample_job *j, cl_mem clip, 
     return a.err;
 }
 
+static cl_int set_blend_args(cl_kernel k, cl_mem in, cl_mem desc, cl_uint nl, cl_uint na, cl_ulong rows, cl_ulong lanes,
+                             cl_int crowd, cl_float thr, cl_mem out, cl_int out_flags)
+{
+    arglist a = {k, 0, CL_SUCCESS};
+    arg_mem(&a, &in);
+    arg_mem(&a, &desc);
+    arg(&a, sizeof nl, &nl);
+    arg(&a, sizeof na, &na);
+    arg(&a, sizeof rows, &rows);
+    arg(&a, sizeof lanes, &lanes);
+    arg(&a, sizeof crowd, &crowd);
+    arg(&a, sizeof thr, &thr);
+    arg_mem(&a, &out);
+    arg(&a, sizeof out_flags, &out_flags);
+    return a.err;
+}
+
 qb_status qb_cl_anim_setup(qb_context *ctx)
 {
     struct qb_opencl *cl = ctx->cl;
@@ -182,7 +200,12 @@ qb_status qb_cl_anim_setup(qb_context *ctx)
     qb_sample_job ej = {.clip = &empty_clip, .time = &zero_time};
     err = set_sample_args(cl->sample_kernel, &ej, NULL, off, 0, 0, NULL, 0.0f, NULL, none, off, 0);
     if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clSetKernelArg", err, "qb_sample");
-    return warm(ctx, cl->sample_kernel, "qb_sample", cl->anim_local);
+    if ((st = warm(ctx, cl->sample_kernel, "qb_sample", cl->anim_local)) != QB_OK) return st;
+    cl->blend_kernel = clCreateKernel(cl->anim_program, "qb_blend", &err);
+    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clCreateKernel", err, "qb_blend");
+    err = set_blend_args(cl->blend_kernel, NULL, NULL, 0, 0, 0, 0, 0, 0.1f, NULL, 0);
+    if (err != CL_SUCCESS) return qb_cl_fail(ctx, "clSetKernelArg", err, "qb_blend");
+    return warm(ctx, cl->blend_kernel, "qb_blend", cl->anim_local);
 }
 
 typedef struct {
@@ -465,5 +488,102 @@ qb_status qb_opencl_sample(qb_context *ctx, const qb_sample_job *j, size_t n, si
         cl->last_total_seconds = qb_cl_now() - t0;
     }
     pthread_mutex_unlock(&cl->lock);
+    return st;
+}
+
+/* ---- blending ------------------------------------------------------------------------------ */
+
+/* The layers of a blend are many arrays (eight a pose, weights, joint weights), more than a
+ * launch binds: the host stages them all into one buffer (and a table of offsets), the kernel
+ * writes one packed output, and the host scatters it into the caller's arrays. Staging before
+ * any output is written also makes in-place calls safe. */
+qb_status qb_opencl_blend(qb_context *ctx, const qb_blend_job *j)
+{
+    struct qb_opencl *cl = ctx->cl;
+    if (!cl) return qb_fail(ctx, QB_ERR_UNSUPPORTED, "OpenCL backend: context has no OpenCL state");
+    const size_t E = j->rows * j->lanes, J = j->crowd ? j->rows : j->lanes, ns = j->layers + j->additive + 1;
+    const size_t nw = j->crowd ? j->lanes : 1;
+    /* the staged floats: each source's arrays, then its weights and joint weights */
+    size_t total = 0;
+    for (size_t k = 0; k < ns; k++) {
+        const qb_blend_src *s = k + 1 < ns ? &j->src[k] : &j->rest;
+        const size_t n = k + 1 < ns ? E : J;
+        total += n * (4 + (s->t[0] ? 3 : 0) + (s->s ? 1 : 0));
+        if (k + 1 < ns) total += nw + (s->jw ? J : 0);
+    }
+    const size_t in_bytes = total * sizeof(float), out_bytes = 8 * E * sizeof(float);
+    if (in_bytes > cl->max_alloc || out_bytes > cl->max_alloc)
+        return qb_fail(ctx, QB_ERR_UNSUPPORTED,
+                       "pose blending on OpenCL: %zu bytes of layers exceed the largest allocation of %s (%llu "
+                       "bytes); use a CPU context", in_bytes, cl->dev.name, (unsigned long long)cl->max_alloc);
+    float *host = malloc(in_bytes + out_bytes);
+    cl_long *desc = malloc(ns * 10 * sizeof *desc);
+    if (!host || !desc) {
+        free(host), free(desc);
+        return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "pose blending on OpenCL: no memory to stage %zu bytes", in_bytes);
+    }
+    size_t at = 0;
+    for (size_t k = 0; k < ns; k++) {
+        const qb_blend_src *s = k + 1 < ns ? &j->src[k] : &j->rest;
+        const size_t n = k + 1 < ns ? E : J;
+        const float *c[10] = {s->r[0], s->r[1], s->r[2], s->r[3], s->t[0], s->t[1], s->t[2], s->s, NULL, NULL};
+        if (k + 1 < ns) c[8] = s->w, c[9] = s->jw;
+        for (int q = 0; q < 10; q++) {
+            const size_t m = q < 8 ? n : q == 8 ? nw : J;
+            if (!c[q] || (q >= 4 && q < 7 && !s->t[0])) {
+                desc[10 * k + q] = -1;
+                continue;
+            }
+            desc[10 * k + q] = (cl_long)at;
+            memcpy(host + at, c[q], m * sizeof(float));
+            at += m;
+        }
+    }
+    double t0 = qb_cl_now(), kt = 0;
+    pthread_mutex_lock(&cl->lock);
+    cl_mem in = NULL, dm = NULL, out = NULL;
+    qb_status st = qb_cl_pool_get(ctx, 0, in_bytes, &in);
+    if (st == QB_OK) st = qb_cl_pool_get(ctx, 1, ns * 10 * sizeof *desc, &dm);
+    if (st == QB_OK) st = qb_cl_pool_get(ctx, 2, out_bytes, &out);
+    cl_int err = CL_SUCCESS;
+    if (st == QB_OK) {
+        err = clEnqueueWriteBuffer(cl->queue, in, CL_FALSE, 0, in_bytes, host, 0, NULL, NULL);
+        if (err == CL_SUCCESS) err = clEnqueueWriteBuffer(cl->queue, dm, CL_FALSE, 0, ns * 10 * sizeof *desc, desc, 0, NULL, NULL);
+        if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clEnqueueWriteBuffer", err, "the staged layers");
+    }
+    const cl_int flags = (j->out_t[0] ? 1 : 0) | (j->out_s ? 2 : 0);
+    if (st == QB_OK) {
+        err = set_blend_args(cl->blend_kernel, in, dm, (cl_uint)j->layers, (cl_uint)j->additive, (cl_ulong)j->rows,
+                             (cl_ulong)j->lanes, j->crowd, j->threshold, out, flags);
+        if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clSetKernelArg", err, "qb_blend");
+    }
+    cl_event ev = NULL;
+    if (st == QB_OK) {
+        const size_t local = cl->anim_local;
+        size_t global[2] = {(j->lanes + local - 1) / local * local, j->rows}, loc[2] = {local, 1};
+        err = clEnqueueNDRangeKernel(cl->queue, cl->blend_kernel, 2, NULL, global, loc, 0, NULL, &ev);
+        if (err != CL_SUCCESS) ev = NULL, st = qb_cl_fail(ctx, "clEnqueueNDRangeKernel", err, "qb_blend");
+    }
+    float *packed = host + total;
+    if (st == QB_OK) {
+        err = clEnqueueReadBuffer(cl->queue, out, CL_TRUE, 0, out_bytes, packed, 0, NULL, NULL);
+        if (err != CL_SUCCESS) st = qb_cl_fail(ctx, "clEnqueueReadBuffer", err, "qb_blend");
+    }
+    err = clFinish(cl->queue);
+    if (err != CL_SUCCESS && st == QB_OK) st = qb_cl_fail(ctx, "clFinish", err, NULL);
+    if (ev) {
+        qb_status ks = qb_cl_wait_event(ctx, ev, "qb_blend", &kt);
+        if (st == QB_OK) st = ks;
+    }
+    if (st == QB_OK) {
+        float *dst[8] = {j->out_r[0], j->out_r[1], j->out_r[2], j->out_r[3], j->out_t[0], j->out_t[1], j->out_t[2],
+                         j->out_s};
+        for (int q = 0; q < 8; q++)
+            if (dst[q] && (q < 4 || q == 7 || j->out_t[0])) memcpy(dst[q], packed + (size_t)q * E, E * sizeof(float));
+        cl->last_kernel_seconds = kt;
+        cl->last_total_seconds = qb_cl_now() - t0;
+    }
+    pthread_mutex_unlock(&cl->lock);
+    free(host), free(desc);
     return st;
 }

@@ -189,6 +189,7 @@ static void cl_destroy(qb_context *ctx)
         if (cl->skin_kernel[k]) clReleaseKernel(cl->skin_kernel[k]);
     if (cl->l2m_kernel) clReleaseKernel(cl->l2m_kernel);
     if (cl->sample_kernel) clReleaseKernel(cl->sample_kernel);
+    if (cl->blend_kernel) clReleaseKernel(cl->blend_kernel);
     if (cl->program) clReleaseProgram(cl->program);
     if (cl->anim_program) clReleaseProgram(cl->anim_program);
     if (cl->queue) clReleaseCommandQueue(cl->queue);
@@ -230,12 +231,6 @@ static qb_status cl_sample_track(qb_context *ctx, const qb_sample_job *j, size_t
     return qb_opencl_sample(ctx, j, n, 1, 0); /* one launch, a binary search a lane */
 }
 
-/* blending runs on the best CPU backend's kernel (the context's animation table) */
-static qb_status cl_blend(qb_context *ctx, const qb_blend_job *j)
-{
-    return qb_exec_cpu.blend(ctx, j);
-}
-
 const qb_exec qb_exec_opencl = {
     .create = cl_create,
     .destroy = cl_destroy,
@@ -245,5 +240,5 @@ const qb_exec qb_exec_opencl = {
     .sample_track = cl_sample_track,
     .l2m = cl_l2m,
     .skin = qb_opencl_skin,
-    .blend = cl_blend,
+    .blend = qb_opencl_blend,
 };

@@ -37,6 +37,7 @@ struct qb_opencl {
     cl_kernel skin_kernel[2];        /* LBS, DQS */
     cl_kernel l2m_kernel;            /* batched local to model */
     cl_kernel sample_kernel;         /* clip sampling */
+    cl_kernel blend_kernel;          /* pose blending */
     size_t anim_local;               /* their work-group size */
     int width;                       /* elements per work-item (QB_W) */
     size_t local;                    /* work-group size, in work-items */

@@ -17,5 +17,7 @@ qb_status qb_opencl_skin(qb_context *ctx, int dqs, const qb_skin_job *j, size_t 
 qb_status qb_opencl_sample(qb_context *ctx, const qb_sample_job *j, size_t n, size_t n2, size_t ostride);
 /* anim.c: local to model of N instances (element (j, i) at j N + i). */
 qb_status qb_opencl_l2m(qb_context *ctx, const qb_l2m_job *jb, size_t N);
+/* anim.c: a pose blend (every row, lanes [0, j->lanes)). */
+qb_status qb_opencl_blend(qb_context *ctx, const qb_blend_job *j);
 
 #endif /* QBATCH_OPENCL_H */
