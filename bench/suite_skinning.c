@@ -2,7 +2,8 @@
  * `qbatch-bench --suite skinning`: the engine-backend rows on this machine, one thread, every
  * CPU backend available: clip sampling (playback at 60 Hz with a cursor, random seeks
  * without), local to model (single instance, and batched over 16 instances), LBS and DQS
- * skinning of 100,000 vertices with 4 influences (SoA and AoS), palettes. Prints the median
+ * skinning of 100,000 vertices with 4 influences (SoA and AoS), palettes, pose blending (one
+ * character and a crowd), and a whole crowd frame on all cores. Prints the median
  * and the minimum of repeated runs in ns per joint or per vertex, beside ozz-animation 0.16's
  * figures and the project's targets for the rows (docs/skinning.md).
  */
@@ -148,6 +149,23 @@ static void run_l2m(void *p)
     l2m_arg *a = p;
     if (a->N == 1) qb_local_to_model(a->ctx, a->par, a->J, a->l, a->m);
     else qb_local_to_model_batch(a->ctx, a->par, a->J, a->N, a->l, a->m);
+}
+
+/* ---- blending ---- */
+typedef struct {
+    qb_context *ctx;
+    size_t J, N, nl, na;
+    qb_const_pose_soa rest;
+    qb_blend_layer L[5];
+    qb_blend_crowd_layer C[2];
+    qb_pose_soa out;
+} blend_arg;
+
+static void run_blend(void *p)
+{
+    blend_arg *a = p;
+    if (a->N) qb_blend_poses_instances(a->ctx, a->J, a->N, a->rest, a->C, a->nl, NULL, 0, 0.1f, a->out);
+    else qb_blend_poses(a->ctx, a->J, a->rest, a->L, a->nl, a->L + a->nl, a->na, 0.1f, a->out);
 }
 
 /* ---- skinning ---- */
@@ -412,6 +430,89 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
     qb_context_destroy(ctx);
 }
 
+/* A crowd's whole frame on all cores with the best CPU backend: 16 characters of 128 joints,
+ * each sampling 2 clips (qb_sample_clip_instances), blending them (qb_blend_poses_instances),
+ * local to model (batched), then per character its palette and LBS of FRAME_VERTS vertices
+ * (4 influences, positions + normals); character-frames per second. */
+#define FRAME_VERTS 10000
+typedef struct {
+    qb_context *ctx;
+    qb_clip *clip[2];
+    float *times[2];
+    qb_pose_soa smp[2], local, model, one;
+    qb_blend_crowd_layer C[2];
+    qb_const_pose_soa rest, bind;
+    const int16_t *par;
+    float *pal;
+    qb_skin_desc d;
+} frame_arg;
+
+enum { FRAME_N = 16, FRAME_J = 128 };
+
+static void run_frame(void *p)
+{
+    frame_arg *a = p;
+    const qb_sample_mode m = {QB_INTERP_NLERP, QB_WRAP_LOOP};
+    for (int c = 0; c < 2; c++) {
+        for (size_t i = 0; i < FRAME_N; i++) a->times[c][i] += 1.0f / 60.0f;
+        qb_sample_clip_instances(a->ctx, a->clip[c], a->times[c], FRAME_N, m, a->smp[c]);
+    }
+    qb_blend_poses_instances(a->ctx, FRAME_J, FRAME_N, a->rest, a->C, 2, NULL, 0, 0.1f, a->local);
+    qb_local_to_model_batch(a->ctx, a->par, FRAME_J, FRAME_N, cpose(a->local), a->model);
+    for (size_t i = 0; i < FRAME_N; i++) { /* instance i's joints, contiguous, for its palette */
+        for (size_t j = 0; j < FRAME_J; j++) {
+            size_t e = j * FRAME_N + i;
+            a->one.rotation.x[j] = a->model.rotation.x[e], a->one.rotation.y[j] = a->model.rotation.y[e];
+            a->one.rotation.z[j] = a->model.rotation.z[e], a->one.rotation.w[j] = a->model.rotation.w[e];
+            a->one.translation.x[j] = a->model.translation.x[e], a->one.translation.y[j] = a->model.translation.y[e];
+            a->one.translation.z[j] = a->model.translation.z[e], a->one.scale[j] = a->model.scale[e];
+        }
+        qb_palette_matrices(a->ctx, cpose(a->one), a->bind, FRAME_J, a->pal);
+        qb_skin_lbs(a->ctx, a->pal, FRAME_J, &a->d);
+    }
+}
+
+static void crowd_frame(int reps, const skin_bufs *B, const int16_t *par, float (*rot)[4 * 30], const float *keyt)
+{
+    const qb_backend order[] = {QB_BACKEND_AVX512, QB_BACKEND_AVX2, QB_BACKEND_SSE41, QB_BACKEND_SCALAR};
+    qb_backend be = QB_BACKEND_SCALAR;
+    for (int i = 0; i < 4; i++)
+        if (qb_backend_available(order[i])) {
+            be = order[i];
+            break;
+        }
+    qb_options o = {.backend = be, .threads = QB_THREADS_ALL};
+    frame_arg a = {0};
+    if (qb_context_create(&o, &a.ctx) != QB_OK) return;
+    qb_track_desc d[FRAME_J];
+    for (int c = 0; c < 2; c++) {
+        for (size_t j = 0; j < FRAME_J; j++) d[j] = (qb_track_desc){30, keyt, rot[(j + 17 * (size_t)c) % 128], NULL, NULL, NULL};
+        qb_clip_create(a.ctx, d, FRAME_J, 1.0f, &a.clip[c]);
+        a.times[c] = falloc(FRAME_N);
+        for (size_t i = 0; i < FRAME_N; i++) a.times[c][i] = (float)uni();
+        a.smp[c] = pose(FRAME_J * FRAME_N);
+        a.C[c] = (qb_blend_crowd_layer){cpose(a.smp[c]), a.times[c], NULL}; /* weights: any of [0, 1) */
+    }
+    a.local = pose(FRAME_J * FRAME_N), a.model = pose(FRAME_J * FRAME_N), a.one = pose(FRAME_J);
+    a.rest = cpose(pose(FRAME_J)), a.bind = cpose(pose(FRAME_J)), a.par = par;
+    a.pal = falloc(12 * FRAME_J);
+    a.d = (qb_skin_desc){.vertex_count = FRAME_VERTS, .influences = 4, .joints = B->jx, .joint_stride = 8,
+                         .weights = B->wt, .weight_stride = 16};
+    a.d.positions = (qb_attr3){B->px, B->py, B->pz, 4};
+    a.d.normals = (qb_attr3){B->nx, B->ny, B->nz, 4};
+    a.d.out_positions = (qb_attr3_out){B->ox, B->oy, B->oz, 4};
+    a.d.out_normals = (qb_attr3_out){B->onx, B->ony, B->onz, 4};
+    double med, mn;
+    timeit(run_frame, &a, 20, reps, (double)FRAME_N, &med, &mn);
+    printf("\nA crowd frame, all cores (%d threads, %s): %d characters of %d joints each sample 2 clips,\n"
+           "blend them, local to model, palette and LBS of %d vertices (4 influences, positions + normals):\n"
+           "  %.0f character-frames per second (best sample %.0f); %.2f us a character\n",
+           qb_context_threads(a.ctx), qb_backend_name(be), FRAME_N, FRAME_J, FRAME_VERTS, 1e9 / med, 1e9 / mn,
+           med * 1e-3);
+    for (int c = 0; c < 2; c++) qb_clip_destroy(a.clip[c]);
+    qb_context_destroy(a.ctx);
+}
+
 int bench_skinning_suite(int reps)
 {
     if (reps < 1) reps = 1;
@@ -465,14 +566,19 @@ int bench_skinning_suite(int reps)
     for (int b = 0; b < 4; b++) printf(" %18s", qb_backend_name(bes[b]));
     printf(" %6s %8s\n", "ozz", "floor");
 
-    enum { ROWS = 13 };
+    enum { ROWS = 22, BLEND0 = 13 };
     const char *rows[ROWS] = {"sample playback 60 Hz, 64 joints (nlerp)", "sample playback 60 Hz, 128 joints (nlerp)",
                               "sample random seeks, 64 joints (nlerp)", "sample random seeks, 128 joints (nlerp)",
                               "local to model, 128 joints, 1 instance", "local to model, 128 joints, 16 instances",
                               "LBS 4 infl, positions, SoA", "LBS 4 infl, positions + normals, SoA",
                               "LBS 4 infl, positions + normals, AoS", "DQS 4 infl, positions + normals, SoA",
                               "DQS 4 infl, positions + normals, AoS", "palette matrices + DQ, 128 joints",
-                              "sample playback 60 Hz, 128 joints (spline)"};
+                              "sample playback 60 Hz, 128 joints (spline)",
+                              "blend 64 joints x 2 layers", "blend 128 joints x 2 layers",
+                              "blend 64 joints x 4 layers", "blend 128 joints x 4 layers",
+                              "blend 64 joints x 2, joint weights on one", "blend 128 joints x 2, joint weights on one",
+                              "blend 64 joints, 2 layers + 1 additive", "blend 128 joints, 2 layers + 1 additive",
+                              "blend crowd 16 inst x 64 joints x 2 layers"};
     double med[ROWS][4], mn[ROWS][4];
     for (int b = 0; b < 4; b++) {
         for (int r = 0; r < ROWS; r++) med[r][b] = mn[r][b] = NAN;
@@ -520,11 +626,29 @@ int bench_skinning_suite(int reps)
             }
             med[11][b] = mn[11][b] = (now() - t0) / it / PJ * 1e9;
         }
+        for (int r = BLEND0; r < ROWS; r++) { /* blending: ns per joint (per joint and instance for the crowd) */
+            const int k = r - BLEND0;
+            const size_t J = k < 8 ? (k % 2 ? 128 : 64) : 64, N = k == 8 ? 16 : 0;
+            blend_arg a;
+            memset(&a, 0, sizeof a);
+            a.ctx = ctx, a.J = J, a.N = N, a.nl = k == 2 || k == 3 ? 4 : 2, a.na = k >= 6 && k < 8 ? 1 : 0;
+            a.rest = cpose(pose(J)), a.out = pose(J * (N ? N : 1));
+            float *jw = falloc(J), *cw = falloc(16);
+            for (size_t j = 0; j < J; j++) jw[j] = j < J / 2 ? 1.0f : 0.25f;
+            for (size_t i = 0; i < 16; i++) cw[i] = 0.5f;
+            for (size_t l = 0; l < a.nl + a.na; l++) {
+                a.L[l] = (qb_blend_layer){cpose(pose(J)), 0.5f, (k == 4 || k == 5) && l == 1 ? jw : NULL};
+                if (l < 2 && N) a.C[l] = (qb_blend_crowd_layer){cpose(pose(J * N)), cw, NULL};
+            }
+            timeit(run_blend, &a, 2000, reps, (double)(J * (N ? N : 1)), &med[r][b], &mn[r][b]);
+        }
         qb_context_destroy(ctx);
     }
-    static const char *const ozz[ROWS] = {"7.2", "7.2", "66", "66", "5.8", "-", "3.4", "4.4", "-", "-", "-", "-", "-"};
+    static const char *const ozz[ROWS] = {"7.2", "7.2", "66", "66", "5.8", "-", "3.4", "4.4", "-", "-", "-", "-", "-",
+                                          "-", "-", "-", "-", "-", "-", "-", "-", "-"};
     static const char *const floor_[ROWS] = {"<=4.8", "<=4.8", "<=16", "<=16", "<=5.8", "<=1.45", "<=2.1",
-                                             "<=2.75", "-", "<=3.0", "-", "-", "-"};
+                                             "<=2.75", "-", "<=3.0", "-", "-", "-", "-", "-", "-", "-", "-", "-",
+                                             "-", "-", "-"};
     for (int r = 0; r < ROWS; r++) {
         printf("%-44s", rows[r]);
         for (int b = 0; b < 4; b++) {
@@ -535,6 +659,7 @@ int bench_skinning_suite(int reps)
         }
         printf(" %6s %8s\n", ozz[r], floor_[r]);
     }
+    crowd_frame(reps, &bufs, par, rot, times);
     skin_opencl(reps, rows, &bufs, mat, dq, PJ, par);
     skin_dram(reps, mat, dq, PJ);
     return 0;
