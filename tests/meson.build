@@ -116,6 +116,9 @@ endif
 # docs/skinning.md's per-frame example compiles against the public headers alone and runs
 skinning_example = executable('skinning_example', '../docs/skinning_example.c', dependencies : [qbatch_dep])
 test('skinning-example', skinning_example)
+# the README's blending example likewise
+blend_example = executable('blend_example', '../docs/blend_example.c', dependencies : [qbatch_dep, m_dep])
+test('blend-example', blend_example)
 
 # ---- assets (src/asset/, qbatch-anim): Debian's assimp-testmodels -------------------------------
 # The loader's cases (tests/test_asset.c) skip where the models are not installed.
