@@ -2,11 +2,11 @@
 
 core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'exec_cpu.c',
                  'ops.c', 'parallel.c',
-                 'anim/affine.c', 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
+                 'anim/affine.c', 'anim/blend.c', 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
                  'anim/skin.c', 'anim/spline.c')
 ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c',
                 'ref/slerp.c', 'ref/table.c',
-                'ref/anim_table.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
+                'ref/anim_table.c', 'ref/blend.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
 isa_libs = []
@@ -26,7 +26,7 @@ kernel_groups = {
   'latency' : {
     'sources' : files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
                       'simd/slerp.c', 'simd/table.c',
-                      'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
+                      'simd/anim/blend.c', 'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
                       'simd/anim/table.c'),
     'flags' : ['-fschedule-insns', '-fsched-pressure'],
   },
@@ -74,8 +74,9 @@ if have_opencl
   # vertex, instance or lane a work-item
   cl_anim_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/trig.h',
                         'simd/slerp.h', 'simd/quat_mul.h', 'simd/anim/sample.h', 'simd/anim/skin.h',
-                        'simd/anim/l2m.h',
-                        '../kernels/skin.cl', '../kernels/l2m.cl', '../kernels/sample.cl')
+                        'simd/anim/l2m.h', 'simd/anim/blend.h',
+                        '../kernels/skin.cl', '../kernels/l2m.cl', '../kernels/sample.cl',
+                        '../kernels/blend.cl')
   cl_anim_c = custom_target('qbatch_cl_anim_kernels', input : cl_anim_files,
     output : 'qbatch_cl_anim_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '--name', 'qb_opencl_anim_source',

@@ -74,7 +74,7 @@ endif
 # tails, misaligned and guarded arrays, validation messages, the bent two-bone tube; backends
 # missing here skip. A job with OpenCL cases runs them again on the discrete-device path
 # (staged copies).
-foreach job : [['clip', false], ['sample', true], ['l2m', true], ['palette', true], ['affine', true],
+foreach job : [['clip', false], ['sample', true], ['l2m', true], ['palette', true], ['affine', true], ['blend', true],
                ['skin', true]]
   anim_exe = executable('test_' + job[0], 'test_' + job[0] + '.c', dependencies : [qbt_test_dep, m_dep])
   test('anim-' + job[0], anim_exe, env : test_env, timeout : 300)
@@ -116,6 +116,9 @@ endif
 # docs/skinning.md's per-frame example compiles against the public headers alone and runs
 skinning_example = executable('skinning_example', '../docs/skinning_example.c', dependencies : [qbatch_dep])
 test('skinning-example', skinning_example)
+# the README's blending example likewise
+blend_example = executable('blend_example', '../docs/blend_example.c', dependencies : [qbatch_dep, m_dep])
+test('blend-example', blend_example)
 
 # ---- assets (src/asset/, qbatch-anim): Debian's assimp-testmodels -------------------------------
 # The loader's cases (tests/test_asset.c) skip where the models are not installed.

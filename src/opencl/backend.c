@@ -189,6 +189,7 @@ static void cl_destroy(qb_context *ctx)
         if (cl->skin_kernel[k]) clReleaseKernel(cl->skin_kernel[k]);
     if (cl->l2m_kernel) clReleaseKernel(cl->l2m_kernel);
     if (cl->sample_kernel) clReleaseKernel(cl->sample_kernel);
+    if (cl->blend_kernel) clReleaseKernel(cl->blend_kernel);
     if (cl->program) clReleaseProgram(cl->program);
     if (cl->anim_program) clReleaseProgram(cl->anim_program);
     if (cl->queue) clReleaseCommandQueue(cl->queue);
@@ -239,4 +240,5 @@ const qb_exec qb_exec_opencl = {
     .sample_track = cl_sample_track,
     .l2m = cl_l2m,
     .skin = qb_opencl_skin,
+    .blend = qb_opencl_blend,
 };
