@@ -46,16 +46,21 @@ static int overlaps(const span *a, const span *b)
     return a0 < b0 + b->bytes && b0 < a0 + a->bytes;
 }
 
-/* a pose's arrays: rotation required, translation all three or none */
-static qb_status pose_arrays(qb_context *ctx, const char *fn, const char *what, qb_const_pose_soa p)
+/* a pose's arrays: rotation required, translation all three or none; the pose is named
+ * `what` (`what`[k].pose for k != SIZE_MAX), formatted only when it fails */
+static qb_status pose_arrays(qb_context *ctx, const char *fn, const char *what, size_t k, qb_const_pose_soa p)
 {
     const float *r[4] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w};
-    for (int k = 0; k < 4; k++)
-        if (!r[k]) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s.rotation.%c is NULL", fn, what, "xyzw"[k]);
-    if (p.translation.x && (!p.translation.y || !p.translation.z))
-        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
-                       "%s: %s.translation.x is set but y or z is NULL (all three or none)", fn, what);
-    return QB_OK;
+    int bad = -1;
+    for (int c = 0; c < 4 && bad < 0; c++)
+        if (!r[c]) bad = c;
+    if (bad < 0 && !(p.translation.x && (!p.translation.y || !p.translation.z))) return QB_OK;
+    char name[48];
+    if (k == SIZE_MAX) snprintf(name, sizeof name, "%s", what);
+    else snprintf(name, sizeof name, "%s[%zu].pose", what, k);
+    if (bad >= 0) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s.rotation.%c is NULL", fn, name, "xyzw"[bad]);
+    return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                   "%s: %s.translation.x is set but y or z is NULL (all three or none)", fn, name);
 }
 
 static size_t pose_spans(qb_const_pose_soa p, size_t bytes, span *s)
@@ -110,11 +115,10 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
     qb_const_pose_soa oc = {{out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w},
                             {out.translation.x, out.translation.y, out.translation.z}, out.scale};
-    if ((st = pose_arrays(ctx, fn, "rest", rest)) || (st = pose_arrays(ctx, fn, "out", oc))) return st;
+    if ((st = pose_arrays(ctx, fn, "rest", SIZE_MAX, rest)) || (st = pose_arrays(ctx, fn, "out", SIZE_MAX, oc)))
+        return st;
     for (size_t k = 0; k < nl + na; k++) {
-        char what[48];
-        snprintf(what, sizeof what, "%s[%zu].pose", k < nl ? "layers" : "additive", k < nl ? k : k - nl);
-        if ((st = pose_arrays(ctx, fn, what, in[k].pose))) return st;
+        if ((st = pose_arrays(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, in[k].pose))) return st;
         if (!in[k].w)
             return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s[%zu].weights is NULL", fn,
                            k < nl ? "layers" : "additive", k < nl ? k : k - nl);
