@@ -18,6 +18,16 @@ omp_dep = dependency('openmp', required : get_option('openmp'))
 
 inc = include_directories('include')
 
+# tests, bench and tools (meson_options.txt): 'auto' builds them at the top level only, so a
+# parent build that takes qbatch as a subproject needs none of their dependencies (cmocka, ...)
+want = {}
+foreach part : ['tests', 'bench', 'tools']
+  want += {part : get_option(part) == 'true' or (get_option(part) == 'auto' and not meson.is_subproject())}
+endforeach
+build_tests = want['tests']
+build_bench = want['bench']
+build_tools = want['tools']
+
 subdir('src')
 subdir('tools')
 
@@ -29,17 +39,19 @@ pkg.generate(libqbatch, name : 'qbatch', filebase : 'qbatch',
   description : 'Batch quaternion SLERP, NLERP and rotation over SoA data (scalar, SSE4.1, AVX2, AVX-512, OpenCL)')
 meson.override_dependency('qbatch', qbatch_dep)
 
-if get_option('tests') or get_option('bench')
+if build_tests or build_bench
   subdir('tests/support')
 endif
-if get_option('tests')
+if build_tests
   subdir('tests')
 endif
-if get_option('bench')
+if build_bench
   subdir('bench')
 endif
 
 summary({'x86 SIMD backends' : have_simd,
          'OpenCL backend' : have_opencl,
          'OpenMP threads' : omp_dep.found(),
-         'assets (assimp)' : have_assets}, section : 'qbatch')
+         'assets (assimp)' : have_assets,
+         'tests, bench, tools' : '@0@, @1@, @2@'.format(build_tests, build_bench, build_tools)},
+        section : 'qbatch')

@@ -64,16 +64,24 @@ typedef struct {
 
 static const backend_row rows[QB_BACKEND_COUNT] = {
     [QB_BACKEND_SCALAR] = {NULL, 0, 0, NULL, {&qb_table_scalar, &qb_anim_table_scalar, &qb_exec_cpu}},
-#ifdef QB_HAVE_X86_SIMD
+    /* an ISA left out of the build (-Dsimd=disabled, a non-x86 host, or -Disas=...) has no
+     * tables: qb_backend_unavailable says so */
+#ifdef QB_HAVE_SSE41
     [QB_BACKEND_SSE41] = {"sse41", QB_CPU_SSE41, NEED_SSE41, "this CPU has no SSE4.1",
                           {&qb_table_sse41, &qb_anim_table_sse41, &qb_exec_cpu}},
+#else
+    [QB_BACKEND_SSE41] = {"sse41", QB_CPU_SSE41, NEED_SSE41, NULL, {0}},
+#endif
+#ifdef QB_HAVE_AVX2
     [QB_BACKEND_AVX2] = {"avx2", QB_CPU_AVX2, NEED_AVX2, "this CPU (or OS) lacks AVX2 with FMA",
                          {&qb_table_avx2, &qb_anim_table_avx2, &qb_exec_cpu}},
+#else
+    [QB_BACKEND_AVX2] = {"avx2", QB_CPU_AVX2, NEED_AVX2, NULL, {0}},
+#endif
+#ifdef QB_HAVE_AVX512
     [QB_BACKEND_AVX512] = {"avx512", QB_CPU_AVX512, NEED_AVX512, "this CPU (or OS) lacks AVX-512 F/VL/DQ/BW",
                            {&qb_table_avx512, &qb_anim_table_avx512, &qb_exec_cpu}},
 #else
-    [QB_BACKEND_SSE41] = {"sse41", QB_CPU_SSE41, NEED_SSE41, NULL, {0}},
-    [QB_BACKEND_AVX2] = {"avx2", QB_CPU_AVX2, NEED_AVX2, NULL, {0}},
     [QB_BACKEND_AVX512] = {"avx512", QB_CPU_AVX512, NEED_AVX512, NULL, {0}},
 #endif
     /* the device runs the kernels; the best CPU backend's animation table serves what stays
@@ -109,7 +117,8 @@ const char *qb_backend_unavailable(qb_backend b)
     if ((unsigned)b >= QB_BACKEND_COUNT || b == QB_BACKEND_AUTO) return "not a backend";
     const backend_row *r = &rows[b];
     if (!is_cpu(b)) return r->tables.exec->available() ? NULL : "no OpenCL device (or built without OpenCL)";
-    if (!r->tables.kernels) return "this build has no x86 SIMD backends (non-x86 host or -Dsimd=disabled)";
+    if (!r->tables.kernels)
+        return "this build has no such backend (non-x86 host, -Dsimd=disabled or -Disas without it)";
     unsigned f = qb_cpu_features();
     if ((f & r->need) == r->need) return NULL;
     if (hidden_by_env() & r->need) return "hidden by QBATCH_DISABLE_ISA";

@@ -9,6 +9,10 @@ ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c'
                 'ref/anim_table.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
+# As a subproject, the library is built optimised whatever the parent's buildtype: a parent's
+# debug build (-O0) would otherwise leave every kernel unoptimised (README, "Using qbatch from
+# another build"). Built on its own, the buildtype chosen applies (a debug build to step through).
+lib_override = meson.is_subproject() ? ['optimization=3'] : []
 isa_libs = []
 
 # Every ISA compiles the same kernel sources with its own flags (src/simd/vec.h); the sources
@@ -42,15 +46,21 @@ kernel_flags = cc.get_supported_arguments('-falign-functions=64')
 have_simd = host_machine.cpu_family() in ['x86_64', 'x86'] and not get_option('simd').disabled()
 if have_simd
   foreach isa, flags : isa_flags
+    if isa not in get_option('isas')
+      continue
+    endif
     isa_args = (cc.get_supported_arguments(flags, checked : 'require') + kernel_flags
                 + ['-DQB_ISA_' + isa.to_upper()])
     foreach group, g : kernel_groups
       isa_libs += static_library('qbatch_@0@_@1@'.format(isa, group), g['sources'],
         c_args : lib_args + isa_args + cc.get_supported_arguments(g['flags']),
-        include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden')
+        include_directories : inc, pic : true, gnu_symbol_visibility : 'hidden', override_options : lib_override)
     endforeach
   endforeach
   lib_args += '-DQB_HAVE_X86_SIMD'
+  foreach isa : get_option('isas')
+    lib_args += '-DQB_HAVE_' + isa.to_upper()
+  endforeach
 endif
 
 opencl_dep = dependency('OpenCL', required : get_option('opencl'))
@@ -87,7 +97,7 @@ if have_opencl
     cl_kernels_c, cl_anim_c,
     c_args : ['-DQB_BUILDING_LIBRARY', '-DCL_TARGET_OPENCL_VERSION=120'],
     include_directories : inc, dependencies : [opencl_dep, thread_dep],
-    pic : true, gnu_symbol_visibility : 'hidden')
+    pic : true, gnu_symbol_visibility : 'hidden', override_options : lib_override)
   opencl_src = []
   install_headers('../include/qbatch/qbatch_opencl.h', subdir : 'qbatch')
 endif
@@ -98,7 +108,7 @@ have_assets = assimp_dep.found()
 if have_assets
   isa_libs += static_library('qbatch_asset', files('asset/clips.c', 'asset/load.c', 'asset/meshes.c'),
     c_args : lib_args, include_directories : inc, dependencies : [assimp_dep, m_dep],
-    pic : true, gnu_symbol_visibility : 'hidden')
+    pic : true, gnu_symbol_visibility : 'hidden', override_options : lib_override)
   asset_src = []
 else
   asset_src = files('asset/none.c')
@@ -110,6 +120,7 @@ libqbatch = library('qbatch', core_src, ref_src, opencl_src, asset_src,
   link_whole : isa_libs,
   dependencies : [m_dep, thread_dep, omp_dep],
   gnu_symbol_visibility : 'hidden',
+  override_options : lib_override,
   version : meson.project_version(),
   install : true)
 

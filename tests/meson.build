@@ -88,15 +88,17 @@ endforeach
 # --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).
 # bench/ is configured after tests/, so the binary is named by path (meson test builds first).
 bench_python = find_program('python3', required : false)
-if get_option('bench') and bench_python.found()
+if build_bench and bench_python.found()
   test('bench-cli', bench_python,
     args : [files('test_bench.py'), meson.project_build_root() / 'bench' / 'qbatch-bench'],
     protocol : 'tap', timeout : 300)
 endif
 
 # qbatch-traj (tools/): round trips, closed-form trajectory, errors and the million-pose timing
-test('traj', find_program('sh'), args : [files('traj_test.sh'), qbatch_traj.full_path(),
-  get_option('b_sanitize')], depends : qbatch_traj, timeout : 120)
+if build_tools
+  test('traj', find_program('sh'), args : [files('traj_test.sh'), qbatch_traj.full_path(),
+    get_option('b_sanitize')], depends : qbatch_traj, timeout : 120)
+endif
 
 # tools/render.c (qbatch-anim render's drawing): cubes and quads drawn and read back with libpng,
 # bad paths and arguments, non-finite inputs; only where libpng is found
@@ -123,3 +125,14 @@ if have_assets
   test_asset = executable('test_asset', 'test_asset.c', dependencies : [qbatch_dep, cmocka_dep, m_dep])
   test('asset-load', test_asset, args : ['/usr/share/assimp/models'], env : test_env, timeout : 300)
 endif
+
+# ---- qbatch inside other builds (README, "Using qbatch from another build") -------------------
+# subproject-debug: a debug parent project takes this tree as a subproject: it builds without
+# warnings, without qbatch's tests and tools, with the kernels optimised (slerp within 1.2x of
+# this build's, compared where this build is optimised and unsanitised)
+slerp_time = executable('slerp_time', 'slerp_time.c', dependencies : [qbatch_dep, m_dep])
+test('subproject-debug', find_program('sh'),
+  args : [files('subproject_test.sh'), meson.project_source_root(), slerp_time.full_path(),
+          cc.cmd_array()[0],
+          get_option('optimization') == '3' and get_option('b_sanitize') == 'none' ? 'yes' : 'no'],
+  depends : slerp_time, timeout : 300)

@@ -114,7 +114,7 @@ int main(int argc, char **argv)
             qbt_buffers b;
             if (qbt_alloc(&b, op, n, 0)) return 1;
             qbt_fill_mixed(&b, 0, 42);
-            double w[B_COUNT], wk, wt;
+            double w[B_COUNT], wk = 0, wt = 0;
             if (time_all((qb_accuracy)a, &b, reps, w, &wk, &wt)) {
                 qbt_free(&b);
                 return 1;

@@ -102,7 +102,7 @@ static qb_status build_program(qb_context *ctx, struct qb_opencl *cl, int cr_div
     } else {
         log[got < sizeof log ? got : sizeof log - 1] = 0;
     }
-    char detail[900];
+    char detail[1200]; /* room for the whole log kept above, the name and the options */
     snprintf(detail, sizeof detail, "kernel build for %s (options %s); build log: %s",
              cl->dev.name, options, log);
     return qb_cl_fail(ctx, "clBuildProgram", err, detail);

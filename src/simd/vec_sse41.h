@@ -22,18 +22,20 @@ typedef __m128 vm;
 QB_INLINE vf v_set1(float a) { return _mm_set1_ps(a); }
 QB_INLINE vf v_load(const float *p) { return _mm_loadu_ps(p); }
 QB_INLINE void v_store(float *p, vf a) { _mm_storeu_ps(p, a); }
-/* SSE has no masked load: go through a small buffer, touching only p[0, n). */
+/* SSE has no masked load: go through a small buffer, touching only p[0, n). Callers pass
+ * n < 4; the clamp states it where gcc without optimisation cannot see it (-Wstringop-overflow
+ * at -O0), and the optimiser removes it. */
 QB_INLINE vf v_load_n(const float *p, size_t n)
 {
     float b[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    memcpy(b, p, n * sizeof(float));
+    memcpy(b, p, (n < 4 ? n : 4) * sizeof(float));
     return _mm_loadu_ps(b);
 }
 QB_INLINE void v_store_n(float *p, vf a, size_t n)
 {
     float b[4];
     _mm_storeu_ps(b, a);
-    memcpy(p, b, n * sizeof(float));
+    memcpy(p, b, (n < 4 ? n : 4) * sizeof(float));
 }
 
 /* non-temporal store (p aligned to the vector) and the fence that orders them */

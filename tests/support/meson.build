@@ -14,7 +14,7 @@ qbt_cpu_backends = run_command(find_program('python3'), files('backends.py'), qb
   check : true).stdout().strip().split('\n')
 
 # cmocka groups with one case per backend (cases.c), and the animation tests' helpers (anim.c)
-if get_option('tests')
+if build_tests
   cmocka_dep = dependency('cmocka')
   qbt_test_lib = static_library('qbt_test', 'cases.c', 'anim.c',
     dependencies : [qbt_dep, cmocka_dep, m_dep])
