@@ -39,6 +39,36 @@ pkg.generate(libqbatch, name : 'qbatch', filebase : 'qbatch',
   description : 'Batch quaternion SLERP, NLERP and rotation over SoA data (scalar, SSE4.1, AVX2, AVX-512, OpenCL)')
 meson.override_dependency('qbatch', qbatch_dep)
 
+# CMake package (README, "Using qbatch from another build"): find_package(qbatch) gives the
+# imported target qbatch::qbatch, paths relative to the installed file (a DESTDIR or a moved
+# prefix keeps working). ELF naming of the shared library (libqbatch.so.MAJOR...).
+cmake_rel = {}
+foreach name, dir : {'lib' : get_option('libdir'), 'inc' : get_option('includedir')}
+  rel = dir.startswith(get_option('prefix') + '/') ? dir.replace(get_option('prefix') + '/', '') : dir
+  cmake_rel += {name : rel.startswith('/') ? rel : '${_qbatch_prefix}/' + rel}
+endforeach
+cmake_up = []
+foreach c : (get_option('libdir').replace(get_option('prefix') + '/', '') / 'cmake' / 'qbatch').split('/')
+  cmake_up += '..'
+endforeach
+version_parts = meson.project_version().split('.')
+cmake_conf = configuration_data({
+  'UP' : '/'.join(cmake_up),
+  'LIB_PATH' : cmake_rel['lib'],
+  'INCLUDE_PATH' : cmake_rel['inc'],
+  'LIBFILE' : 'libqbatch.so.' + meson.project_version(),
+  'SONAME' : 'libqbatch.so.' + version_parts[0],
+  'VERSION' : meson.project_version(),
+  'MAJOR' : version_parts[0],
+  'MINOR' : version_parts[1],
+  'SIZEOF_VOID_P' : cc.sizeof('void *'),
+})
+cmake_dir = get_option('libdir') / 'cmake' / 'qbatch'
+configure_file(input : 'cmake/qbatchConfig.cmake.in', output : 'qbatchConfig.cmake',
+  configuration : cmake_conf, install_dir : cmake_dir)
+configure_file(input : 'cmake/qbatchConfigVersion.cmake.in', output : 'qbatchConfigVersion.cmake',
+  configuration : cmake_conf, install_dir : cmake_dir)
+
 if build_tests or build_bench
   subdir('tests/support')
 endif

@@ -13,7 +13,7 @@ cd "$(dirname "$0")"
 # Why each package is here: README.md, "Dependencies".
 PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev libpng-dev libassimp-dev)
 PKGS_OPENCL=(ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo)
-PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy clang assimp-testmodels)
+PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy clang assimp-testmodels cmake)
 PKGS_BENCH=(gnuplot-nox libcglm-dev libeigen3-dev)
 
 ensure_packages() {

@@ -136,3 +136,9 @@ test('subproject-debug', find_program('sh'),
           cc.cmd_array()[0],
           get_option('optimization') == '3' and get_option('b_sanitize') == 'none' ? 'yes' : 'no'],
   depends : slerp_time, timeout : 300)
+# cmake-consumer: `meson install` into a temporary DESTDIR, then a CMake project
+# (find_package(qbatch), qbatch::qbatch) and a pkg-config build of tests/consumer.c
+test('cmake-consumer', find_program('sh'),
+  args : [files('consumer_test.sh'), meson.project_build_root(), meson.project_source_root(),
+          get_option('prefix'), get_option('libdir'), cc.cmd_array()[0]],
+  depends : libqbatch, protocol : 'tap', timeout : 120)
