@@ -63,8 +63,22 @@ if have_simd
   endforeach
 endif
 
-opencl_dep = dependency('OpenCL', required : get_option('opencl'))
-have_opencl = opencl_dep.found() and cc.has_header('CL/cl.h', dependencies : opencl_dep)
+# OpenCL: its headers at build time only; the ICD loader (libOpenCL.so.1) is opened at run time
+# (src/opencl/loader.c), so libqbatch links no OpenCL and loads where none is installed.
+# opencl_dep (the loader) is for the tests that call OpenCL themselves.
+opencl_dep = dependency('OpenCL', required : false)
+# the headers' folder as a plain flag: a partial_dependency of the loader would still put
+# OpenCL into qbatch.pc's Requires.private
+opencl_cflags = []
+if opencl_dep.found() and opencl_dep.type_name() == 'pkgconfig'
+  opencl_incdir = opencl_dep.get_variable(pkgconfig : 'includedir', default_value : '')
+  if opencl_incdir not in ['', '/usr/include']
+    opencl_cflags += '-I' + opencl_incdir
+  endif
+endif
+opencl_headers_dep = declare_dependency(compile_args : opencl_cflags)
+have_opencl = (not get_option('opencl').disabled()
+               and cc.has_header('CL/cl.h', dependencies : opencl_headers_dep))
 if get_option('opencl').enabled() and not have_opencl
   error('-Dopencl=enabled but CL/cl.h was not found: install opencl-headers')
 endif
@@ -90,13 +104,13 @@ if have_opencl
     output : 'qbatch_cl_anim_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '--name', 'qb_opencl_anim_source',
                '@OUTPUT@', '@INPUT@'])
-  # the real backend, linked whole into libqbatch (OpenCL comes with it)
+  # the real backend, linked whole into libqbatch (the OpenCL loader is opened at run time)
   isa_libs += static_library('qbatch_opencl',
     files('opencl/anim.c', 'opencl/backend.c', 'opencl/devices.c', 'opencl/errors.c',
-          'opencl/interop.c', 'opencl/ops.c', 'opencl/runtime.c'),
+          'opencl/interop.c', 'opencl/loader.c', 'opencl/ops.c', 'opencl/runtime.c'),
     cl_kernels_c, cl_anim_c,
     c_args : ['-DQB_BUILDING_LIBRARY', '-DCL_TARGET_OPENCL_VERSION=120'],
-    include_directories : inc, dependencies : [opencl_dep, thread_dep],
+    include_directories : inc, dependencies : [opencl_headers_dep, thread_dep, dependency('dl')],
     pic : true, gnu_symbol_visibility : 'hidden', override_options : lib_override)
   opencl_src = []
   install_headers('../include/qbatch/qbatch_opencl.h', subdir : 'qbatch')

@@ -39,7 +39,8 @@ endif
 # Failure behaviours, device choice, concurrent calls, cl_mem interop and stats; each failure
 # mode runs in its own process, with the environment that provokes it. PoCL keeps its kernel
 # cache in the build tree. The tests skip (not pass) where no OpenCL device exists.
-if have_opencl
+# (they call OpenCL themselves: they link the loader, opencl_dep)
+if have_opencl and opencl_dep.found()
   cl_cache_dir = meson.current_build_dir() / 'pocl-cache'
   cl_test_env = test_env + {'POCL_CACHE_DIR' : cl_cache_dir}
   test_opencl = executable('test_opencl', 'test_opencl.c',
@@ -142,3 +143,27 @@ test('cmake-consumer', find_program('sh'),
   args : [files('consumer_test.sh'), meson.project_build_root(), meson.project_source_root(),
           get_option('prefix'), get_option('libdir'), cc.cmd_array()[0]],
   depends : libqbatch, protocol : 'tap', timeout : 120)
+
+# ---- the OpenCL loader, opened at run time (src/opencl/loader.c) -----------------------------
+# libqbatch has no NEEDED entry for libOpenCL and qbatch.pc no OpenCL requirement; with the
+# loader missing (QBATCH_OPENCL_LIBRARY naming a file that is not there) or not an OpenCL
+# loader at all (libm), OPENCL is unavailable with a message saying why, in a program that
+# links no OpenCL itself
+if have_opencl
+  test_cl_loader = executable('test_opencl_loader', 'test_opencl_loader.c', dependencies : [qbatch_dep])
+  test('opencl-no-loader', test_cl_loader, args : ['missing'],
+    env : {'QBATCH_OPENCL_LIBRARY' : '/nonexistent/libOpenCL.so.1',
+           'LD_LIBRARY_PATH' : '/nonexistent'})
+  test('opencl-not-a-loader', test_cl_loader, args : ['nosymbols'],
+    env : {'QBATCH_OPENCL_LIBRARY' : 'libm.so.6'})
+endif
+readelf = find_program('readelf', required : false)
+if readelf.found() and get_option('default_library') != 'static'
+  test('no-opencl-needed', find_program('sh'),
+    args : ['-c', '"$1" -d "$2" | grep NEEDED; if "$1" -d "$2" | grep -q "NEEDED.*libOpenCL"; then ' +
+            'echo "FAIL: libqbatch needs libOpenCL"; exit 1; fi; ' +
+            'if grep -q "^Requires.*OpenCL" "$3"; then echo "FAIL: qbatch.pc requires OpenCL"; cat "$3"; exit 1; fi',
+            'sh', readelf.full_path(), libqbatch.get_shared_lib().full_path(),
+            meson.project_build_root() / 'meson-private' / 'qbatch.pc'],
+    depends : libqbatch)
+endif

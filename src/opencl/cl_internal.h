@@ -8,6 +8,8 @@
 #include <CL/cl.h>
 #include <pthread.h>
 
+#include "cl_api.h" /* after CL/cl.h: the cl* names become the run-time table's */
+
 #include "opencl.h"
 
 /* One device as enumerated: platform index p, device index d within that platform. */

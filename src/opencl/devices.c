@@ -134,6 +134,7 @@ qb_status qb_cl_list(qb_cl_devlist *out, char *msg, size_t len)
 {
     out->devs = NULL, out->count = 0;
     msg[0] = 0;
+    if (!qb_cl_load(msg, len)) return QB_ERR_UNSUPPORTED; /* no ICD loader (loader.c) */
     cl_uint np = 0;
     cl_int err = clGetPlatformIDs(0, NULL, &np);
     if (err == -1001 /* CL_PLATFORM_NOT_FOUND_KHR */ || (err == CL_SUCCESS && np == 0)) {
