@@ -39,7 +39,8 @@ endif
 # Failure behaviours, device choice, concurrent calls, cl_mem interop and stats; each failure
 # mode runs in its own process, with the environment that provokes it. PoCL keeps its kernel
 # cache in the build tree. The tests skip (not pass) where no OpenCL device exists.
-if have_opencl
+# (they call OpenCL themselves: they link the loader, opencl_dep)
+if have_opencl and opencl_dep.found()
   cl_cache_dir = meson.current_build_dir() / 'pocl-cache'
   cl_test_env = test_env + {'POCL_CACHE_DIR' : cl_cache_dir}
   test_opencl = executable('test_opencl', 'test_opencl.c',
@@ -88,15 +89,17 @@ endforeach
 # --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).
 # bench/ is configured after tests/, so the binary is named by path (meson test builds first).
 bench_python = find_program('python3', required : false)
-if get_option('bench') and bench_python.found()
+if build_bench and bench_python.found()
   test('bench-cli', bench_python,
     args : [files('test_bench.py'), meson.project_build_root() / 'bench' / 'qbatch-bench'],
     protocol : 'tap', timeout : 300)
 endif
 
 # qbatch-traj (tools/): round trips, closed-form trajectory, errors and the million-pose timing
-test('traj', find_program('sh'), args : [files('traj_test.sh'), qbatch_traj.full_path(),
-  get_option('b_sanitize')], depends : qbatch_traj, timeout : 120)
+if build_tools
+  test('traj', find_program('sh'), args : [files('traj_test.sh'), qbatch_traj.full_path(),
+    get_option('b_sanitize')], depends : qbatch_traj, timeout : 120)
+endif
 
 # tools/render.c (qbatch-anim render's drawing): cubes and quads drawn and read back with libpng,
 # bad paths and arguments, non-finite inputs; only where libpng is found
@@ -125,4 +128,45 @@ test('blend-example', blend_example)
 if have_assets
   test_asset = executable('test_asset', 'test_asset.c', dependencies : [qbatch_dep, cmocka_dep, m_dep])
   test('asset-load', test_asset, args : ['/usr/share/assimp/models'], env : test_env, timeout : 300)
+endif
+
+# ---- qbatch inside other builds (README, "Using qbatch from another build") -------------------
+# subproject-debug: a debug parent project takes this tree as a subproject: it builds without
+# warnings, without qbatch's tests and tools, with the kernels optimised (slerp within 1.2x of
+# this build's, compared where this build is optimised and unsanitised)
+slerp_time = executable('slerp_time', 'slerp_time.c', dependencies : [qbatch_dep, m_dep])
+test('subproject-debug', find_program('sh'),
+  args : [files('subproject_test.sh'), meson.project_source_root(), slerp_time.full_path(),
+          cc.cmd_array()[0],
+          get_option('optimization') == '3' and get_option('b_sanitize') == 'none' ? 'yes' : 'no'],
+  depends : slerp_time, timeout : 300)
+# cmake-consumer: `meson install` into a temporary DESTDIR, then a CMake project
+# (find_package(qbatch), qbatch::qbatch) and a pkg-config build of tests/consumer.c
+test('cmake-consumer', find_program('sh'),
+  args : [files('consumer_test.sh'), meson.project_build_root(), meson.project_source_root(),
+          get_option('prefix'), get_option('libdir'), cc.cmd_array()[0]],
+  depends : libqbatch, protocol : 'tap', timeout : 120)
+
+# ---- the OpenCL loader, opened at run time (src/opencl/loader.c) -----------------------------
+# libqbatch has no NEEDED entry for libOpenCL and qbatch.pc no OpenCL requirement; with the
+# loader missing (QBATCH_OPENCL_LIBRARY naming a file that is not there) or not an OpenCL
+# loader at all (libm), OPENCL is unavailable with a message saying why, in a program that
+# links no OpenCL itself
+if have_opencl
+  test_cl_loader = executable('test_opencl_loader', 'test_opencl_loader.c', dependencies : [qbatch_dep])
+  test('opencl-no-loader', test_cl_loader, args : ['missing'],
+    env : {'QBATCH_OPENCL_LIBRARY' : '/nonexistent/libOpenCL.so.1',
+           'LD_LIBRARY_PATH' : '/nonexistent'})
+  test('opencl-not-a-loader', test_cl_loader, args : ['nosymbols'],
+    env : {'QBATCH_OPENCL_LIBRARY' : 'libm.so.6'})
+endif
+readelf = find_program('readelf', required : false)
+if readelf.found() and get_option('default_library') != 'static'
+  test('no-opencl-needed', find_program('sh'),
+    args : ['-c', '"$1" -d "$2" | grep NEEDED; if "$1" -d "$2" | grep -q "NEEDED.*libOpenCL"; then ' +
+            'echo "FAIL: libqbatch needs libOpenCL"; exit 1; fi; ' +
+            'if grep -q "^Requires.*OpenCL" "$3"; then echo "FAIL: qbatch.pc requires OpenCL"; cat "$3"; exit 1; fi',
+            'sh', readelf.full_path(), libqbatch.get_shared_lib().full_path(),
+            meson.project_build_root() / 'meson-private' / 'qbatch.pc'],
+    depends : libqbatch)
 endif
