@@ -135,11 +135,14 @@ endif
 # warnings, without qbatch's tests and tools, with the kernels optimised (slerp within 1.2x of
 # this build's, compared where this build is optimised and unsanitised)
 slerp_time = executable('slerp_time', 'slerp_time.c', dependencies : [qbatch_dep, m_dep])
-test('subproject-debug', find_program('sh'),
-  args : [files('subproject_test.sh'), meson.project_source_root(), slerp_time.full_path(),
-          cc.cmd_array()[0],
-          get_option('optimization') == '3' and get_option('b_sanitize') == 'none' ? 'yes' : 'no'],
-  depends : slerp_time, timeout : 300)
+# (the parent build is unsanitised whatever this one is: the sanitised build leaves it to the
+# release and clang builds, which run it with their own compilers)
+if get_option('b_sanitize') == 'none'
+  test('subproject-debug', find_program('sh'),
+    args : [files('subproject_test.sh'), meson.project_source_root(), slerp_time.full_path(),
+            cc.cmd_array()[0], get_option('optimization') == '3' ? 'yes' : 'no'],
+    depends : slerp_time, timeout : 300)
+endif
 # cmake-consumer: `meson install` into a temporary DESTDIR, then a CMake project
 # (find_package(qbatch), qbatch::qbatch) and a pkg-config build of tests/consumer.c
 test('cmake-consumer', find_program('sh'),
