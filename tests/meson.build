@@ -144,11 +144,15 @@ if get_option('b_sanitize') == 'none'
     depends : slerp_time, timeout : 300)
 endif
 # cmake-consumer: `meson install` into a temporary DESTDIR, then a CMake project
-# (find_package(qbatch), qbatch::qbatch) and a pkg-config build of tests/consumer.c
-test('cmake-consumer', find_program('sh'),
-  args : [files('consumer_test.sh'), meson.project_build_root(), meson.project_source_root(),
-          get_option('prefix'), get_option('libdir'), cc.cmd_array()[0]],
-  depends : libqbatch, protocol : 'tap', timeout : 120)
+# (find_package(qbatch), qbatch::qbatch) and a pkg-config build of tests/consumer.c; in the
+# unsanitised builds (a consumer of a sanitised library would need the sanitiser's runtime
+# linked first, which is the consumer's choice, not the package's)
+if get_option('b_sanitize') == 'none'
+  test('cmake-consumer', find_program('sh'),
+    args : [files('consumer_test.sh'), meson.project_build_root(), meson.project_source_root(),
+            get_option('prefix'), get_option('libdir'), cc.cmd_array()[0]],
+    depends : libqbatch, protocol : 'tap', timeout : 120)
+endif
 
 # ---- the OpenCL loader, opened at run time (src/opencl/loader.c) -----------------------------
 # libqbatch has no NEEDED entry for libOpenCL and qbatch.pc no OpenCL requirement; with the
