@@ -274,13 +274,7 @@ static double skin_cached_ns(const skin_arg *t, qb_backend be, int threads, int 
 static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
 {
     const size_t NV = 4000000;
-    const qb_backend order[] = {QB_BACKEND_AVX512, QB_BACKEND_AVX2, QB_BACKEND_SSE41, QB_BACKEND_SCALAR};
-    qb_backend be = QB_BACKEND_SCALAR;
-    for (int i = 0; i < 4; i++)
-        if (qb_backend_available(order[i])) {
-            be = order[i];
-            break;
-        }
+    const qb_backend be = qb_backend_best();
     qb_options o = {.backend = be, .threads = QB_THREADS_ALL};
     qb_context *ctx;
     if (qb_context_create(&o, &ctx) != QB_OK) return;
@@ -474,13 +468,7 @@ static void run_frame(void *p)
 
 static void crowd_frame(int reps, const skin_bufs *B, const int16_t *par, float (*rot)[4 * 30], const float *keyt)
 {
-    const qb_backend order[] = {QB_BACKEND_AVX512, QB_BACKEND_AVX2, QB_BACKEND_SSE41, QB_BACKEND_SCALAR};
-    qb_backend be = QB_BACKEND_SCALAR;
-    for (int i = 0; i < 4; i++)
-        if (qb_backend_available(order[i])) {
-            be = order[i];
-            break;
-        }
+    const qb_backend be = qb_backend_best();
     qb_options o = {.backend = be, .threads = QB_THREADS_ALL};
     frame_arg a = {0};
     if (qb_context_create(&o, &a.ctx) != QB_OK) return;

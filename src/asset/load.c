@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 
 #include "../error.h"
+#include "../ref/quat_double.h"
 #include "asset.h"
 
 void *qb_asset_grab(qb_asset_store *s, size_t bytes)
@@ -74,29 +75,6 @@ int qb_asset_node_named(const qb_asset_build *b, const struct aiString *name)
     return -1;
 }
 
-/* The rotation of an orthonormal R (rows r[3 i ..]) as a unit quaternion, from its largest
- * component so that no division is by a small number (Shepperd 1978, "Quaternion from
- * rotation matrix", J. Guidance and Control 1(3)). */
-static void quat_of_matrix(const double *r, double q[4])
-{
-    double tr = r[0] + r[4] + r[8];
-    if (tr >= r[0] && tr >= r[4] && tr >= r[8]) {
-        double w = 0.5 * sqrt(1.0 + tr), k = 0.25 / w;
-        q[0] = (r[7] - r[5]) * k, q[1] = (r[2] - r[6]) * k, q[2] = (r[3] - r[1]) * k, q[3] = w;
-    } else if (r[0] >= r[4] && r[0] >= r[8]) {
-        double x = 0.5 * sqrt(1.0 + r[0] - r[4] - r[8]), k = 0.25 / x;
-        q[0] = x, q[1] = (r[1] + r[3]) * k, q[2] = (r[2] + r[6]) * k, q[3] = (r[7] - r[5]) * k;
-    } else if (r[4] >= r[8]) {
-        double y = 0.5 * sqrt(1.0 - r[0] + r[4] - r[8]), k = 0.25 / y;
-        q[0] = (r[1] + r[3]) * k, q[1] = y, q[2] = (r[5] + r[7]) * k, q[3] = (r[2] - r[6]) * k;
-    } else {
-        double z = 0.5 * sqrt(1.0 - r[0] - r[4] + r[8]), k = 0.25 / z;
-        q[0] = (r[2] + r[6]) * k, q[1] = (r[5] + r[7]) * k, q[2] = z, q[3] = (r[3] - r[1]) * k;
-    }
-    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    for (int e = 0; e < 4; e++) q[e] /= n;
-}
-
 int qb_asset_decompose(const struct aiMatrix4x4 *m, double q[4], double t[3], double s[3])
 {
     const double a[9] = {m->a1, m->a2, m->a3, m->b1, m->b2, m->b3, m->c1, m->c2, m->c3};
@@ -115,7 +93,9 @@ int qb_asset_decompose(const struct aiMatrix4x4 *m, double q[4], double t[3], do
             double d = r[i] * r[k] + r[3 + i] * r[3 + k] + r[6 + i] * r[6 + k];
             if (fabs(d - (i == k)) > 1e-4) return -1;
         }
-    quat_of_matrix(r, q);
+    qb_dmat3_to_quat(r, q); /* Shepperd 1978, then made unit */
+    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (int e = 0; e < 4; e++) q[e] /= n;
     return 0;
 }
 
