@@ -114,6 +114,13 @@ printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1 7\n' > "$D/bad6.txt"
 expect_fail "extra field" "bad6.txt:2: malformed" "$D/bad6.txt" --rate 10
 printf '0 0 0 0 0 0 0 1\n1 0 0 0 nan 0 0 1\n' > "$D/bad7.txt"
 expect_fail "NaN field" "bad7.txt:2: malformed" "$D/bad7.txt" --rate 10
+printf '0 0 0 0 0 0 0 1\n1 0 1e400 0 0 0 0 1\n' > "$D/bad8.txt"
+expect_fail "infinite field" "bad8.txt:2: field 3 is not a finite number" "$D/bad8.txt" --rate 10
+printf '# c\n0 0 0 0 0 0 0 1\n\n  # c\n\r\n1 0 0 0 0 0 0 1\n0.5 0 0 0 0 0 0 1\n' > "$D/bad9.txt"
+expect_fail "line numbers count comments and blank lines" \
+    "bad9.txt:7: timestamp 0.500000000 is not after the previous pose's 1.000000000 (line 6)" "$D/bad9.txt" --rate 10
+printf '1305031102.2\n# c\nabc\n' > "$D/qbad.txt"
+expect_fail "malformed query" "qbad.txt:3: malformed line: expected a timestamp" "$D/in.txt" --at "$D/qbad.txt"
 printf '# queries\n1305031102.2\n1305031200\n' > "$D/qout.txt"
 expect_fail "query outside the trajectory" "qout.txt:3: time" "$D/in.txt" --at "$D/qout.txt"
 expect_fail "missing input file" "nosuch" "$D/nosuch.txt" --rate 10

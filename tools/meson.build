@@ -8,8 +8,9 @@ png_dep = build_tools or build_tests ? dependency('libpng', required : false) : 
 render_src = files('render.c', 'outfile.c')
 
 if build_tools
-  # qbatch-traj: TUM RGB-D camera trajectories resampled with slerp (tools/qbatch-traj.c)
-  qbatch_traj = executable('qbatch-traj', 'qbatch-traj.c', 'outfile.c',
+  # qbatch-traj: TUM RGB-D camera trajectories resampled with slerp (tools/qbatch-traj.c), read
+  # and written by tum.c (tools/tum.h, shared with the Python binding)
+  qbatch_traj = executable('qbatch-traj', 'qbatch-traj.c', 'tum.c', 'outfile.c',
     dependencies : [qbatch_dep, m_dep], install : true)
 endif
 

@@ -9,15 +9,15 @@
  * a float holds); the segment of each query is found here (a walk for increasing queries, a
  * binary search otherwise), the fraction is computed in double, and the rotations go through
  * qbatch's batch qb_slerp / qb_nlerp on SoA arrays (the spline: a one-track clip with float
- * times relative to the first pose, qb_track_sample). Errors name the file and line and exit
- * with status 2; the output goes through tools/outfile.h: a regular file is replaced only by
- * a complete, synced one, a device or FIFO is written in place with every write checked.
+ * times relative to the first pose, qb_track_sample). The files are read, and the numbers
+ * written, by tools/tum.h (shared with the Python binding). Errors name the file and line and
+ * exit with status 2; the output goes through tools/outfile.h: a regular file is replaced only
+ * by a complete, synced one, a device or FIFO is written in place with every write checked.
  */
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,6 +30,7 @@
 
 #include "qbatch/qbatch.h"
 #include "outfile.h"
+#include "tum.h"
 
 #define EXIT_DATA 2
 
@@ -151,195 +152,30 @@ static file_buf slurp(const char *path)
     return b;
 }
 
-/*
- * A decimal number at *p (skipping spaces and tabs). Up to 19 significant digits are read
- * into an integer and scaled by one exact power of ten when both fit (a correctly rounded
- * result for the usual TUM fields); anything else goes to strtod. Returns 0 if no number.
- */
-static int parse_num(const char **pp, double *out)
+/* ---- the TUM files (tools/tum.h) ---- */
+static int on_warn(void *user, const char *path, size_t line, double norm)
 {
-    static const double p10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
-                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-    const char *p = *pp;
-    while (*p == ' ' || *p == '\t') p++;
-    const char *start = p;
-    int neg = 0;
-    if (*p == '-' || *p == '+') neg = *p++ == '-';
-    uint64_t m = 0;
-    int digits = 0, frac = 0, any = 0;
-    while (*p >= '0' && *p <= '9') {
-        if (digits < 19) m = m * 10 + (uint64_t)(*p - '0'), digits += m != 0;
-        else frac--; /* dropped integer digits: let strtod handle it */
-        p++, any = 1;
-    }
-    if (*p == '.') {
-        p++;
-        while (*p >= '0' && *p <= '9') {
-            if (digits < 19) m = m * 10 + (uint64_t)(*p - '0'), digits += m != 0, frac++;
-            p++, any = 1;
-        }
-    }
-    if (!any) return 0;
-    int fast = frac >= 0 && frac <= 22 && m <= (1ull << 53) && *p != 'e' && *p != 'E';
-    if (fast) {
-        double v = (double)m / p10[frac];
-        *out = neg ? -v : v;
-    } else {
-        char *end;
-        *out = strtod(start, &end);
-        if (end == start) return 0;
-        p = end;
-    }
-    if (*p && *p != ' ' && *p != '\t' && *p != '\n' && *p != '\r') return 0; /* junk */
-    *pp = p;
-    return 1;
+    (void)user;
+    fprintf(stderr, "qbatch-traj: %s:%zu: warning: quaternion norm %.7g normalised\n", path, line, norm);
+    return 0;
 }
 
-typedef struct {
-    size_t n;
-    double *t;
-    double *pos;   /* 3n */
-    float *q[4];   /* SoA */
-    size_t *line;  /* line numbers */
-    char **stamp;  /* the timestamp's text (for --at queries) */
-} traj;
-
-/* Parses lines of `need` numbers (8: a pose; 1: a time, extra fields ignored). */
-static traj parse(const char *path, file_buf *b, int poses)
+static void on_progress(void *user, size_t done, size_t total)
 {
-    traj tr = {0};
-    size_t cap = 1, lineno = 0;
-    /* one allocation of the right size: count the lines first (memchr is fast) */
-    for (const char *c = b->data, *e = b->data + b->len; c && c < e; cap++) {
-        c = memchr(c, '\n', (size_t)(e - c));
-        if (c) c++;
-    }
-    tr.t = big_alloc(cap * sizeof(double));
-    tr.line = big_alloc(cap * sizeof(size_t));
-    tr.stamp = big_alloc(cap * sizeof(char *));
-    if (poses) {
-        tr.pos = big_alloc(cap * 3 * sizeof(double));
-        for (int k = 0; k < 4; k++) tr.q[k] = big_alloc(cap * sizeof(float));
-    }
-    char *p = b->data, *end = b->data + b->len;
-    while (p < end) {
-        lineno++;
-        char *eol = memchr(p, '\n', (size_t)(end - p));
-        if (!eol) eol = end;
-        if ((lineno & 0xffff) == 0) progress("reading", (size_t)(p - b->data), b->len);
-        char *s = p;
-        while (s < eol && (*s == ' ' || *s == '\t' || *s == '\r')) s++;
-        if (s == eol || *s == '#') {
-            p = eol + 1;
-            continue;
-        }
-        char save = *eol;
-        *eol = 0;
-        if (tr.n == cap) {
-            cap *= 2;
-            tr.t = realloc(tr.t, cap * sizeof(double));
-            tr.line = realloc(tr.line, cap * sizeof(size_t));
-            tr.stamp = realloc(tr.stamp, cap * sizeof(char *));
-            if (poses) {
-                tr.pos = realloc(tr.pos, cap * 3 * sizeof(double));
-                for (int k = 0; k < 4; k++) tr.q[k] = realloc(tr.q[k], cap * sizeof(float));
-            }
-            if (!tr.t || !tr.line || !tr.stamp || (poses && (!tr.pos || !tr.q[0] || !tr.q[1] || !tr.q[2] || !tr.q[3])))
-                die("%s: out of memory", path);
-        }
-        const char *c = s;
-        double v[8];
-        int need = poses ? 8 : 1, got = 0;
-        while (got < need && parse_num(&c, &v[got])) got++;
-        if (got < need)
-            die("%s:%zu: malformed line: expected %s, found \"%.60s\"", path, lineno,
-                poses ? "'timestamp tx ty tz qx qy qz qw'" : "a timestamp", s);
-        while (*c == ' ' || *c == '\t' || *c == '\r') c++;
-        if (poses && *c)
-            die("%s:%zu: malformed line: unexpected \"%.40s\" after the 8 fields", path, lineno, c);
-        for (int k = 0; k < need; k++)
-            if (!isfinite(v[k])) die("%s:%zu: field %d is not a finite number", path, lineno, k + 1);
-        size_t i = tr.n;
-        if (poses && i && !(v[0] > tr.t[i - 1]))
-            die("%s:%zu: timestamp %.9f is not after the previous pose's %.9f (line %zu)", path, lineno, v[0],
-                tr.t[i - 1], tr.line[i - 1]);
-        tr.t[i] = v[0];
-        tr.line[i] = lineno;
-        tr.stamp[i] = s; /* NUL-terminated below */
-        if (poses) {
-            for (int k = 0; k < 3; k++) tr.pos[3 * i + k] = v[1 + k];
-            double nn = sqrt(v[4] * v[4] + v[5] * v[5] + v[6] * v[6] + v[7] * v[7]);
-            if (!(nn > 0)) die("%s:%zu: zero quaternion", path, lineno);
-            if (fabs(nn - 1) > 1e-3)
-                die("%s:%zu: quaternion norm %.6g is not 1 (within 1e-3)", path, lineno, nn);
-            if (fabs(nn - 1) > 1e-6)
-                fprintf(stderr, "qbatch-traj: %s:%zu: warning: quaternion norm %.7g normalised\n", path, lineno, nn);
-            for (int k = 0; k < 4; k++) tr.q[k][i] = (float)(v[4 + k] / nn);
-        }
-        tr.n++;
-        *eol = save;
-        /* the timestamp token, terminated in place (the buffer is ours) */
-        char *te = s;
-        while (te < eol && *te != ' ' && *te != '\t' && *te != '\r') te++;
-        *te = 0;
-        p = eol + 1;
-    }
-    progress("reading", b->len, b->len);
-    return tr;
+    (void)user;
+    progress("reading", done, total);
 }
 
-static void traj_free(traj *t)
+/* b's lines into out (poses: the 8 fields; else the first, a time), or exit 2 with the
+ * message: the path and at most two %.9f of doubles (up to 309 digits each) fit err */
+static void read_tum(const char *path, file_buf *b, int poses, qb_tum *out)
 {
-    free(t->t), free(t->pos), free(t->line), free(t->stamp);
-    for (int k = 0; k < 4; k++) free(t->q[k]);
-}
-
-/* ---- writing ---- */
-
-static char *put_u64(char *o, uint64_t v)
-{
-    char b[24];
-    int n = 0;
-    do b[n++] = (char)('0' + v % 10), v /= 10;
-    while (v);
-    while (n) *o++ = b[--n];
-    return o;
-}
-
-/* v with 9 significant digits (what a float holds), in fixed notation for 1e-4 <= |v| < 1e9,
- * trailing zeros dropped; %.9g otherwise (this runs a million times: no printf, no libm) */
-static char *put_num(char *o, double v)
-{
-    static const double p10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12};
-    double a = fabs(v);
-    if (v == 0) {
-        *o++ = '0';
-        return o;
-    }
-    if (!(a >= 1e-4 && a < 1e9)) return o + sprintf(o, "%.9g", v);
-    int e = 0; /* floor(log10(a)) */
-    if (a >= 1) {
-        while (e < 8 && a >= p10[e + 1]) e++;
-    } else {
-        e = -1;
-        while (e > -4 && a * p10[-e] < 1) e--;
-    }
-    int dec = 8 - e;
-    uint64_t scale = (uint64_t)p10[dec];
-    uint64_t m = (uint64_t)(a * p10[dec] + 0.5);
-    uint64_t ipart = m / scale, fpart = m % scale;
-    if (v < 0) *o++ = '-';
-    o = put_u64(o, ipart);
-    if (fpart) {
-        char f[16];
-        for (int k = dec - 1; k >= 0; k--) f[k] = (char)('0' + fpart % 10), fpart /= 10;
-        int len = dec;
-        while (len > 0 && f[len - 1] == '0') len--;
-        *o++ = '.';
-        memcpy(o, f, (size_t)len);
-        o += len;
-    }
-    return o;
+    size_t errlen = strlen(path) + 1024;
+    char *err = malloc(errlen);
+    if (!err) die("%s: out of memory", path);
+    if (qb_tum_parse(b->data, b->len, poses, path, out, err, errlen, on_warn, on_progress, NULL) != 0)
+        die("%s", err);
+    free(err);
 }
 
 int main(int argc, char **argv)
@@ -391,25 +227,37 @@ int main(int argc, char **argv)
     file_buf fb = slurp(in);
     /* about 60 bytes a TUM line: a bar for files of more than ~200000 lines */
     g_progress = force_progress >= 0 ? force_progress : isatty(2) && fb.len > 200000 * 60;
-    traj tr = parse(in, &fb, 1);
+    qb_tum tr;
+    read_tum(in, &fb, 1, &tr);
     if (tr.n == 0) die("%s: no poses", in);
+    /* the rotations in float SoA for qbatch: each component (float)(q / |q|) of tum.c's double */
+    float *tq[4];
+    tq[0] = big_alloc(tr.n * 4 * sizeof(float));
+    if (!tq[0]) die("out of memory");
+    for (int c = 1; c < 4; c++) tq[c] = tq[0] + (size_t)c * tr.n;
+    for (size_t i = 0; i < tr.n; i++)
+        for (int c = 0; c < 4; c++) tq[c][i] = (float)tr.q[4 * i + (size_t)c];
 
     /* query times */
-    traj qs = {0};
+    qb_tum qs = {0};
     file_buf qb = {0};
+    double *rt = NULL; /* --rate's times */
+    const double *qt;
     size_t nq;
     if (at) {
         qb = slurp(at);
-        qs = parse(at, &qb, 0);
+        read_tum(at, &qb, 0, &qs);
+        qt = qs.t;
         nq = qs.n;
     } else {
         double span = tr.t[tr.n - 1] - tr.t[0];
         double cnt = floor(span * rate * (1 + 1e-12)) + 1;
         if (cnt > 1e9) die("--rate %g over %g s is more than 1e9 poses", rate, span);
         nq = (size_t)cnt;
-        qs.t = big_alloc(nq * sizeof(double));
-        if (!qs.t) die("out of memory");
-        for (size_t i = 0; i < nq; i++) qs.t[i] = tr.t[0] + (double)i / rate;
+        rt = big_alloc(nq * sizeof(double));
+        if (!rt) die("out of memory");
+        for (size_t i = 0; i < nq; i++) rt[i] = tr.t[0] + (double)i / rate;
+        qt = rt;
     }
 
     /* segments and fractions (double), keys into SoA; for the spline, only the clamped query
@@ -423,7 +271,7 @@ int main(int argc, char **argv)
     double prev = -INFINITY;
     const double t_first = tr.t[0], t_last = tr.t[tr.n - 1];
     for (size_t i = 0; i < nq; i++) {
-        double t = qs.t[i];
+        double t = qt[i];
         if (t < t_first || t > t_last) {
             if (!clamp) {
                 if (at)
@@ -451,7 +299,7 @@ int main(int argc, char **argv)
         prev = t;
         size_t k1 = k + 1 < tr.n ? k + 1 : k;
         double a = k1 > k ? (t - tr.t[k]) / (tr.t[k1] - tr.t[k]) : 0.0;
-        for (int c = 0; c < 4; c++) q0[c][i] = tr.q[c][k], q1[c][i] = tr.q[c][k1];
+        for (int c = 0; c < 4; c++) q0[c][i] = tq[c][k], q1[c][i] = tq[c][k1];
         alpha[i] = (float)a;
         for (int c = 0; c < 3; c++) pos[3 * i + c] = tr.pos[3 * k + c] + a * (tr.pos[3 * k1 + c] - tr.pos[3 * k + c]);
         if ((i & 0xffff) == 0) progress("resampling", i, nq);
@@ -478,7 +326,7 @@ int main(int argc, char **argv)
             if (i && !(kt[i] > kt[i - 1]))
                 die("%s:%zu: --interp spline: time %.9f is too close to the previous pose's for float "
                     "times relative to the first pose (use slerp)", in, tr.line[i], tr.t[i]);
-            for (int c = 0; c < 4; c++) kr[4 * i + (size_t)c] = tr.q[c][i];
+            for (int c = 0; c < 4; c++) kr[4 * i + (size_t)c] = tq[c][i];
             for (int c = 0; c < 3; c++) kp[3 * i + (size_t)c] = (float)(tr.pos[3 * i + (size_t)c] - tr.pos[c]);
         }
         qb_track_desc d = {tr.n, kt, kr, kp, NULL, NULL};
@@ -515,10 +363,10 @@ int main(int argc, char **argv)
             if (l > 200) l = 200;
             memcpy(w, qs.stamp[i], l), w += l;
         } else {
-            w += sprintf(w, "%.6f", qs.t[i]);
+            w += sprintf(w, "%.6f", qt[i]);
         }
-        for (int c = 0; c < 3; c++) *w++ = ' ', w = put_num(w, pos[3 * i + c]);
-        for (int c = 0; c < 4; c++) *w++ = ' ', w = put_num(w, out[(size_t)c * nq + i]);
+        for (int c = 0; c < 3; c++) *w++ = ' ', w = qb_tum_put_num(w, pos[3 * i + c]);
+        for (int c = 0; c < 4; c++) *w++ = ' ', w = qb_tum_put_num(w, out[(size_t)c * nq + i]);
         *w++ = '\n';
         used = (size_t)(w - line);
         if (used > (1 << 16) - 600) {
@@ -531,6 +379,7 @@ int main(int argc, char **argv)
     progress("writing", nq, nq);
     if (qb_outfile_commit(&g_out, oerr, sizeof oerr) != 0) die("%s", oerr);
     free(line), free(out), free(buf), free(pos), free(fb.data), free(qb.data);
-    traj_free(&tr), traj_free(&qs);
+    free(tq[0]), free(rt);
+    qb_tum_free(&tr), qb_tum_free(&qs);
     return 0;
 }
