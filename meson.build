@@ -30,6 +30,7 @@ build_tools = want['tools']
 
 subdir('src')
 subdir('tools')
+subdir('python')
 
 install_headers('include/qbatch/qbatch.h', subdir : 'qbatch')
 install_data('LICENSE', install_dir : get_option('datadir') / 'doc' / 'qbatch')

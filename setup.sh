@@ -11,9 +11,10 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 # Why each package is here: README.md, "Dependencies".
-PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev libpng-dev libassimp-dev)
+PKGS_BUILD=(meson ninja-build gcc g++ pkg-config python3 libc6-dev libpng-dev libassimp-dev python3-dev python3-numpy)
 PKGS_OPENCL=(ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo)
-PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-numpy python3-scipy clang assimp-testmodels cmake)
+PKGS_TEST=(libcmocka-dev libbenchmark-tools python3-scipy python3-pytest python3-mesonpy python3-pip patchelf clang
+           assimp-testmodels cmake)
 PKGS_BENCH=(gnuplot-nox libcglm-dev libeigen3-dev)
 
 ensure_packages() {
@@ -70,7 +71,7 @@ test)
     # the same suite under AddressSanitizer and UndefinedBehaviorSanitizer
     configure build-san --buildtype=debugoptimized -Dassets=enabled -Db_sanitize=address,undefined \
         -Db_lundef=false -Dc_args=-fno-sanitize-recover=all -Dcpp_args=-fno-sanitize-recover=all \
-        -Dbench=false
+        -Dbench=false -Dpython=disabled
     ninja -C build-san
     ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
     LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan.supp:print_suppressions=0} \

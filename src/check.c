@@ -8,6 +8,8 @@
 
 #include "check.h"
 
+static qb_status qb_check_exact(qb_context *ctx, qb_op op, const qb_streams *s, size_t i0, size_t n);
+
 /* The floats of element i of group g, gathered from its streams. */
 static int gather(const qb_op_desc *d, const qb_streams *s, int first, int count, size_t i,
                   float *v)
@@ -61,7 +63,102 @@ const char *qb_check_element(qb_in_kind kind, const float *v, int k, float tol, 
     }
 }
 
+/*
+ * The screen in front of the exact checks: one branch-free float pass over a block that flags
+ * every element the exact check (double, above) could refuse, and some it accepts. Its bounds
+ * sit inside the exact ones by a margin far above float's rounding of a sum of four squares
+ * (a few ulp of 1, ~5e-7), so a bad element is never missed; a flagged block is then judged
+ * element by element by qb_check_element, so verdicts and messages are the exact ones.
+ */
+enum { SCREEN_BLOCK = 256 };
+#define SCREEN_MARGIN 1e-5f
+
+static inline float sq(float v) { return v * v; }
+static inline int finite_f(float v) { return __builtin_fabsf(v) <= 3.40282347e38f; } /* NaN: 0 */
+
+static inline __attribute__((always_inline)) int screen_quat(const float *const *p, size_t st, size_t m,
+                                                             float lo, float hi)
+{
+    int bad = 0;
+    for (size_t i = 0; i < m; i++) {
+        float n2 = sq(p[0][i * st]) + sq(p[1][i * st]) + sq(p[2][i * st]) + sq(p[3][i * st]);
+        bad += !(n2 >= lo) | !(n2 <= hi);
+    }
+    return bad;
+}
+
+static int screen_block(const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m, float tol)
+{
+    const float lo = sq(1.0f - tol) + SCREEN_MARGIN, hi = sq(1.0f + tol) - SCREEN_MARGIN;
+    int bad = 0, first = 0, soa = d->in_stride[0] == 1;
+    for (int g = 0; g < d->n_groups; g++) {
+        qb_in_kind kind = d->groups[g];
+        int w = kind == QB_IN_SCALAR ? 1 : kind == QB_IN_MAT3 ? 9 : kind == QB_IN_QUAT || kind == QB_IN_QUAT_ANY ? 4 : 3;
+        /* SoA: w streams of stride 1; AoS: one stream of stride w */
+        const float *p[9];
+        size_t st = soa ? 1 : (size_t)w;
+        for (int c = 0; c < w; c++) p[c] = soa || kind == QB_IN_SCALAR ? s->in[first + c] + i0 : s->in[first] + i0 * st + c;
+        if (kind == QB_IN_SCALAR) st = 1;
+        switch (kind) {
+        case QB_IN_QUAT: /* constant strides, so that the compiler vectorises the common two */
+            bad |= st == 1 ? screen_quat(p, 1, m, lo, hi) : st == 4 ? screen_quat(p, 4, m, lo, hi)
+                                                                : screen_quat(p, st, m, lo, hi);
+            break;
+        case QB_IN_QUAT_ANY:
+        case QB_IN_AXIS:
+            for (size_t i = 0; i < m; i++) {
+                float n2 = sq(p[0][i * st]) + sq(p[1][i * st]) + sq(p[2][i * st]);
+                if (kind == QB_IN_QUAT_ANY) n2 += sq(p[3][i * st]);
+                bad |= !(n2 > 0 && n2 <= 3.40282347e38f); /* zero, overflow or not finite */
+            }
+            break;
+        case QB_IN_VEC3:
+            for (size_t i = 0; i < m; i++)
+                bad |= !(finite_f(p[0][i * st]) & finite_f(p[1][i * st]) & finite_f(p[2][i * st]));
+            break;
+        case QB_IN_SCALAR:
+            for (size_t i = 0; i < m; i++) bad += !finite_f(p[0][i]);
+            break;
+        case QB_IN_MAT3: {
+            const float lim = 2 * tol - SCREEN_MARGIN;
+            for (size_t i = 0; i < m; i++) {
+                float v[9];
+                for (int c = 0; c < 9; c++) v[c] = p[c][i * st];
+                float worst = 0;
+                for (int a = 0; a < 3; a++)
+                    for (int b = a; b < 3; b++) {
+                        float e = v[a] * v[b] + v[3 + a] * v[3 + b] + v[6 + a] * v[6 + b] - (a == b);
+                        worst = __builtin_fmaxf(worst, __builtin_fabsf(e));
+                    }
+                float det = v[0] * (v[4] * v[8] - v[5] * v[7]) - v[1] * (v[3] * v[8] - v[5] * v[6]) +
+                            v[2] * (v[3] * v[7] - v[4] * v[6]);
+                bad |= !(worst <= lim && det > SCREEN_MARGIN); /* NaN fails both */
+            }
+            break;
+        }
+        }
+        first += soa || kind == QB_IN_SCALAR ? w : 1;
+    }
+    return bad;
+}
+
 qb_status qb_check_inputs(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
+{
+    const qb_op_desc *d = &qb_op_descs[op];
+    for (size_t b = 0; b < n; b += SCREEN_BLOCK) {
+        size_t m = n - b < SCREEN_BLOCK ? n - b : SCREEN_BLOCK;
+        if (screen_block(d, s, b, m, ctx->unit_tolerance)) {
+            qb_status st = qb_check_exact(ctx, op, s, b, n);
+            if (st != QB_OK) return st;
+            /* the flagged block held no bad element: on with the screen after it */
+        }
+    }
+    return QB_OK;
+}
+
+/* The exact checks from element i0 (the first bad one is reported); QB_OK when every element
+ * of the flagged block passes. */
+static qb_status qb_check_exact(qb_context *ctx, qb_op op, const qb_streams *s, size_t i0, size_t n)
 {
     const qb_op_desc *d = &qb_op_descs[op];
     int counts[4];
@@ -70,7 +167,8 @@ qb_status qb_check_inputs(qb_context *ctx, qb_op op, const qb_streams *s, size_t
         int soa = d->in_stride[0] == 1;
         counts[g] = k == QB_IN_SCALAR ? 1 : !soa ? 1 : k == QB_IN_MAT3 ? 9 : (k == QB_IN_QUAT || k == QB_IN_QUAT_ANY) ? 4 : 3;
     }
-    for (size_t i = 0; i < n; i++) {
+    size_t end = i0 + SCREEN_BLOCK < n ? i0 + SCREEN_BLOCK : n;
+    for (size_t i = i0; i < end; i++) {
         int first = 0;
         for (int g = 0; g < d->n_groups; g++) {
             float v[9];

@@ -275,6 +275,97 @@ static void test_input_checks(void **st)
     }
 }
 
+/* The input checks screen blocks in float before judging flagged ones exactly (src/check.c):
+ * elements whose norm (or a matrix's column length) sits within ~1e-5 of the tolerance, on
+ * either side, anywhere in a call of several blocks, must get the exact verdict (the double
+ * rule of the header, recomputed here) and the first bad one must be the one named. */
+static size_t first_bad_quat(const float *const *q, int stride, size_t n, double tol)
+{
+    for (size_t i = 0; i < n; i++) {
+        double n2 = 0;
+        for (int c = 0; c < 4; c++) {
+            double v = stride == 1 ? q[c][i] : q[0][i * 4 + (size_t)c];
+            n2 += v * v;
+        }
+        if (fabs(sqrt(n2) - 1.0) > tol) return i;
+    }
+    return n;
+}
+
+static void test_input_check_boundary(void **st)
+{
+    (void)st;
+    enum { M = 1000 };
+    static float x[M], y[M], z[M], w[M], aos[4 * M], t[M], o[4 * M], m[9][M];
+    uint64_t seed = 7;
+    qb_backend cpu[QB_BACKEND_COUNT];
+    for (int bi = 0, nb = qbt_backends(cpu, 1); bi < nb; bi++) {
+        if (!qb_backend_available(cpu[bi])) continue;
+        for (int ti = 0; ti < 2; ti++) {
+            float tol = ti ? 1e-2f : 0;
+            qb_options opt = {.backend = cpu[bi], .check_inputs = 1, .unit_tolerance = tol};
+            double tol_d = ti ? (double)1e-2f : (double)1e-3f;
+            qb_context *c = NULL;
+            assert_int_equal(qb_context_create(&opt, &c), QB_OK);
+            for (int trial = 0; trial < 40; trial++) {
+                for (size_t i = 0; i < M; i++) {
+                    x[i] = y[i] = z[i] = 0, w[i] = 1, t[i] = 0.5f;
+                    for (int k = 0; k < 4; k++) aos[4 * i + (size_t)k] = k == 3;
+                }
+                /* a few elements at norm 1 +- tol +- up to 2e-5, at random places */
+                for (int k = 0; k < 4; k++) {
+                    size_t i = (size_t)(qbt_uniform(&seed) * M) % M;
+                    double side = qbt_uniform(&seed) < 0.5 ? -1 : 1;
+                    double nrm = 1 + side * tol_d + (qbt_uniform(&seed) - 0.5) * 4e-5;
+                    double a = qbt_uniform(&seed) * 6.28, b = qbt_uniform(&seed) * 3.14;
+                    float v[4] = {(float)(nrm * sin(b) * cos(a)), (float)(nrm * sin(b) * sin(a)),
+                                  (float)(nrm * cos(b) * 0.6), (float)(nrm * cos(b) * 0.8)};
+                    x[i] = v[0], y[i] = v[1], z[i] = v[2], w[i] = v[3];
+                    memcpy(aos + 4 * i, v, sizeof v);
+                }
+                const float *soa_in[4] = {x, y, z, w}, *aos_in[1] = {aos};
+                size_t want = first_bad_quat(soa_in, 1, M, tol_d);
+                assert_int_equal(want, first_bad_quat(aos_in, 4, M, tol_d));
+                qb_const_quat_soa q = {x, y, z, w}, u = {x, y, z, w};
+                qb_quat_soa out = {o, o + M, o + 2 * M, o + 3 * M};
+                qb_status s1 = qb_slerp(c, u, q, t, out, M);
+                qb_status s2 = qb_slerp_aos(c, aos, aos, t, o, M);
+                assert_int_equal(s1, want < M ? QB_ERR_INVALID_INPUT : QB_OK);
+                assert_int_equal(s2, want < M ? QB_ERR_INVALID_INPUT : QB_OK);
+                if (want < M) {
+                    char e[64];
+                    snprintf(e, sizeof e, "element %zu of q0", want);
+                    assert_non_null(strstr(qb_context_last_error(c), e));
+                }
+            }
+            /* matrices: one column scaled by 1 + e, |e| within 2e-5 of tol (off-unit 2e ~ 2 tol) */
+            for (int trial = 0; trial < 20; trial++) {
+                for (size_t i = 0; i < M; i++)
+                    for (int k = 0; k < 9; k++) m[k][i] = k % 4 == 0;
+                size_t bad = M;
+                for (int k = 0; k < 3; k++) {
+                    size_t i = (size_t)(qbt_uniform(&seed) * M) % M;
+                    double e = tol_d + (qbt_uniform(&seed) - 0.5) * 4e-5;
+                    float sc = (float)sqrt(1 + 2 * e);
+                    m[0][i] = sc;
+                    double dev = fabs((double)sc * sc - 1);
+                    if (dev > 2 * tol_d && i < bad) bad = i;
+                }
+                qb_const_mat3_soa mm;
+                for (int k = 0; k < 9; k++) mm.m[k] = m[k];
+                qb_status s3 = qb_mat3_to_quat(c, mm, (qb_quat_soa){o, o + M, o + 2 * M, o + 3 * M}, M);
+                assert_int_equal(s3, bad < M ? QB_ERR_INVALID_INPUT : QB_OK);
+                if (bad < M) {
+                    char e[64];
+                    snprintf(e, sizeof e, "element %zu of m", bad);
+                    assert_non_null(strstr(qb_context_last_error(c), e));
+                }
+            }
+            qb_context_destroy(c);
+        }
+    }
+}
+
 int main(void)
 {
     int skip_status = qbt_skip_unavailable_backend();
@@ -283,7 +374,7 @@ int main(void)
         cmocka_unit_test(test_null_arguments), cmocka_unit_test(test_overlap),
         cmocka_unit_test(test_in_place),       cmocka_unit_test(test_options),
         cmocka_unit_test(test_backend_choice), cmocka_unit_test(test_names),
-        cmocka_unit_test(test_input_checks),
+        cmocka_unit_test(test_input_checks),   cmocka_unit_test(test_input_check_boundary),
     };
     return cmocka_run_group_tests_name("api", tests, NULL, NULL);
 }

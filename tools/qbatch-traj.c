@@ -230,13 +230,16 @@ int main(int argc, char **argv)
     qb_tum tr;
     read_tum(in, &fb, 1, &tr);
     if (tr.n == 0) die("%s: no poses", in);
-    /* the rotations in float SoA for qbatch: each component (float)(q / |q|) of tum.c's double */
+    /* the rotations in float SoA for qbatch: each component (float)(q / |q|), |q| in double */
     float *tq[4];
     tq[0] = big_alloc(tr.n * 4 * sizeof(float));
     if (!tq[0]) die("out of memory");
     for (int c = 1; c < 4; c++) tq[c] = tq[0] + (size_t)c * tr.n;
-    for (size_t i = 0; i < tr.n; i++)
-        for (int c = 0; c < 4; c++) tq[c][i] = (float)tr.q[4 * i + (size_t)c];
+    for (size_t i = 0; i < tr.n; i++) {
+        const double *v = tr.q + 4 * i;
+        double nn = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+        for (int c = 0; c < 4; c++) tq[c][i] = (float)(v[c] / nn);
+    }
 
     /* query times */
     qb_tum qs = {0};

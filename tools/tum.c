@@ -161,7 +161,7 @@ int qb_tum_parse(char *data, size_t len, int poses, const char *path, qb_tum *ou
             if (fabs(nn - 1) > 1e-6 && warn && warn(user, path, lineno, nn))
                 return fail(out, err, errlen, "%s:%zu: quaternion norm %.7g is not 1 (within 1e-6)", path,
                             lineno, nn);
-            for (int k = 0; k < 4; k++) out->q[4 * i + (size_t)k] = v[4 + k] / nn;
+            for (int k = 0; k < 4; k++) out->q[4 * i + (size_t)k] = v[4 + k]; /* as written */
         }
         out->n++;
         *eol = save;

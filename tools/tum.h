@@ -3,7 +3,8 @@
  *     timestamp tx ty tz qx qy qz qw        ('#' comments and blank lines skipped)
  * read and written by qbatch-traj and by the Python binding (python/), so both agree on the
  * format to the byte. Timestamps and positions stay in double (stamps are Unix times, ~1.3e9 s
- * with microseconds); quaternions are scalar-last, normalised in double on reading.
+ * with microseconds); quaternions are scalar-last and kept as written (their norms checked),
+ * so that a file read and written again is the same file.
  */
 #ifndef QBATCH_TOOLS_TUM_H
 #define QBATCH_TOOLS_TUM_H
@@ -14,13 +15,14 @@ typedef struct {
     size_t n;
     double *t;     /* n timestamps (strictly increasing for poses) */
     double *pos;   /* 3n, x y z interleaved (poses only, else NULL) */
-    double *q;     /* 4n, x y z w interleaved, unit length (poses only, else NULL) */
+    double *q;     /* 4n, x y z w interleaved, as written: | |q| - 1 | <= 1e-3 (poses only) */
     size_t *line;  /* n line numbers, 1-based */
     char **stamp;  /* n: the timestamp's text, NUL-terminated inside the parsed buffer */
 } qb_tum;
 
-/* Called once per accepted near-unit quaternion (| |q| - 1 | in (1e-6, 1e-3]) that was
- * normalised; return non-zero to stop parsing (qb_tum_parse then fails with err set). */
+/* Called once per accepted quaternion whose norm is off 1 by more than 1e-6 (and at most
+ * 1e-3: qbatch-traj warns that it normalises it); return non-zero to stop parsing
+ * (qb_tum_parse then fails with err set). */
 typedef int (*qb_tum_warn_fn)(void *user, const char *path, size_t line, double norm);
 /* Called now and then while parsing: bytes done of the buffer's total. */
 typedef void (*qb_tum_progress_fn)(void *user, size_t done, size_t total);
