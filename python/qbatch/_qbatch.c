@@ -15,6 +15,7 @@
 #include <numpy/arrayobject.h>
 
 #include <errno.h>
+#include <locale.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,12 +39,21 @@ typedef struct {
     qb_context *ctx[2]; /* [qb_accuracy]: the context's own accuracy first, the other lazily */
     qb_options opts;
     int accuracy;       /* the context's default qb_accuracy */
+    int ready;          /* __init__ succeeded (contexts are never re-initialised: calls on
+                           other threads may be running on them) */
 } ContextObject;
 
 static PyTypeObject ContextType;
 static ContextObject *default_ctx;
 
 static const char *accuracy_names[2] = {"high", "fast"};
+
+/* Sets an exception from C text that may not be valid UTF-8 (file names, cut lines). */
+static void set_error_text(PyObject *type, const char *msg)
+{
+    PyObject *u = PyUnicode_DecodeUTF8(msg, (Py_ssize_t)strlen(msg), "replace");
+    if (u) PyErr_SetObject(type, u), Py_DECREF(u);
+}
 
 /* Maps a library status to a Python exception with the library's message. */
 static PyObject *raise_status(qb_status st, const char *msg)
@@ -52,7 +62,9 @@ static PyObject *raise_status(qb_status st, const char *msg)
                      : st == QB_ERR_OUT_OF_MEMORY                               ? PyExc_MemoryError
                      : st == QB_ERR_UNSUPPORTED                                 ? UnavailableError
                                                                                 : Error;
-    PyErr_Format(type, "%s: %s", qb_status_string(st), msg && *msg ? msg : "(no detail)");
+    char text[1200];
+    snprintf(text, sizeof text, "%s: %s", qb_status_string(st), msg && *msg ? msg : "(no detail)");
+    set_error_text(type, text);
     return NULL;
 }
 
@@ -72,8 +84,12 @@ static int Context_init(ContextObject *self, PyObject *args, PyObject *kw)
     const char *backend = "auto";
     PyObject *acc = NULL;
     int threads = 1, check = 1;
-    float tol = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "|sOipf:Context", kwlist, &backend, &acc, &threads, &check,
+    double tol = 0;
+    if (self->ready) {
+        PyErr_SetString(PyExc_TypeError, "Context: already initialised (make a new Context instead)");
+        return -1;
+    }
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "|sOipd:Context", kwlist, &backend, &acc, &threads, &check,
                                      &tol))
         return -1;
     int a = QB_ACCURACY_HIGH;
@@ -88,24 +104,33 @@ static int Context_init(ContextObject *self, PyObject *args, PyObject *kw)
         PyErr_Format(PyExc_ValueError, "threads %d: expected 1 or more, 0 (one), or -1 (every core)", threads);
         return -1;
     }
-    if (!(tol >= 0) || !(tol < 1)) {
-        PyErr_SetString(PyExc_ValueError, "unit_tolerance: expected 0 (the default, 1e-3) or a value in (0, 1)");
+    if (!(tol >= 0) || !(tol < 1) || (tol > 0 && (float)tol < 1.1754944e-38f)) {
+        PyErr_SetString(PyExc_ValueError,
+                        "unit_tolerance: expected 0 (the default, 1e-3) or a float32 value in (0, 1)");
         return -1;
     }
-    for (int k = 0; k < 2; k++) qb_context_destroy(self->ctx[k]), self->ctx[k] = NULL;
-    self->opts = (qb_options){.backend = (qb_backend)b, .accuracy = (qb_accuracy)a, .threads = threads,
-                              .check_inputs = check, .unit_tolerance = tol};
-    self->accuracy = a;
+    qb_options o = {.backend = (qb_backend)b, .accuracy = (qb_accuracy)a, .threads = threads,
+                    .check_inputs = check, .unit_tolerance = (float)tol};
+    qb_context *made = NULL;
     qb_status st;
     Py_BEGIN_ALLOW_THREADS
-    st = qb_context_create(&self->opts, &self->ctx[a]);
+    st = qb_context_create(&o, &made);
     Py_END_ALLOW_THREADS
     if (st != QB_OK) {
         raise_status(st, qb_last_error_global());
         return -1;
     }
+    if (self->ready) { /* another thread's __init__ won the race */
+        qb_context_destroy(made);
+        PyErr_SetString(PyExc_TypeError, "Context: already initialised (make a new Context instead)");
+        return -1;
+    }
     /* the other accuracy on the same backend (resolved, so QBATCH_BACKEND is read once) */
-    self->opts.backend = qb_context_backend(self->ctx[a]);
+    o.backend = qb_context_backend(made);
+    self->opts = o;
+    self->accuracy = a;
+    self->ctx[a] = made;
+    self->ready = 1;
     return 0;
 }
 
@@ -118,15 +143,23 @@ static void Context_dealloc(ContextObject *self)
 /* The library context for accuracy a (-1: the Python context's own), created on first use. */
 static qb_context *context_for(ContextObject *c, int a)
 {
+    if (!c->ready) {
+        PyErr_SetString(PyExc_TypeError, "Context: not initialised");
+        return NULL;
+    }
     if (a < 0) a = c->accuracy;
     if (!c->ctx[a]) {
+        /* made outside the GIL into a local; a thread that lost the race drops its own */
         qb_options o = c->opts;
         o.accuracy = (qb_accuracy)a;
+        qb_context *made = NULL;
         qb_status st;
         Py_BEGIN_ALLOW_THREADS
-        st = qb_context_create(&o, &c->ctx[a]);
+        st = qb_context_create(&o, &made);
         Py_END_ALLOW_THREADS
         if (st != QB_OK) return raise_status(st, qb_last_error_global()), NULL;
+        if (c->ctx[a]) qb_context_destroy(made);
+        else c->ctx[a] = made;
     }
     return c->ctx[a];
 }
@@ -144,7 +177,8 @@ static ContextObject *get_context(PyObject *o)
     if (!default_ctx) {
         ContextObject *c = (ContextObject *)PyObject_CallNoArgs((PyObject *)&ContextType);
         if (!c) return NULL;
-        default_ctx = c;
+        if (default_ctx) Py_DECREF(c); /* made meanwhile by another thread (the GIL was released) */
+        else default_ctx = c;
     }
     return default_ctx;
 }
@@ -162,6 +196,7 @@ static PyObject *Context_get_accuracy(ContextObject *self, void *u)
 static PyObject *Context_get_threads(ContextObject *self, void *u)
 {
     (void)u;
+    if (!self->ready) Py_RETURN_NONE;
     return PyLong_FromLong(qb_context_threads(self->ctx[self->accuracy]));
 }
 static PyObject *Context_get_check(ContextObject *self, void *u)
@@ -173,12 +208,13 @@ static PyObject *Context_get_device(ContextObject *self, void *u)
 {
     (void)u;
     qb_opencl_stats s;
-    if (qb_context_opencl_stats(self->ctx[self->accuracy], &s) != QB_OK) Py_RETURN_NONE;
+    if (!self->ready || qb_context_opencl_stats(self->ctx[self->accuracy], &s) != QB_OK) Py_RETURN_NONE;
     return PyUnicode_FromString(s.device_name);
 }
 
 static PyObject *Context_repr(ContextObject *self)
 {
+    if (!self->ready) return PyUnicode_FromString("qbatch.Context(<not initialised>)");
     return PyUnicode_FromFormat("qbatch.Context(backend='%s', accuracy='%s', threads=%d, check_inputs=%s)",
                                 qb_backend_name(self->opts.backend), accuracy_names[self->accuracy],
                                 qb_context_threads(self->ctx[self->accuracy]),
@@ -347,7 +383,7 @@ static PyArrayObject *make_result(PyObject *out, int bnd, const npy_intp *bshape
             return NULL;
         }
         PyArrayObject *o = (PyArrayObject *)out;
-        if (!PyArray_CompareLists(PyArray_SHAPE(o), dims, nd) || PyArray_NDIM(o) != nd) {
+        if (PyArray_NDIM(o) != nd || !PyArray_CompareLists(PyArray_SHAPE(o), dims, nd)) {
             char a[256], b[256];
             PyErr_Format(PyExc_ValueError, "out: expected shape %s, got %s", shape_str(a, sizeof a, nd, dims, ""),
                          shape_str(b, sizeof b, PyArray_NDIM(o), PyArray_SHAPE(o), ""));
@@ -362,7 +398,8 @@ static PyArrayObject *make_result(PyObject *out, int bnd, const npy_intp *bshape
             PyErr_SetString(PyExc_ValueError, "out: the array is read-only");
             return NULL;
         }
-        if (direct && t == NPY_FLOAT32 && PyArray_IS_C_CONTIGUOUS(o) && PyArray_ISALIGNED(o)) {
+        if (direct && t == NPY_FLOAT32 && PyArray_IS_C_CONTIGUOUS(o) && PyArray_ISALIGNED(o) &&
+            PyArray_ISNOTSWAPPED(o)) {
             Py_INCREF(o);
             return o;
         }
@@ -467,8 +504,11 @@ static qb_status run_chunked(const soa_spec *sp, qb_context *c, const float *con
 {
     int streams_in = 0;
     for (int j = 0; j < sp->n_in; j++) streams_in += sp->in_w[j];
-    /* with threads the library splits a call across cores: give it chunks worth splitting */
-    size_t chunk = qb_context_threads(c) > 1 ? (size_t)1 << 16 : CHUNK;
+    /* with threads the library splits a call across cores, and an OpenCL device launches one
+     * kernel a call: give them chunks worth it */
+    size_t chunk = qb_context_backend(c) == QB_BACKEND_OPENCL ? (size_t)1 << 20
+                   : qb_context_threads(c) > 1                ? (size_t)1 << 16
+                                                              : CHUNK;
     if (chunk > n) chunk = n;
     float *scratch = malloc(sizeof(float) * chunk * (size_t)(streams_in + sp->out_w));
     if (!scratch) return snprintf(err, len, "no memory for the SoA scratch"), QB_ERR_OUT_OF_MEMORY;
@@ -543,7 +583,9 @@ static PyObject *call_op(const op_spec *sp, PyObject *const *args, PyObject *acc
     int bnd;
     npy_intp bshape[MAX_ND];
     if (broadcast(ops, sp->n_in, sp->in_names, &bnd, bshape)) goto fail;
-    if (bnd + 2 > MAX_ND) {
+    int item_max = sp->out_nd;
+    for (int i = 0; i < sp->n_in; i++) item_max = sp->in_nd[i] > item_max ? sp->in_nd[i] : item_max;
+    if (bnd + item_max > MAX_ND) {
         PyErr_SetString(PyExc_ValueError, "too many batch dimensions");
         goto fail;
     }
@@ -577,7 +619,8 @@ static PyObject *call_op(const op_spec *sp, PyObject *const *args, PyObject *acc
      * checked and computed while in cache, instead of the checks reading every input from
      * memory once more first (a failure leaves only our discarded array partly written). */
     size_t piece = n;
-    if (!sp->chunked && co->opts.check_inputs && (PyObject *)res != out && qb_context_threads(c) <= 1)
+    if (!sp->chunked && co->opts.check_inputs && (PyObject *)res != out && qb_context_threads(c) <= 1 &&
+        co->opts.backend != QB_BACKEND_OPENCL)
         piece = FUSED_PIECE;
     char err[1024] = "";
     qb_status st = QB_OK;
@@ -687,8 +730,22 @@ static PyObject *py_sample_keys(PyObject *m, PyObject *args, PyObject *kw)
         PyErr_SetString(PyExc_ValueError, "_sample_keys: times (K,) and keys (K, 4) expected");
         goto done;
     }
-    int item[1] = {4};
-    res = make_result(out, PyArray_NDIM(qa), PyArray_SHAPE(qa), 1, item, 1, &copy_back);
+    if (PyArray_NDIM(qa) + 1 > MAX_ND) {
+        PyErr_SetString(PyExc_ValueError, "Slerp: too many dimensions in the query times");
+        goto done;
+    }
+    /* out is written in place only when no input check can fail half-way and it overlaps
+     * none of the arrays read */
+    int direct = !co->opts.check_inputs, item[1] = {4};
+    if (direct && out && PyArray_Check(out)) {
+        PyArrayObject *oa = (PyArrayObject *)out, *ins[3] = {ta, ka, qa};
+        const char *lo = PyArray_BYTES(oa), *hi = lo + PyArray_NBYTES(oa);
+        for (int i = 0; i < 3; i++) {
+            const char *l = PyArray_BYTES(ins[i]), *h = l + PyArray_NBYTES(ins[i]);
+            if (l < hi && lo < h) direct = 0;
+        }
+    }
+    res = make_result(out, PyArray_NDIM(qa), PyArray_SHAPE(qa), 1, item, direct, &copy_back);
     if (!res) goto done;
     const double *kt = PyArray_DATA(ta), *qt = PyArray_DATA(qa);
     const float *kq = PyArray_DATA(ka);
@@ -768,6 +825,15 @@ done:
 /* ---------------------------------------------------------------------------------------- */
 /* TUM trajectories (tools/tum.h: the reader and number format qbatch-traj uses)              */
 
+/* TUM numbers are read and written in the C locale whatever the program set with
+ * locale.setlocale (a comma locale would change strtod's and printf's decimal point). */
+static locale_t c_numeric(void)
+{
+    static locale_t loc;
+    if (!loc) loc = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
+    return loc;
+}
+
 static PyObject *py_read_tum(PyObject *m, PyObject *args)
 {
     (void)m;
@@ -805,10 +871,15 @@ static PyObject *py_read_tum(PyObject *m, PyObject *args)
     data[len] = 0;
     qb_tum tr;
     char err[512];
-    int r = qb_tum_parse(data, len, 1, path, &tr, err, sizeof err, NULL, NULL, NULL);
+    int r;
+    Py_BEGIN_ALLOW_THREADS
+    locale_t old = c_numeric() ? uselocale(c_numeric()) : (locale_t)0;
+    r = qb_tum_parse(data, len, 1, path, &tr, err, sizeof err, NULL, NULL, NULL);
+    if (old) uselocale(old);
+    Py_END_ALLOW_THREADS
     PyObject *result = NULL;
     if (r != 0) {
-        PyErr_SetString(PyExc_ValueError, err);
+        set_error_text(PyExc_ValueError, err);
         goto out;
     }
     npy_intp n = (npy_intp)tr.n, d3[2] = {n, 3}, d4[2] = {n, 4};
@@ -847,6 +918,10 @@ static PyObject *py_write_tum(PyObject *m, PyObject *args, PyObject *kw)
             return NULL;
         }
         htext = PyUnicode_AsUTF8(header);
+        if (!htext) {
+            Py_DECREF(po);
+            return NULL;
+        }
     } else if (header == Py_None) {
         htext = NULL;
     }
@@ -897,7 +972,7 @@ static PyObject *py_write_tum(PyObject *m, PyObject *args, PyObject *kw)
     const char *path = PyBytes_AS_STRING(po);
     char err[4400];
     if (qb_outfile_open(&of, path, err, sizeof err) != 0) {
-        PyErr_SetString(PyExc_OSError, err);
+        set_error_text(PyExc_OSError, err);
         goto done;
     }
     opened = 1;
@@ -917,6 +992,7 @@ static PyObject *py_write_tum(PyObject *m, PyObject *args, PyObject *kw)
     }
     int werr = 0;
     Py_BEGIN_ALLOW_THREADS
+    locale_t old = c_numeric() ? uselocale(c_numeric()) : (locale_t)0;
     size_t used = 0;
     for (size_t i = 0; i < n && !werr; i++) {
         char *w = qb_tum_put_time(line + used, tv[i]);
@@ -927,14 +1003,15 @@ static PyObject *py_write_tum(PyObject *m, PyObject *args, PyObject *kw)
         if (used > LINEBUF - 512) werr = fwrite(line, 1, used, of.f) != used, used = 0;
     }
     if (!werr && used) werr = fwrite(line, 1, used, of.f) != used;
+    if (old) uselocale(old);
     Py_END_ALLOW_THREADS
     if (werr) {
-        PyErr_Format(PyExc_OSError, "%s: %s", path, strerror(errno));
+        PyErr_SetFromErrnoWithFilenameObject(PyExc_OSError, po);
         goto done;
     }
     opened = 0;
     if (qb_outfile_commit(&of, err, sizeof err) != 0) {
-        PyErr_SetString(PyExc_OSError, err);
+        set_error_text(PyExc_OSError, err);
         goto done;
     }
     Py_INCREF(Py_None);

@@ -130,7 +130,7 @@ void qb_cl_list_free(qb_cl_devlist *l)
     l->count = 0;
 }
 
-qb_status qb_cl_list(qb_cl_devlist *out, char *msg, size_t len)
+static qb_status list_devices(qb_cl_devlist *out, char *msg, size_t len)
 {
     out->devs = NULL, out->count = 0;
     msg[0] = 0;
@@ -218,6 +218,17 @@ qb_status qb_cl_list(qb_cl_devlist *out, char *msg, size_t len)
                  pocl_empty ? "; POCL_DEBUG=all clinfo shows why PoCL has none" : "",
                  QB_INSTALL_HINT);
     return QB_ERR_UNSUPPORTED;
+}
+
+/* Serialised: ICDs enumerate their devices with process-wide state (PoCL's hwloc topology
+ * load), and two threads creating OpenCL contexts at once crash inside it. */
+qb_status qb_cl_list(qb_cl_devlist *out, char *msg, size_t len)
+{
+    static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+    pthread_mutex_lock(&lock);
+    qb_status st = list_devices(out, msg, len);
+    pthread_mutex_unlock(&lock);
+    return st;
 }
 
 /* ---- the probe and the public listing --------------------------------------------------- */
