@@ -144,6 +144,13 @@ QB_INLINE vf v_sqrt(vf a)
 #define v_mnot(a) ((a) == 0)
 /* m ? a : b, lane by lane */
 #define v_sel(m, a, b) select((b), (a), (m))
+#if QB_W == 1
+#define v_all(m) ((m) != 0)
+#define v_any(m) ((m) != 0)
+#else
+#define v_all(m) all(m)
+#define v_any(m) any(m)
+#endif
 
 
 

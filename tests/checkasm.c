@@ -234,8 +234,10 @@ static int bench(pair *pairs, int np)
         if (qb_context_create(&o, &c) != QB_OK) continue;
         qbt_buffers b;
         if (qbt_alloc(&b, p->op, n, 0)) return 1;
-        if (getenv("QBT_CLASS")) qbt_fill(&b, atoi(getenv("QBT_CLASS")), 0, 1);
-        else qbt_fill_mixed(&b, 0, 1);
+        /* QBT_CLASS=K: class K alone (0: uniform pairs); QBT_EXTRAP=1: t in [-1, 2] */
+        int ex = getenv("QBT_EXTRAP") && atoi(getenv("QBT_EXTRAP"));
+        if (getenv("QBT_CLASS")) qbt_fill(&b, atoi(getenv("QBT_CLASS")), ex, 1);
+        else qbt_fill_mixed(&b, ex, 1);
         double r[15];
         int reps = 1;
         for (;;) { /* calibrate to >= 2 ms a run */

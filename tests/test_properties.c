@@ -237,6 +237,48 @@ static void test_axis_angle_rodrigues(void **st)
     qb_context_destroy(c);
 }
 
+/* HIGH takes one form for t in [0, 1] and another outside, lane by lane: an element's result
+ * must not depend on its neighbours' t. The same pairs are run with every t interior, with
+ * every other t moved outside [0, 1], and with whole runs outside; the elements whose t is
+ * the same in two runs must come out bit for bit the same. */
+static void test_slerp_high_lanes_independent(void **st)
+{
+    (void)st;
+    qb_context *c = ctx(QB_ACCURACY_HIGH);
+    q4 a = q4_new(), b = q4_new(), o1 = q4_new(), o2 = q4_new();
+    float *t1 = arr(), *t2 = arr();
+    random_q4(a, 11), random_q4(b, 12);
+    uint64_t s = 13;
+    for (int i = 0; i < N; i++) t1[i] = (float)qbt_uniform(&s);
+    for (int pattern = 0; pattern < 3; pattern++) {
+        for (int i = 0; i < N; i++) {
+            int out = pattern == 0 ? i % 2 : pattern == 1 ? (i / 64) % 2 : i % 7 == 3;
+            t2[i] = out ? (i % 3 ? 1.75f : -0.5f) : t1[i];
+        }
+        assert_int_equal(qb_slerp(c, C(a), C(b), t1, O(o1), N), QB_OK);
+        assert_int_equal(qb_slerp(c, C(a), C(b), t2, O(o2), N), QB_OK);
+        for (int i = 0; i < N; i++)
+            if (t2[i] == t1[i]) {
+                assert_memory_equal(&o1.x[i], &o2.x[i], sizeof(float));
+                assert_memory_equal(&o1.y[i], &o2.y[i], sizeof(float));
+                assert_memory_equal(&o1.z[i], &o2.z[i], sizeof(float));
+                assert_memory_equal(&o1.w[i], &o2.w[i], sizeof(float));
+            }
+        /* the outside elements against the same elements alone (n = 1: the masked path) */
+        for (int i = 0; i < N; i += 97)
+            if (t2[i] != t1[i]) {
+                float x, y, z, w;
+                qb_const_quat_soa a1 = {&a.x[i], &a.y[i], &a.z[i], &a.w[i]}, b1 = {&b.x[i], &b.y[i], &b.z[i], &b.w[i]};
+                assert_int_equal(qb_slerp(c, a1, b1, &t2[i], (qb_quat_soa){&x, &y, &z, &w}, 1), QB_OK);
+                assert_memory_equal(&x, &o2.x[i], sizeof x);
+                assert_memory_equal(&w, &o2.w[i], sizeof w);
+            }
+    }
+    q4_free(a), q4_free(b), q4_free(o1), q4_free(o2);
+    qb_aligned_free(t1), qb_aligned_free(t2);
+    qb_context_destroy(c);
+}
+
 int main(void)
 {
     int skip_status = qbt_skip_unavailable_backend();
@@ -245,6 +287,7 @@ int main(void)
         cmocka_unit_test(test_slerp_high),          cmocka_unit_test(test_slerp_fast),
         cmocka_unit_test(test_rotate),              cmocka_unit_test(test_mul_matches_matrices),
         cmocka_unit_test(test_matrix_round_trip),   cmocka_unit_test(test_axis_angle_rodrigues),
+        cmocka_unit_test(test_slerp_high_lanes_independent),
     };
     return cmocka_run_group_tests_name("properties", tests, NULL, NULL);
 }

@@ -155,7 +155,7 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
  * three independent dependency chains sit side by side in the instruction stream (the slerp
  * HIGH chain is ~150 cycles long). Inputs are loaded again for each phase (see above).
  */
-#define QB_SOA_KERNEL_3PHASE(name, NIN, NOUT, NS, NC, p1, p2, apply)                             \
+#define QB_SOA_PIPE3(name, NIN, NOUT, NS, NC, p1, p2, apply)                                     \
     QB_INLINE void name##_p12(const vf *in, vf *c)                                             \
     {                                                                                          \
         vf st[NS];                                                                             \
@@ -199,8 +199,34 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
         name##_p2x2(s, i + pw * (m - 1), st, c2);                                              \
         name##_apply2(s, i + pw * (m - 2), c, nt);                                             \
         name##_apply2(s, i + pw * (m - 1), c2, nt);                                            \
-    }                                                                                          \
+    }
+#define QB_SOA_KERNEL_3PHASE(name, NIN, NOUT, NS, NC, p1, p2, apply)                             \
+    QB_SOA_PIPE3(name, NIN, NOUT, NS, NC, p1, p2, apply)                                         \
     QB_SOA_LOOP(name, NOUT, name##_pairs3)
+
+/*
+ * Two bodies behind one kernel: runs of pairs for which interior(s, i) holds (every lane of
+ * the two vectors at i) take the short two-phase body (NCI coefficients, coefi, applyi), the
+ * other runs the general three-phase one. The general body must give an interior lane the
+ * short body's result (it selects lane by lane), so the split changes the speed only, never
+ * a result; the single vectors and the masked tail take the general body.
+ */
+#define QB_SOA_KERNEL_SPLIT(name, NIN, NOUT, interior, NCI, coefi, applyi, NS, NC, p1, p2, apply) \
+    QB_SOA_PHASES(name##_in, NIN, NOUT, NCI, coefi, applyi)                                     \
+    QB_SOA_PIPE3(name, NIN, NOUT, NS, NC, p1, p2, apply)                                         \
+    QB_INLINE void name##_split(const qb_streams *s, size_t i, size_t m, int nt)               \
+    {                                                                                          \
+        const size_t pw = 2 * QB_W;                                                            \
+        for (size_t j = 0; j < m;) {                                                           \
+            int in = interior(s, i + pw * j);                                                  \
+            size_t k = j + 1;                                                                  \
+            while (k < m && interior(s, i + pw * k) == in) k++;                                \
+            if (in) name##_in_pairs(s, i + pw * j, k - j, nt);                                 \
+            else name##_pairs3(s, i + pw * j, k - j, nt);                                      \
+            j = k;                                                                             \
+        }                                                                                      \
+    }                                                                                          \
+    QB_SOA_LOOP(name, NOUT, name##_split)
 
 /* AoS interpolation: q0 (stride 4), q1 (stride 4), t (stride 1) -> out (stride 4); blocks of
  * QB_W elements are transposed in registers (vec_*.h), two blocks an iteration. */

@@ -2,7 +2,13 @@
 #include "map.h"
 #include "slerp.h"
 
-QB_SOA_KERNEL_3PHASE(slerp_high, 9, 4, 5, 3, slerp_high_angle, slerp_high_trig, slerp_high_apply)
+/* HIGH: runs of pairs whose t all lie in [0, 1] take the interior form alone (slerp.h) */
+QB_INLINE int slerp_pair_interior(const qb_streams *s, size_t i)
+{
+    return v_all(slerp_interior(v_load(s->in[8] + i))) & v_all(slerp_interior(v_load(s->in[8] + i + QB_W)));
+}
+QB_SOA_KERNEL_SPLIT(slerp_high, 9, 4, slerp_pair_interior, 2, slerp_interior_coef, slerp_interior_apply, 5, 3,
+                    slerp_high_p1, slerp_high_p2, slerp_high_p3)
 QB_SOA_KERNEL_2PHASE(slerp_fast, 9, 4, 2, slerp_fast_coef, slerp_fast_apply)
 QB_AOS_QQT_KERNEL(slerp_aos_high, slerp_high_body)
 QB_AOS_QQT_KERNEL(slerp_aos_fast, slerp_fast_body)

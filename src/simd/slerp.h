@@ -15,8 +15,12 @@
  *     (t in [-1, 2]) costs no accuracy.
  *   - sin(phi) |a|/|b| is written sinc(phi) u atan(x)/x near theta = 0, so identical and
  *     opposite pairs need no special case.
- * It comes in three phases (angle, trigonometry, combination) that the SoA driver pipelines
- * (src/simd/map.h); slerp_high_body composes them for the other drivers.
+ * That path serves extrapolation (t outside [0, 1]). For t in [0, 1] HIGH takes FAST's
+ * polynomial from the accurate dot, renormalised, with exact keyframes (slerp_interior_*,
+ * below): as accurate there at about FAST's cost. Lane by lane, so an element's result
+ * depends on that element alone. HIGH comes in three phases (angle, trigonometry,
+ * combination) that the SoA driver pipelines (src/simd/map.h); slerp_high_body composes them
+ * for the other drivers.
  * FAST is Eberly's polynomial from the midpoint with refitted coefficients (src/poly.h):
  * multiplies and adds, one square root and one division; two phases likewise.
  */
@@ -115,13 +119,6 @@ QB_INLINE void slerp_high_trig(const vf *in, const vf *S, vf *c)
     c[2] = S[4];
 }
 
-QB_INLINE void slerp_high_coef(const vf *in, vf *c)
-{
-    vf S[5];
-    slerp_high_angle(in, S);
-    slerp_high_trig(in, S, c);
-}
-
 /* HIGH, phase two: r = c0 a + c1 b, renormalised (the radial part of every rounding error
  * above goes away); t = 0 and t = 1 return the keyframes themselves, q0 and q1'. */
 QB_INLINE void slerp_high_apply(const vf *in, const vf *c, vf *out)
@@ -137,12 +134,6 @@ QB_INLINE void slerp_high_apply(const vf *in, const vf *c, vf *out)
     QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_sel(t0, q0[j], v_sel(t1, p[j], v_mul(r[j], rn)));
 }
 
-QB_INLINE void slerp_high_body(const vf *in, vf *out)
-{
-    vf c[3];
-    slerp_high_coef(in, c);
-    slerp_high_apply(in, c, out);
-}
 
 /* f(s, x) / s = sin(s A) / (s sin A) from x - 1 = cos A - 1: the refitted nested series of
  * src/poly.h (the factor s is folded into the caller's scale) */
@@ -186,6 +177,88 @@ QB_INLINE void slerp_fast_body(const vf *in, vf *out)
     vf c[2];
     slerp_fast_coef(in, c);
     slerp_fast_apply(in, c, out);
+}
+
+/*
+ * HIGH for t in [0, 1], the interpolation nearly every caller asks for: FAST's coefficients
+ * (below) from the accurate dot, r = c0 q0 + c1 q1' renormalised, the keyframes exact at t = 0
+ * and 1. That stays inside HIGH's bound on every input class (docs/accuracy.md) at about
+ * FAST's cost; only extrapolation (t outside [0, 1]) needs the path above, whose angle is
+ * accurate for |phi| up to 3 pi/4.
+ */
+QB_INLINE vm slerp_interior(vf t)
+{
+    return v_mand(v_mnot(v_lt(t, v_set1(0.0f))), v_mnot(v_gt(t, v_set1(1.0f))));
+}
+
+QB_INLINE void slerp_interior_coef(const vf *in, vf *c)
+{
+    const vf *q0 = in, *q1 = in + 4;
+    vf t = in[8], one = v_set1(1.0f);
+    vf d = v_dot4(q0, q1);
+    vf sg = v_and(d, v_signmask());
+    d = v_xor(d, sg);
+    /* cos A = h / sqrt(h) and 1 / cos A = 1 / sqrt(h), h = (1 + d) / 2, from one refined
+     * reciprocal square root (no divide, no square root instruction) */
+    vf h = v_fma(d, v_set1(0.5f), v_set1(0.5f));
+    vf x = v_sqrt(h), y = v_div(one, x);
+    vf xm1 = v_sub(x, one);
+    vf s1 = v_add(t, t), s0 = v_sub(v_set1(2.0f), s1);
+    vf r1 = v_mul(t, y), r0 = v_sub(y, r1); /* s1 / (2 cos A), s0 / (2 cos A) */
+    vf a0 = v_mul(eberly_over_s(s0, xm1), r0), a1 = v_mul(eberly_over_s(s1, xm1), r1);
+    /* |a0 q0 + a1 q1'|^2 = a0^2 + a1^2 + 2 a0 a1 d = 1 + e for unit inputs, e a few ulp:
+     * both scaled by 1 / sqrt(1 + e) ~ (3 - (1 + e)) / 2 */
+    vf n2 = v_fma(a0, a0, v_fma(a1, a1, v_mul(v_add(a0, a0), v_mul(a1, d))));
+    vf rn = v_fnma(v_set1(0.5f), n2, v_set1(1.5f));
+    /* the keyframes themselves at t = 0 and 1: coefficients (1, 0) and (0, +-1) exactly */
+    vm t0 = v_eq(t, v_set1(0.0f)), t1 = v_eq(t, one);
+    c[0] = v_sel(t0, one, v_mul(a0, rn));
+    c[1] = v_xor(v_sel(t1, one, v_mul(a1, rn)), sg);
+}
+
+QB_INLINE void slerp_interior_apply(const vf *in, const vf *c, vf *out)
+{
+    QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_fma(c[0], in[j], v_mul(c[1], in[4 + j]));
+}
+
+/*
+ * HIGH's three phases, with the state S and coefficients c of the extrapolating path above
+ * (5 and 3 vectors). Lane by lane, t in [0, 1] takes the interior form (computed whole in
+ * phase three, from the inputs) and any other t the extrapolating path, so an element's
+ * result depends on that element alone; a vector whose lanes are all interior skips the path.
+ */
+QB_INLINE void slerp_high_p1(const vf *in, vf *S)
+{
+    if (!v_all(slerp_interior(in[8]))) slerp_high_angle(in, S);
+    else QB_UNROLL for (int k = 0; k < 5; k++) S[k] = v_set1(0.0f); /* unused: defined for the copies */
+}
+QB_INLINE void slerp_high_p2(const vf *in, const vf *S, vf *c)
+{
+    if (!v_all(slerp_interior(in[8]))) slerp_high_trig(in, S, c);
+    else QB_UNROLL for (int k = 0; k < 3; k++) c[k] = v_set1(0.0f);
+}
+QB_INLINE void slerp_high_p3(const vf *in, const vf *c, vf *out)
+{
+    vf ci[2];
+    vm mid = slerp_interior(in[8]);
+    if (!v_any(mid)) { /* extrapolation alone (every t outside [0, 1]) */
+        slerp_high_apply(in, c, out);
+        return;
+    }
+    slerp_interior_coef(in, ci);
+    slerp_interior_apply(in, ci, out);
+    if (!v_all(mid)) {
+        vf h[4];
+        slerp_high_apply(in, c, h);
+        QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_sel(mid, out[j], h[j]);
+    }
+}
+QB_INLINE void slerp_high_body(const vf *in, vf *out)
+{
+    vf S[5], c[3];
+    slerp_high_p1(in, S);
+    slerp_high_p2(in, S, c);
+    slerp_high_p3(in, c, out);
 }
 
 #endif /* QBATCH_SIMD_SLERP_H */

@@ -11,6 +11,7 @@
  *   v_add v_sub v_mul v_div v_fma (ab+c) v_fms (ab-c) v_fnma (c-ab) v_sqrt v_rsqrt
  *   v_min v_max v_round v_floor v_and v_xor v_signmask
  *   v_lt v_gt v_eq v_mand v_mor v_mnot v_sel (m ? a : b) v_mask_bits (lane l's verdict at bit l)
+ *   v_all v_any (every lane's verdict true, some lane's: block-uniform branches)
  *   v_quadrant (turn (cos, sin) by k quarter turns, k integer-valued)
  *   v_gather_n (lanes [0, n) from base[idx], idx integer-valued floats; the rest 0)
  *   v_load_aos4 v_store_aos4 v_load_aos3 v_store_aos3 (interleaved <-> SoA, n <= QB_W)

@@ -146,6 +146,8 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
 QB_INLINE vf v_floor(vf a) { return _mm256_floor_ps(a); }
 /* bit l set where lane l of m is true */
 QB_INLINE unsigned v_mask_bits(vm m) { return (unsigned)_mm256_movemask_ps(m); }
+QB_INLINE int v_all(vm m) { return _mm256_movemask_ps(m) == 0xff; }
+QB_INLINE int v_any(vm m) { return _mm256_movemask_ps(m) != 0; }
 /* Lanes [0, n) are base[idx[l]] (idx: exact non-negative integers as floats, < 2^24), the
  * rest 0; n <= QB_W. vgatherdps with a lane mask: masked lanes read nothing. */
 QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)

@@ -176,6 +176,8 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
 QB_INLINE vf v_floor(vf a) { return _mm512_roundscale_ps(a, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC); }
 /* bit l set where lane l of m is true */
 QB_INLINE unsigned v_mask_bits(vm m) { return (unsigned)m; }
+QB_INLINE int v_all(vm m) { return m == 0xffff; }
+QB_INLINE int v_any(vm m) { return m != 0; }
 /* Lanes [0, n) are base[idx[l]] (idx: exact non-negative integers as floats, < 2^24), the
  * rest 0; n <= QB_W. vgatherdps with a k mask: masked lanes read nothing. */
 QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)

@@ -155,6 +155,8 @@ QB_INLINE void v_store_aos3(float *p, size_t n, vf x, vf y, vf z)
 QB_INLINE vf v_floor(vf a) { return _mm_floor_ps(a); }
 /* bit l set where lane l of m is true */
 QB_INLINE unsigned v_mask_bits(vm m) { return (unsigned)_mm_movemask_ps(m); }
+QB_INLINE int v_all(vm m) { return _mm_movemask_ps(m) == 0xf; }
+QB_INLINE int v_any(vm m) { return _mm_movemask_ps(m) != 0; }
 /* Lanes [0, n) are base[idx[l]] (idx: exact non-negative integers as floats, < 2^24), the
  * rest 0; n <= QB_W. SSE has no gather: four scalar loads. Masked lanes read nothing. */
 QB_INLINE vf v_gather_n(const float *base, vf idx, size_t n)
