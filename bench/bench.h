@@ -143,6 +143,7 @@ typedef struct {
     double min_time;
     int repeat;
     uint64_t seed;
+    int align;              /* --align: the arrays' byte offset from a 64-byte boundary is 64 - align (64: none) */
     bench_format format;
     int format_set;
     const char *out_path;

@@ -38,6 +38,8 @@ static const char *g_help =
     "                     OpenCL devices, then exit\n"
     "Method:\n"
     "  --min-time S       seconds of timed calls per row, over all samples  (default: 0.1)\n"
+    "  --align BYTES      the arrays' alignment: 64, or 4, 8, 16, 32 (e.g. 16: as from malloc;\n"
+    "                     every array that many bytes past a 64-byte boundary) (default: 64)\n"
     "  --repeat N         samples per row; the median is reported, with min and max (default: 7)\n"
     "  --seed N           random inputs                                      (default: 1)\n"
     "Output:\n"
@@ -135,7 +137,7 @@ static int add_peer_name(bench_config *c, const char *name)
 static int parse_args(int argc, char **argv, bench_config *c)
 {
     memset(c, 0, sizeof *c);
-    c->suite = "default", c->min_time = 0.1, c->repeat = 7, c->seed = 1, c->progress = 1;
+    c->suite = "default", c->min_time = 0.1, c->repeat = 7, c->seed = 1, c->progress = 1, c->align = 64;
     for (int i = 1; i < argc; i++) {
         char *arg = argv[i], *val = NULL, key[64];
         if (strncmp(arg, "--", 2)) return usage_error("unexpected argument '%s'%s", arg, "");
@@ -146,13 +148,13 @@ static int parse_args(int argc, char **argv, bench_config *c)
                                             "--list", "--no-progress"};
         static const char *const valued[] = {"--suite", "--op", "--backend", "--n", "--threads", "--accuracy",
                                              "--min-time", "--repeat", "--seed", "--format", "--out", "--plot",
-                                             "--asset", "--instances"};
+                                             "--asset", "--instances", "--align"};
         int is_flag = 0, is_valued = 0;
         for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++) is_flag |= !strcmp(key, flags[k]);
         for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++) is_valued |= !strcmp(key, valued[k]);
         if (!is_flag && !is_valued)
             return usage_error("unknown option '%s'; valid options: --suite --op --backend --n --threads --accuracy "
-                               "--min-time --repeat --seed --format --out --plot --asset --instances --compare --no-compare --no-roof "
+                               "--min-time --repeat --seed --align --format --out --plot --asset --instances --compare --no-compare --no-roof "
                                "--list --no-progress --help --version%s", key, "");
         if (is_flag && val) return usage_error("option '%s' takes no value%s", key, "");
         if (is_valued && !val) {
@@ -186,6 +188,11 @@ static int parse_args(int argc, char **argv, bench_config *c)
             size_t v;
             if (parse_size(val, &v)) return usage_error("bad --seed '%s': a non-negative integer%s", val, "");
             c->seed = v;
+        } else if (!strcmp(key, "--align")) {
+            size_t v;
+            if (parse_size(val, &v) || (v != 4 && v != 8 && v != 16 && v != 32 && v != 64))
+                return usage_error("bad --align '%s': 4, 8, 16, 32 or 64 bytes%s", val, "");
+            c->align = (int)v;
         } else if (!strcmp(key, "--format")) {
             if (!strcmp(val, "table")) c->format = FMT_TABLE;
             else if (!strcmp(val, "csv")) c->format = FMT_CSV;
@@ -439,7 +446,9 @@ static int run_rows(bench_report *r)
                 qbt_free(&b), filled_op = NULL, failures++;
                 continue;
             }
-            if (qbt_alloc(&nb, op, w->n, 0)) {
+            /* --align A < 64: every array starts A bytes past a 64-byte boundary (16: what malloc,
+             * new or numpy give), so it is A-byte aligned and no better */
+            if (qbt_alloc(&nb, op, w->n, c->align < 64 ? c->align / (int)sizeof(float) : 0)) {
                 snprintf(w->error, sizeof w->error, "out of memory allocating %.2f GB", need / 1e9);
                 qbt_free(&b), filled_op = NULL, failures++;
                 continue;

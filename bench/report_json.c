@@ -80,7 +80,8 @@ void report_json(FILE *f, const bench_report *r)
     fprintf(f, "    \"qb_pinning\": "), str(f, m->pinning), fprintf(f, ",\n");
     fprintf(f, "    \"qb_suite\": "), str(f, r->cfg.suite), fprintf(f, ",\n");
     fprintf(f, "    \"qb_min_time\": "), num(f, r->cfg.min_time), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_repeat\": %d,\n    \"qb_seed\": %llu\n  },\n", r->cfg.repeat, (unsigned long long)r->cfg.seed);
+    fprintf(f, "    \"qb_repeat\": %d,\n    \"qb_seed\": %llu,\n    \"qb_align\": %d\n  },\n", r->cfg.repeat,
+            (unsigned long long)r->cfg.seed, r->cfg.align);
 
     fprintf(f, "  \"benchmarks\": [");
     int first = 1, family = 0;

@@ -51,8 +51,8 @@ static void print_header(FILE *f, const bench_report *r)
     const bench_config *c = &r->cfg;
     if (c->compare_only) fprintf(f, "qbatch-bench --compare: seed %llu\n", (unsigned long long)c->seed);
     else
-        fprintf(f, "qbatch-bench: suite %s, min-time %.3g s, repeat %d, seed %llu\n", c->suite, c->min_time, c->repeat,
-                (unsigned long long)c->seed);
+        fprintf(f, "qbatch-bench: suite %s, min-time %.3g s, repeat %d, seed %llu, arrays %d-byte aligned\n", c->suite,
+                c->min_time, c->repeat, (unsigned long long)c->seed, c->align);
     machine_print(f, &r->machine);
     for (int i = 0; i < r->sizes.n_sizes; i++)
         fprintf(f, "%-9s n = %-10zu %-4s (%s)\n", i ? "" : "sizes", r->sizes.sizes[i], level_name(r->sizes.levels[i]),

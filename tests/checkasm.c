@@ -233,7 +233,9 @@ static int bench(pair *pairs, int np)
         qb_context *c;
         if (qb_context_create(&o, &c) != QB_OK) continue;
         qbt_buffers b;
-        if (qbt_alloc(&b, p->op, n, 0)) return 1;
+        /* QBT_SKEW=F: every array F floats past a 64-byte boundary (4: 16-byte aligned, as
+         * from malloc or numpy) */
+        if (qbt_alloc(&b, p->op, n, getenv("QBT_SKEW") ? atoi(getenv("QBT_SKEW")) : 0)) return 1;
         /* QBT_CLASS=K: class K alone (0: uniform pairs); QBT_EXTRAP=1: t in [-1, 2] */
         int ex = getenv("QBT_EXTRAP") && atoi(getenv("QBT_EXTRAP"));
         if (getenv("QBT_CLASS")) qbt_fill(&b, atoi(getenv("QBT_CLASS")), ex, 1);

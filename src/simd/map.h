@@ -33,6 +33,25 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     return ((vb - a) % vb) / sizeof(float);
 }
 
+/*
+ * Arrays that share one misalignment (all from malloc, new or numpy: 16 bytes from a 32- or
+ * 64-byte boundary) would split a vector load or store across cache lines in every other
+ * iteration; the first few elements are peeled off through the masked path, so the loop's
+ * loads and stores fall on vector boundaries, as with aligned arrays. Returns that count, or
+ * 0 where the streams are aligned already or their misalignments differ.
+ */
+QB_INLINE size_t qb_head_peel(const qb_streams *s, int nin, int nout, size_t n)
+{
+    const size_t vb = QB_W * sizeof(float);
+    uintptr_t a = (uintptr_t)s->in[0] % vb;
+    if (!a || a % sizeof(float) || n < 4 * QB_W) return 0;
+    for (int k = 1; k < nin; k++)
+        if ((uintptr_t)s->in[k] % vb != a) return 0;
+    for (int k = 0; k < nout; k++)
+        if ((uintptr_t)s->out[k] % vb != a) return 0;
+    return (vb - a) / sizeof(float);
+}
+
 /* Pieces the SoA drivers share. */
 /* the inputs of the two vectors at i */
 #define QB_LOAD2(s, i, NIN, in, in2)                                                           \
@@ -58,8 +77,9 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
         }                                                                                      \
     }
 /* The loop over n: pairs(s, i, m, nt) runs m pairs of vectors from i (streaming stores past
- * QB_STREAM_MIN_BYTES, after an alignment peel), then one vector, then the masked tail. */
-#define QB_SOA_LOOP(name, NOUT, pairs)                                                         \
+ * QB_STREAM_MIN_BYTES, after an alignment peel; else after the shared-misalignment peel),
+ * then one vector, then the masked tail. */
+#define QB_SOA_LOOP(name, NIN, NOUT, pairs)                                                    \
     void QB_FN(name)(const qb_streams *s, size_t n)                                            \
     {                                                                                          \
         const size_t pw = 2 * QB_W;                                                            \
@@ -70,6 +90,9 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
             if ((n - i) / pw) pairs(s, i, (n - i) / pw, 1);                                    \
             i += (n - i) / pw * pw;                                                            \
             v_sfence();                                                                        \
+        } else if ((peel = qb_head_peel(s, NIN, NOUT, n)) != 0) {                              \
+            name##_one(s, 0, peel);                                                            \
+            i = peel;                                                                          \
         }                                                                                      \
         if ((n - i) / pw) pairs(s, i, (n - i) / pw, 0);                                        \
         i += (n - i) / pw * pw;                                                                \
@@ -92,7 +115,7 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
             QB_STORE2(s, i, NOUT, out, out2, nt)                                               \
         }                                                                                      \
     }                                                                                          \
-    QB_SOA_LOOP(name, NOUT, name##_pairs)
+    QB_SOA_LOOP(name, NIN, NOUT, name##_pairs)
 
 /*
  * The same for a body split in two phases, coef(in, c) -> NC vectors, then apply(in, c, out),
@@ -147,7 +170,7 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
 
 #define QB_SOA_KERNEL_2PHASE(name, NIN, NOUT, NC, coef, apply)                                  \
     QB_SOA_PHASES(name, NIN, NOUT, NC, coef, apply)                                             \
-    QB_SOA_LOOP(name, NOUT, name##_pairs)
+    QB_SOA_LOOP(name, NIN, NOUT, name##_pairs)
 
 /*
  * Three phases, p1(in, S) -> NS vectors, p2(in, S, c) -> NC, apply(in, c, out), pipelined
@@ -202,7 +225,7 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
     }
 #define QB_SOA_KERNEL_3PHASE(name, NIN, NOUT, NS, NC, p1, p2, apply)                             \
     QB_SOA_PIPE3(name, NIN, NOUT, NS, NC, p1, p2, apply)                                         \
-    QB_SOA_LOOP(name, NOUT, name##_pairs3)
+    QB_SOA_LOOP(name, NIN, NOUT, name##_pairs3)
 
 /*
  * Two bodies behind one kernel: runs of pairs for which interior(s, i) holds (every lane of
@@ -226,7 +249,7 @@ QB_INLINE size_t qb_stream_peel(float *const *out, int nout, size_t n)
             j = k;                                                                             \
         }                                                                                      \
     }                                                                                          \
-    QB_SOA_LOOP(name, NOUT, name##_split)
+    QB_SOA_LOOP(name, NIN, NOUT, name##_split)
 
 /* AoS interpolation: q0 (stride 4), q1 (stride 4), t (stride 1) -> out (stride 4); blocks of
  * QB_W elements are transposed in registers (vec_*.h), two blocks an iteration. */
