@@ -22,7 +22,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 
 #include "qbatch/qbatch_anim.h"
@@ -108,21 +107,6 @@ static void progress(const char *stage, size_t done, size_t total)
 }
 
 /* ---- reading ---- */
-/* Large arrays: 2 MiB-aligned, with transparent huge pages asked for (Debian's default THP
- * mode is madvise). A million-pose file touches ~350 MB of arrays, and in a VM the 4 KiB page
- * faults of that cost as much as the parsing itself. Freed with free(). */
-static void *big_alloc(size_t bytes)
-{
-    const size_t huge = (size_t)2 << 20;
-    void *p = NULL;
-    if (bytes < huge) return malloc(bytes);
-    if (posix_memalign(&p, huge, bytes)) return NULL;
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes / huge * huge, MADV_HUGEPAGE); /* advice only: failure is harmless */
-#endif
-    return p;
-}
-
 typedef struct {
     char *data;
     size_t len;
@@ -137,7 +121,7 @@ static file_buf slurp(const char *path)
     struct stat sb;
     if (fstat(fileno(f), &sb) == 0 && S_ISREG(sb.st_mode) && (size_t)sb.st_size + 1 > cap)
         cap = (size_t)sb.st_size + 1; /* one read of a regular file */
-    b.data = big_alloc(cap + 1);
+    b.data = qb_tum_alloc(cap + 1);
     for (;;) {
         if (!b.data) die("%s: out of memory", path);
         size_t r = fread(b.data + b.len, 1, cap - b.len, f);
@@ -232,7 +216,7 @@ int main(int argc, char **argv)
     if (tr.n == 0) die("%s: no poses", in);
     /* the rotations in float SoA for qbatch: each component (float)(q / |q|), |q| in double */
     float *tq[4];
-    tq[0] = big_alloc(tr.n * 4 * sizeof(float));
+    tq[0] = qb_tum_alloc(tr.n * 4 * sizeof(float));
     if (!tq[0]) die("out of memory");
     for (int c = 1; c < 4; c++) tq[c] = tq[0] + (size_t)c * tr.n;
     for (size_t i = 0; i < tr.n; i++) {
@@ -257,7 +241,7 @@ int main(int argc, char **argv)
         double cnt = floor(span * rate * (1 + 1e-12)) + 1;
         if (cnt > 1e9) die("--rate %g over %g s is more than 1e9 poses", rate, span);
         nq = (size_t)cnt;
-        rt = big_alloc(nq * sizeof(double));
+        rt = qb_tum_alloc(nq * sizeof(double));
         if (!rt) die("out of memory");
         for (size_t i = 0; i < nq; i++) rt[i] = tr.t[0] + (double)i / rate;
         qt = rt;
@@ -265,8 +249,8 @@ int main(int argc, char **argv)
 
     /* segments and fractions (double), keys into SoA; for the spline, only the clamped query
      * times (relative to the first pose, in alpha): the clip finds its own segments */
-    float *buf = big_alloc(nq * 9 * sizeof(float) + 64);
-    double *pos = big_alloc(nq * 3 * sizeof(double) + 8);
+    float *buf = qb_tum_alloc(nq * 9 * sizeof(float) + 64);
+    double *pos = qb_tum_alloc(nq * 3 * sizeof(double) + 8);
     if (!buf || !pos) die("out of memory");
     float *q0[4], *q1[4], *alpha = buf + 8 * nq;
     for (int k = 0; k < 4; k++) q0[k] = buf + (size_t)k * nq, q1[k] = buf + (size_t)(4 + k) * nq;
@@ -312,7 +296,7 @@ int main(int argc, char **argv)
     qb_options o = {.backend = (qb_backend)be, .threads = 1};
     qb_context *ctx;
     if (qb_context_create(&o, &ctx) != QB_OK) die("backend %s: %s", backend, qb_last_error_global());
-    float *out = big_alloc(nq * 4 * sizeof(float) + 16);
+    float *out = qb_tum_alloc(nq * 4 * sizeof(float) + 16);
     if (!out) die("out of memory");
     qb_quat_soa oq = {out, out + nq, out + 2 * nq, out + 3 * nq};
     (void)oq.w;
@@ -321,7 +305,7 @@ int main(int argc, char **argv)
     if (interp == QB_INTERP_SPLINE) {
         /* the trajectory as a one-track clip (times and positions relative to the first pose,
          * float), sampled at the query times; positions from its cubic, into buf's first 3 nq */
-        float *kt = big_alloc(tr.n * 8 * sizeof(float) + 64), *px = buf;
+        float *kt = qb_tum_alloc(tr.n * 8 * sizeof(float) + 64), *px = buf;
         if (!kt) die("out of memory");
         float *kr = kt + tr.n, *kp = kt + 5 * tr.n;
         for (size_t i = 0; i < tr.n; i++) {

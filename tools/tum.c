@@ -14,10 +14,7 @@
 
 #include "tum.h"
 
-/* Large arrays: 2 MiB-aligned, with transparent huge pages asked for (Debian's default THP
- * mode is madvise): in a VM the 4 KiB page faults of a million poses' arrays cost as much as
- * the parsing itself. Elsewhere plain malloc. Freed with free(). */
-static void *big_alloc(size_t bytes)
+void *qb_tum_alloc(size_t bytes)
 {
 #if defined(__linux__)
     const size_t huge = (size_t)2 << 20;
@@ -106,12 +103,12 @@ int qb_tum_parse(char *data, size_t len, int poses, const char *path, qb_tum *ou
     size_t cap = 1, lineno = 0;
     for (const char *c = data, *e = data + len; (c = memchr(c, '\n', (size_t)(e - c))); c++) cap++;
     if (cap > SIZE_MAX / (4 * sizeof(double))) return fail(out, err, errlen, "%s: out of memory", path);
-    out->t = big_alloc(cap * sizeof(double));
-    out->line = big_alloc(cap * sizeof(size_t));
-    out->stamp = big_alloc(cap * sizeof(char *));
+    out->t = qb_tum_alloc(cap * sizeof(double));
+    out->line = qb_tum_alloc(cap * sizeof(size_t));
+    out->stamp = qb_tum_alloc(cap * sizeof(char *));
     if (poses) {
-        out->pos = big_alloc(cap * 3 * sizeof(double));
-        out->q = big_alloc(cap * 4 * sizeof(double));
+        out->pos = qb_tum_alloc(cap * 3 * sizeof(double));
+        out->q = qb_tum_alloc(cap * 4 * sizeof(double));
     }
     if (!out->t || !out->line || !out->stamp || (poses && (!out->pos || !out->q)))
         return fail(out, err, errlen, "%s: out of memory", path);

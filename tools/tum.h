@@ -38,6 +38,11 @@ int qb_tum_parse(char *data, size_t len, int poses, const char *path, qb_tum *ou
                  size_t errlen, qb_tum_warn_fn warn, qb_tum_progress_fn progress, void *user);
 void qb_tum_free(qb_tum *t);
 
+/* Large arrays: 2 MiB-aligned, with transparent huge pages asked for (Debian's default THP
+ * mode is madvise): in a VM the 4 KiB page faults of a million poses' arrays cost as much as
+ * the parsing itself. Elsewhere plain malloc. Freed with free(). */
+void *qb_tum_alloc(size_t bytes);
+
 /* Writes v with 9 significant digits (what a float holds) in fixed notation for
  * 1e-4 <= |v| < 1e9, trailing zeros dropped, else %.9g; returns the end. At most 24 bytes. */
 char *qb_tum_put_num(char *o, double v);
