@@ -40,6 +40,11 @@ if have_python
         args : [files('tests/pip_install.sh'), meson.project_source_root(), py.full_path()],
         protocol : 'tap', timeout : 900)
     endif
+    if get_option('b_sanitize') == 'none'
+      test('python-meson-install', find_program('sh'),
+        args : [files('tests/meson_install.sh'), meson.project_build_root(), py.full_path()],
+        depends : qbatch_ext, protocol : 'tap', timeout : 120)
+    endif
     test('python-bench-quick', py, args : ['-m', 'qbatch.bench', '--quick'], env : py_env,
       depends : qbatch_ext, timeout : 120)
   elif build_tests

@@ -7,7 +7,7 @@ qbatch_ext = py.extension_module('_qbatch', '_qbatch.c', '../../tools/tum.c', '.
   link_with : libqbatch.get_static_lib(),
   link_args : cc.get_supported_link_arguments('-Wl,--exclude-libs,ALL'),
   dependencies : [py_dep, m_dep],
-  install : true, subdir : 'qbatch')
+  install : true, install_tag : 'python-runtime', subdir : 'qbatch')
 
 # the pure-Python files, beside the extension in the build tree and installed with it
 py_sources = files('__init__.py', 'bench.py')
