@@ -171,6 +171,28 @@ got=$(echo "$last" | awk '{ printf "%.7g %.7g %.7g", $1, $2, $3 }')
 printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1.0005\n' > "$D/warn.txt"
 "$TRAJ" "$D/warn.txt" --rate 2 -o "$D/w.txt" 2> "$D/err"
 [ $? = 0 ] && grep -q "warn.txt:2: warning: quaternion norm" "$D/err"; check $? "near-unit quaternion normalised with a warning"
+# a read-only directory, as a user without the right to write there (root may write anyway:
+# the test then runs as nobody through setpriv)
+mkdir "$D/ro" && cp "$D/warn.txt" "$D/ro.in" && chmod 555 "$D/ro" && chmod 755 "$D" && chmod 644 "$D/ro.in"
+if [ "$(id -u)" != 0 ]; then AS=""; elif command -v setpriv >/dev/null; then AS="setpriv --reuid=65534 --regid=65534 --clear-groups"; else AS=none; fi
+if [ "$AS" = none ]; then
+    n=$((n + 1)); echo "ok $n - read-only directory # SKIP root without setpriv"
+else
+    $AS "$TRAJ" "$D/ro.in" --rate 2 -o "$D/ro/out.txt" 2> "$D/err"
+    st=$?
+    [ $st = 2 ] && grep -q "$D/ro/out.txt" "$D/err" && [ -z "$(ls -A "$D/ro")" ]
+    check $? "an output in a read-only directory: exit 2 naming it, nothing left (status $st: $(head -c 160 "$D/err"))"
+fi
+chmod 755 "$D/ro"
+# a thousand near-unit quaternions (four decimals): five warnings, then one count line
+awk 'BEGIN { for (i = 0; i < 1000; i++) printf "%d 0 0 0 0.6 0 0 0.8001\n", i }' > "$D/warn4.txt"
+"$TRAJ" "$D/warn4.txt" --rate 2 -o "$D/w4.txt" 2> "$D/err"
+st=$?
+[ $st = 0 ] && [ "$(grep -c 'warning: quaternion norm' "$D/err")" = 5 ] && grep -q "warn4.txt: 995 more quaternions normalised" "$D/err" \
+    && [ "$(wc -l < "$D/err")" = 6 ]
+check $? "a thousand near-unit quaternions: five warnings and a count line (status $st, $(wc -l < "$D/err") lines)"
+"$TRAJ" "$D/warn4.txt" --rate 2 -o "$D/w5.txt" --quiet 2> "$D/err"
+[ $? = 0 ] && [ ! -s "$D/err" ] && cmp -s "$D/w4.txt" "$D/w5.txt"; check $? "--quiet: no warnings, the same output"
 
 "$TRAJ" "$D/in.txt" --rate 50 --progress -o "$D/pg.txt" 2> "$D/err"
 [ $? = 0 ] && grep -q "resampling" "$D/err" && grep -q "100%" "$D/err"; check $? "--progress draws the bar on stderr"

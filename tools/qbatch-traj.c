@@ -50,6 +50,8 @@ static const char *usage_text =
     "  --clamp          query times outside the trajectory take its first or last pose\n"
     "                   (without it they are an error)\n"
     "  --backend NAME   qbatch backend (auto, scalar, sse41, avx2, avx512)\n"
+    "  -q, --quiet      no warnings (near-unit quaternions normalised: otherwise the first 5\n"
+    "                   of a file, then a count)\n"
     "  --progress, --no-progress\n"
     "                   force or suppress the progress bar (default: on a terminal, for\n"
     "                   files of more than 200000 lines)\n"
@@ -137,10 +139,17 @@ static file_buf slurp(const char *path)
 }
 
 /* ---- the TUM files (tools/tum.h) ---- */
+/* Near-unit quaternions: the first few warnings a file, then one count line; none with --quiet */
+enum { MAX_WARNINGS = 5 };
+static int g_quiet;
+static size_t g_warnings;
+
 static int on_warn(void *user, const char *path, size_t line, double norm)
 {
     (void)user;
-    fprintf(stderr, "qbatch-traj: %s:%zu: warning: quaternion norm %.7g normalised\n", path, line, norm);
+    if (!g_quiet && g_warnings < MAX_WARNINGS)
+        fprintf(stderr, "qbatch-traj: %s:%zu: warning: quaternion norm %.7g normalised\n", path, line, norm);
+    g_warnings++;
     return 0;
 }
 
@@ -157,8 +166,12 @@ static void read_tum(const char *path, file_buf *b, int poses, qb_tum *out)
     size_t errlen = strlen(path) + 1024;
     char *err = malloc(errlen);
     if (!err) die("%s: out of memory", path);
+    g_warnings = 0;
     if (qb_tum_parse(b->data, b->len, poses, path, out, err, errlen, on_warn, on_progress, NULL) != 0)
         die("%s", err);
+    if (!g_quiet && g_warnings > MAX_WARNINGS)
+        fprintf(stderr, "qbatch-traj: %s: %zu more quaternions normalised (warnings past the first %d not "
+                "shown; --quiet hides them all)\n", path, g_warnings - MAX_WARNINGS, MAX_WARNINGS);
     free(err);
 }
 
@@ -191,6 +204,7 @@ int main(int argc, char **argv)
             else if (!strcmp(v, "spline")) interp = QB_INTERP_SPLINE;
             else die("--interp %s: expected slerp, nlerp or spline", v);
         } else if (!strcmp(a, "--clamp")) clamp = 1;
+        else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) g_quiet = 1;
         else if (!strcmp(a, "--backend")) backend = ARG();
         else if (!strcmp(a, "--progress")) force_progress = 1;
         else if (!strcmp(a, "--no-progress")) force_progress = 0;
