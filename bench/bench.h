@@ -177,6 +177,7 @@ typedef struct {
     char notes[16][480];
     int n_notes;
     double wall_s;
+    double lane_rate[3];    /* floats per ns of mul and add (and FMA) at 128, 256, 512 bits; 0: not measured */
 } bench_report;
 
 void report_note(bench_report *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -240,6 +241,10 @@ void timer_init_opencl_unpinned(void);
 int bench_skinning_suite(int reps);
 /* isa_rates.c: --suite isa (instruction rates at each vector width) */
 int bench_isa_suite(void);
+/* The lane rates of this run (floats per ns, the mean over mul, add and FMA where the width
+ * has it) at SSE, AVX2 and AVX-512 width, 0 where the CPU lacks one: the ceiling of a
+ * narrower backend's speed over a wider one's on compute-bound kernels. */
+void bench_lane_rates(double rate[3]);
 /* the per-frame pipeline of a real character (bench/suite_asset.c) */
 int bench_asset_suite(const char *path, size_t instances, int reps);
 

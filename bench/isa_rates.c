@@ -189,7 +189,24 @@ int bench_isa_suite(void)
     return 0;
 }
 
+void bench_lane_rates(double rate[3])
+{
+    static const rate_fn fns[3][3] = {{NULL, s_mul, s_add}, {y_fma, y_mul, y_add}, {z_fma, z_mul, z_add}};
+    static const int lanes[3] = {4, 8, 16};
+    const int have[3] = {qb_backend_available(QB_BACKEND_SSE41), qb_backend_available(QB_BACKEND_AVX2),
+                         qb_backend_available(QB_BACKEND_AVX512)};
+    for (int w = 0; w < 3; w++) {
+        double sum = 0;
+        int k = 0;
+        for (int i = 0; i < 3 && have[w]; i++)
+            if (fns[w][i]) sum += lanes[w] / fns[w][i](500000L), k++;
+        rate[w] = k ? sum / k : 0;
+    }
+}
+
 #else
+
+void bench_lane_rates(double rate[3]) { rate[0] = rate[1] = rate[2] = 0; }
 
 int bench_isa_suite(void)
 {

@@ -601,6 +601,12 @@ int main(int argc, char **argv)
         double t = timer_now();
         failures = run_rows(&r);
         t_rows = timer_now() - t;
+        /* the ISA ratios' ceiling, measured in the same run (report_table.c prints the check) */
+        int simd_backends = 0;
+        for (int k = 0; k < c->n_backends; k++)
+            simd_backends += c->backends[k] == QB_BACKEND_SSE41 || c->backends[k] == QB_BACKEND_AVX2 ||
+                             c->backends[k] == QB_BACKEND_AVX512;
+        if (simd_backends >= 2) bench_lane_rates(r.lane_rate);
         int dram = 0;
         for (int i = 0; i < r.n_rows; i++) dram |= r.rows[i].level == LEVEL_DRAM;
         if (!c->no_roof && dram) {

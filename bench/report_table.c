@@ -204,12 +204,58 @@ void report_compare_table(FILE *f, const bench_report *r)
     (void)per;
 }
 
+/*
+ * The ISA floor: on compute-bound rows (one thread, in cache) a narrower backend's speed over
+ * the widest one measured is at most the ratio of their lane rates (bench_lane_rates, this
+ * run); each such ratio should reach 0.9 of it. Prints PASS, or the rows that miss.
+ */
+static void print_isa_check(FILE *f, const bench_report *r)
+{
+    static const int isa[3] = {QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
+    int top = -1;
+    for (int w = 0; w < 3; w++)
+        if (r->lane_rate[w] > 0)
+            for (int i = 0; i < r->n_rows; i++)
+                if (r->rows[i].backend == isa[w] && r->rows[i].done && r->rows[i].ok) top = w;
+    if (top < 1) return;
+    int checked = 0, missed = 0;
+    for (int i = 0; i < r->n_rows; i++) {
+        const bench_row *x = &r->rows[i];
+        int w = x->backend == isa[0] ? 0 : x->backend == isa[1] ? 1 : -1;
+        if (w < 0 || w >= top || !x->done || !x->ok || x->threads != 1 || x->level == LEVEL_DRAM || r->lane_rate[w] <= 0)
+            continue;
+        for (int j = 0; j < r->n_rows; j++) {
+            const bench_row *y = &r->rows[j];
+            if (y->backend != isa[top] || y->op != x->op || y->acc != x->acc || y->n != x->n || y->threads != 1 || !y->done ||
+                !y->ok)
+                continue;
+            double ratio = y->med_s / x->med_s, lane = r->lane_rate[w] / r->lane_rate[top];
+            checked++;
+            if (ratio < 0.9 * lane) {
+                if (!missed++)
+                    fprintf(f, "\nISA floor (speed over %s at least 0.9 x the lane-rate ratio of this run; one thread, "
+                               "in cache): rows that miss it\n", qb_backend_name((qb_backend)isa[top]));
+                fprintf(f, "  %-12s %-4s n=%-8zu %s/%s %.2f, lane ratio %.2f, floor %.2f\n", x->op->name,
+                        x->acc >= 0 ? acc_name(x->acc) : "-", x->n, qb_backend_name((qb_backend)x->backend),
+                        qb_backend_name((qb_backend)isa[top]), ratio, lane, 0.9 * lane);
+            }
+        }
+    }
+    if (checked && !missed)
+        fprintf(f, "\nISA floor: PASS (%d rows, each at least 0.9 x its lane-rate ratio to %s, measured in this run)\n",
+                checked, qb_backend_name((qb_backend)isa[top]));
+    else if (checked)
+        fprintf(f, "ISA floor: %d of %d rows miss it (lane rates, floats/ns: sse %.1f, avx2 %.1f, avx512 %.1f)\n", missed,
+                checked, r->lane_rate[0], r->lane_rate[1], r->lane_rate[2]);
+}
+
 void report_table(FILE *f, const bench_report *r)
 {
     print_header(f, r);
     if (r->n_rows) {
         print_rows(f, r);
         print_summary(f, r);
+        print_isa_check(f, r);
     }
     report_compare_table(f, r);
     if (r->n_notes) fprintf(f, "\nNotes:\n");

@@ -46,10 +46,21 @@ def bad(name, args, *needles):
 rc, so, se = run(["--help"])
 check("--help exits 0 and shows usage and every option", rc == 0 and "usage: qbatch-bench" in so and
       all(o in so for o in ["--suite", "--op", "--backend", "--n", "--threads", "--accuracy", "--min-time",
-                             "--repeat", "--seed", "--format", "--out", "--plot", "--compare"]))
+                             "--repeat", "--seed", "--align", "--format", "--out", "--plot", "--compare"]))
 rc, so, se = run(["--list"])
 check("--list exits 0 and lists operations and backends", rc == 0 and "slerp" in so and "scalar" in so)
 unavailable = [l.split()[0] for l in so.splitlines() if "unavailable:" in l]
+
+# ---- --align and the ISA floor ----------------------------------------------------------------
+simd = [b for b in ("sse41", "avx2", "avx512") if b not in unavailable]
+rc, so, se = run(["--op", "rotate", "--backend", ",".join(simd) or "scalar", "--n", "4096", "--threads", "1",
+                  "--min-time", "0.01", "--repeat", "3", "--no-roof", "--no-compare", "--align", "16"])
+check("--align 16: exit 0, the header says 16-byte aligned", rc == 0 and "arrays 16-byte aligned" in so, se[:300])
+if len(simd) >= 2:
+    check("two or more SIMD backends: the ISA floor check is printed (PASS or the rows that miss it)",
+          rc == 0 and "ISA floor" in so and ("PASS" in so or "miss it" in so), so[-600:])
+else:
+    check("the ISA floor check # SKIP fewer than two SIMD backends here", True)
 
 # ---- bad input ------------------------------------------------------------------------------
 bad("unknown option", ["--frobnicate"], "--frobnicate", "valid options")
@@ -65,6 +76,7 @@ bad("unknown format", ["--format", "xml"], "xml", "valid formats", "json")
 bad("unknown accuracy", ["--accuracy", "medium"], "medium", "valid accuracies", "high")
 bad("empty list item", ["--op", "slerp,,rotate"], "slerp,,rotate")
 bad("bad thread count", ["--threads", "many"], "many", "all")
+bad("bad alignment", ["--align", "12"], "12", "--align")
 bad("size too large for memory", ["--n", "90G", "--op", "slerp"], "too large for memory")
 for b in unavailable:
     bad("unavailable backend %s names the reason" % b, ["--backend", b], "not available here:")
