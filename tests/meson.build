@@ -26,6 +26,13 @@ executable('aos_vs_soa', 'aos_vs_soa.c', dependencies : [qbatch_dep, m_dep])
 test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_test_dep])
 test('guard', test_guard, env : test_env, timeout : 300)
 
+# concurrency: 16 threads on one context per backend (OpenCL included), mixed calls for
+# QBT_STRESS_SECONDS (default 1 s) a backend, every output bit-identical to a single-threaded run
+# (tests/test_stress.c); setup.sh runs it again under ThreadSanitizer
+test_stress = executable('test_stress', 'test_stress.c', dependencies : [qbt_test_dep, thread_dep, m_dep])
+test('stress', test_stress, env : test_env + {'POCL_CACHE_DIR' : meson.current_build_dir() / 'pocl-cache'},
+  timeout : 300)
+
 # the README's example compiles against the public header alone and runs
 example = executable('example', '../docs/example.c', dependencies : [qbatch_dep])
 test('readme-example', example)
