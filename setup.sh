@@ -4,7 +4,8 @@
 #
 #   ./setup.sh bench [qbatch-bench options]   build, then run the benchmark (default suite)
 #   ./setup.sh test                           build, then run the whole test suite: the release
-#                                             build, an ASan+UBSan build and a clang build;
+#                                             build, an ASan+UBSan build, a clang build and
+#                                             the stress test under ThreadSanitizer;
 #                                             last line 'N passed, N failed, N skipped'
 #   ./setup.sh build                          install and build only
 set -euo pipefail
@@ -80,9 +81,18 @@ test)
     CC=clang CXX=clang++ configure build-clang --buildtype=release -Dassets=enabled -Dbench=false
     ninja -C build-clang
     meson test -C build-clang --print-errorlogs --num-processes 2 || true
+    # the stress test (16 threads on one context) under ThreadSanitizer: a debug build of that
+    # test alone, OpenMP off (libgomp is not instrumented), PoCL's kernels from the release
+    # build's cache
+    configure build-tsan --buildtype=debug -Db_sanitize=thread -Dopenmp=disabled -Disas=avx2 \
+        -Dassets=disabled -Dbench=false -Dtools=false -Dpython=disabled
+    ninja -C build-tsan tests/test_stress
+    mkdir -p build-tsan/tests/pocl-cache
+    cp -r build/tests/pocl-cache/. build-tsan/tests/pocl-cache/ 2>/dev/null || true
+    meson test -C build-tsan --no-rebuild --print-errorlogs stress || true
     echo
-    echo "release build, ASan+UBSan build and clang build (per test case):"
-    exec python3 tests/count_results.py build build-san build-clang
+    echo "release build, ASan+UBSan build, clang build and ThreadSanitizer stress (per test case):"
+    exec python3 tests/count_results.py build build-san build-clang build-tsan
     ;;
 *)
     sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
