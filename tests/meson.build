@@ -177,3 +177,4 @@ if readelf.found() and get_option('default_library') != 'static'
             meson.project_build_root() / 'meson-private' / 'qbatch.pc'],
     depends : libqbatch)
 endif
+subdir('fuzz') # libFuzzer harnesses (tests/fuzz/): clang builds only

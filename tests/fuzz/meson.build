@@ -1,0 +1,35 @@
+# ---- libFuzzer harnesses (tests/fuzz/): the TUM reader and the public API -------------------
+# Built only where the compiler is clang and links -fsanitize=fuzzer (the clang build); the
+# other builds skip this directory silently. Best run in a sanitised build (-Db_sanitize=
+# address,undefined); for coverage of the library itself configure with
+# -Dc_args=-fsanitize=fuzzer-no-link (tests/fuzz/run.sh says how to fuzz for longer).
+# Each test fuzzes for a bounded time from the seed corpus (tests/fuzz/corpus/<harness>/, read
+# only: new inputs go to a scratch directory in the build tree, the first corpus directory
+# given) and fails on any crash, sanitizer report or broken invariant (libFuzzer exits
+# non-zero). Both together take about 50 s.
+fuzz_flag = '-fsanitize=fuzzer'
+if cc.get_id() == 'clang' and cc.links('''
+    #include <stddef.h>
+    #include <stdint.h>
+    int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { (void)d; (void)n; return 0; }''',
+    args : [fuzz_flag], name : 'libFuzzer (-fsanitize=fuzzer)')
+  fuzz_args = [fuzz_flag]
+  fuzz_tum = executable('fuzz_tum', 'fuzz_tum.c', '../../tools/tum.c',
+    include_directories : include_directories('../..'),
+    c_args : fuzz_args, link_args : fuzz_args, dependencies : [m_dep])
+  fuzz_api = executable('fuzz_api', 'fuzz_api.c',
+    c_args : fuzz_args, link_args : fuzz_args, dependencies : [qbatch_dep, m_dep])
+  fuzz_sh = find_program('sh')
+  foreach h : [['fuzz_tum', fuzz_tum, '20'], ['fuzz_api', fuzz_api, '25']]
+    scratch = meson.current_build_dir() / h[0] + '-scratch'
+    # mkdir the scratch dir, then libFuzzer: -max_total_time bounds it, -seed makes it
+    # repeatable, -print_final_stats for the log; crash files land in the scratch dir
+    test(h[0].replace('_', '-'), fuzz_sh,
+      args : ['-c', 'rm -rf "$1" && mkdir -p "$1" && exec "$2" -max_total_time=' + h[2] +
+              ' -seed=1 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 ' +
+              '-artifact_prefix="$1/" "$1" "$3"',
+              'sh', scratch, h[1].full_path(), meson.current_source_dir() / 'corpus' / h[0]],
+      env : {'UBSAN_OPTIONS' : 'halt_on_error=1:abort_on_error=1:print_stacktrace=1'},
+      depends : h[1], timeout : 120, suite : 'fuzz')
+  endforeach
+endif
