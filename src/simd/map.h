@@ -240,6 +240,7 @@ QB_INLINE size_t qb_head_peel(const qb_streams *s, int nin, int nout, size_t n)
     QB_INLINE void name##_split(const qb_streams *s, size_t i, size_t m, int nt)               \
     {                                                                                          \
         const size_t pw = 2 * QB_W;                                                            \
+        (void)name##_in_one; /* single vectors take the general body */                       \
         for (size_t j = 0; j < m;) {                                                           \
             int in = interior(s, i + pw * j);                                                  \
             size_t k = j + 1;                                                                  \

@@ -9,8 +9,8 @@
  *       rotation matrices, t in [-1, 2], from the raw floats)
  *   [3..4] n (0..300)   [5] which element stays raw among nice ones   [6] alias choice
  *   [7..11] per-stream misalignment, one nibble per stream (0..15 floats off a 64-byte line)
- * Every stream is allocated exactly n * stride floats at the END of its own allocation, so
- * ASan sees any access past it. Checks: the status is one the contract allows; a refused call
+ * Every stream is exactly n * stride floats ending where an inaccessible page begins, so any
+ * access past it faults, instrumented code or not. Checks: the status is one the contract allows; a refused call
  * (QB_ERR_INVALID_ARGUMENT, QB_ERR_INVALID_INPUT) wrote nothing; with check_inputs any
  * non-finite input is refused; in place gives the same floats as out of place; for valid unit
  * inputs the outputs are finite (and unit where the operation says so). Contexts are created
@@ -21,6 +21,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <qbatch/qbatch.h>
 
@@ -95,14 +97,30 @@ static qb_context *get_ctx(int bi, int fast, int check)
     return *c;
 }
 
-/* ---- streams: exactly n * stride floats at the end of a 64-byte-aligned allocation ------ */
+/* ---- streams: exactly n * stride floats that end where an inaccessible page begins -------
+ * (so a read or write past a stream faults even in code the sanitizers do not instrument, the
+ * library's kernels in an unsanitised build); `off` floats are left between the mapping's
+ * first page and the stream's start when it would otherwise start on it. The mapping's size
+ * sits in its first page, which the stream never reaches. Freed with guard_free. */
 static float *alloc_end(size_t floats, unsigned off, void **base)
 {
+    const size_t page = (size_t)sysconf(_SC_PAGESIZE);
     size_t bytes = (floats + off) * sizeof(float);
-    void *p = NULL;
-    CHECK(posix_memalign(&p, 64, bytes ? bytes : 1) == 0);
-    *base = p;
-    return (float *)p + off;
+    size_t body = (bytes + page - 1) / page * page, total = page + body + page;
+    unsigned char *m = mmap(NULL, total, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    CHECK(m != MAP_FAILED);
+    CHECK(mprotect(m + page + body, page, PROT_NONE) == 0);
+    memcpy(m, &total, sizeof total);
+    *base = m;
+    return (float *)(m + page + body) - floats;
+}
+
+static void guard_free(void *base)
+{
+    if (!base) return;
+    size_t total;
+    memcpy(&total, base, sizeof total);
+    munmap(base, total);
 }
 
 static int finite_n(const float *v, size_t k)
@@ -355,7 +373,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         float *blk = alloc_end((ilen > olen ? ilen : olen) + shift, 0, &extra_base);
         float *ip = neg ? blk + shift : blk, *op_ = neg ? blk : blk + shift;
         memcpy(ip, in[j], ilen * sizeof(float));
-        free(in_base[j]);
+        guard_free(in_base[j]);
         in_base[j] = NULL;
         in[j] = ip;
         out[partial_k] = op_;
@@ -439,8 +457,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
 
-    for (int j = 0; j < d->n_in; j++) free(in_base[j]), free(ref_in[j]), free(snap_in[j]);
-    for (int k = 0; k < d->n_out; k++) free(out_base[k]), free(ref_out[k]), free(snap_out[k]);
-    free(extra_base);
+    for (int j = 0; j < d->n_in; j++) guard_free(in_base[j]), free(ref_in[j]), free(snap_in[j]);
+    for (int k = 0; k < d->n_out; k++) guard_free(out_base[k]), free(ref_out[k]), free(snap_out[k]);
+    guard_free(extra_base);
     return 0;
 }

@@ -1,8 +1,9 @@
 # ---- libFuzzer harnesses (tests/fuzz/): the TUM reader and the public API -------------------
-# Built only where the compiler is clang and links -fsanitize=fuzzer (the clang build); the
-# other builds skip this directory silently. Best run in a sanitised build (-Db_sanitize=
-# address,undefined); for coverage of the library itself configure with
-# -Dc_args=-fsanitize=fuzzer-no-link (tests/fuzz/run.sh says how to fuzz for longer).
+# Built only where the compiler is clang and links -fsanitize=fuzzer (the clang build of
+# ./setup.sh test); the other builds skip this directory silently. The harnesses themselves
+# always run under ASan and UBSan; for the library's code under them too, and its coverage,
+# configure with -Db_sanitize=address,undefined -Dc_args=-fsanitize=fuzzer-no-link
+# (tests/fuzz/run.sh says how to fuzz for longer).
 # Each test fuzzes for a bounded time from the seed corpus (tests/fuzz/corpus/<harness>/, read
 # only: new inputs go to a scratch directory in the build tree, the first corpus directory
 # given) and fails on any crash, sanitizer report or broken invariant (libFuzzer exits
@@ -13,7 +14,9 @@ if cc.get_id() == 'clang' and cc.links('''
     #include <stdint.h>
     int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { (void)d; (void)n; return 0; }''',
     args : [fuzz_flag], name : 'libFuzzer (-fsanitize=fuzzer)')
-  fuzz_args = [fuzz_flag]
+  # the harnesses (and tools/tum.c, compiled into fuzz_tum) under ASan and UBSan even in an
+  # unsanitised build; the library's own kernels are caught by fuzz_api's guard pages there
+  fuzz_args = get_option('b_sanitize') == 'none' ? [fuzz_flag + ',address,undefined', '-fno-sanitize-recover=undefined'] : [fuzz_flag]
   fuzz_tum = executable('fuzz_tum', 'fuzz_tum.c', '../../tools/tum.c',
     include_directories : include_directories('../..'),
     c_args : fuzz_args, link_args : fuzz_args, dependencies : [m_dep])
