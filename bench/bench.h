@@ -144,6 +144,7 @@ typedef struct {
     int repeat;
     uint64_t seed;
     int align;              /* --align: the arrays' byte offset from a 64-byte boundary is 64 - align (64: none) */
+    const char *filter;     /* --benchmark_filter: an extended regex over the rows' names, or NULL */
     bench_format format;
     int format_set;
     const char *out_path;

@@ -11,6 +11,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <regex.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static const char *g_help =
@@ -38,6 +40,11 @@ static const char *g_help =
     "                     OpenCL devices, then exit\n"
     "Method:\n"
     "  --min-time S       seconds of timed calls per row, over all samples  (default: 0.1)\n"
+    "  --benchmark_filter REGEX, --benchmark_repetitions N, --benchmark_min_time S,\n"
+    "  --benchmark_format F, --benchmark_out FILE, --benchmark_out_format F\n"
+    "                     Google Benchmark's flags: rows whose name (op[/acc]/backend/n:N/\n"
+    "                     threads:T) matches REGEX; --repeat; --min-time; --format (console:\n"
+    "                     table); --out\n"
     "  --align BYTES      the arrays' alignment: 64, or 4, 8, 16, 32 (e.g. 16: as from malloc;\n"
     "                     every array that many bytes past a 64-byte boundary) (default: 64)\n"
     "  --repeat N         samples per row; the median is reported, with min and max (default: 7)\n"
@@ -144,18 +151,46 @@ static int parse_args(int argc, char **argv, bench_config *c)
         snprintf(key, sizeof key, "%s", arg);
         char *eq = strchr(key, '=');
         if (eq) *eq = 0, val = arg + (eq - key) + 1;
+        /* Google Benchmark's flags, as aliases of the native ones (scripts written for any
+         * Google Benchmark binary run this one) */
+        static const char *const gb[][2] = {{"--benchmark_repetitions", "--repeat"},
+                                            {"--benchmark_min_time", "--min-time"},
+                                            {"--benchmark_format", "--format"},
+                                            {"--benchmark_out", "--out"},
+                                            {"--benchmark_out_format", "--format"},
+                                            {"--benchmark_filter", "--benchmark_filter"}};
+        static char gb_val[256];
+        for (size_t k = 0; k < sizeof gb / sizeof gb[0]; k++)
+            if (!strcmp(key, gb[k][0])) {
+                snprintf(key, sizeof key, "%s", gb[k][1]);
+                if (!val && i + 1 < argc) val = argv[++i];
+                if (!val) return usage_error("option '%s' needs a value%s", gb[k][0], "");
+                size_t l = strlen(val);
+                if (!strcmp(key, "--min-time") && l > 1 && val[l - 1] == 's' && l < sizeof gb_val) {
+                    snprintf(gb_val, sizeof gb_val, "%.*s", (int)(l - 1), val); /* "0.5s" */
+                    val = gb_val;
+                } else if (!strcmp(key, "--min-time") && l > 1 && val[l - 1] == 'x') {
+                    return usage_error("--benchmark_min_time '%s': an iteration count is not supported; give seconds%s",
+                                       val, "");
+                } else if (!strcmp(key, "--format") && !strcmp(val, "console")) {
+                    val = "table";
+                }
+                break;
+            }
         static const char *const flags[] = {"--help", "--version", "--compare", "--no-compare", "--no-roof",
                                             "--list", "--no-progress"};
         static const char *const valued[] = {"--suite", "--op", "--backend", "--n", "--threads", "--accuracy",
                                              "--min-time", "--repeat", "--seed", "--format", "--out", "--plot",
-                                             "--asset", "--instances", "--align"};
+                                             "--asset", "--instances", "--align", "--benchmark_filter"};
         int is_flag = 0, is_valued = 0;
         for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++) is_flag |= !strcmp(key, flags[k]);
         for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++) is_valued |= !strcmp(key, valued[k]);
         if (!is_flag && !is_valued)
             return usage_error("unknown option '%s'; valid options: --suite --op --backend --n --threads --accuracy "
                                "--min-time --repeat --seed --align --format --out --plot --asset --instances --compare --no-compare --no-roof "
-                               "--list --no-progress --help --version%s", key, "");
+                               "--list --no-progress --help --version (and Google Benchmark's --benchmark_filter, "
+                               "--benchmark_repetitions, --benchmark_min_time, --benchmark_format, --benchmark_out, "
+                               "--benchmark_out_format)%s", key, "");
         if (is_flag && val) return usage_error("option '%s' takes no value%s", key, "");
         if (is_valued && !val) {
             if (i + 1 >= argc) return usage_error("option '%s' needs a value%s", key, "");
@@ -188,6 +223,16 @@ static int parse_args(int argc, char **argv, bench_config *c)
             size_t v;
             if (parse_size(val, &v)) return usage_error("bad --seed '%s': a non-negative integer%s", val, "");
             c->seed = v;
+        } else if (!strcmp(key, "--benchmark_filter")) {
+            regex_t re;
+            int e = regcomp(&re, val, REG_EXTENDED | REG_NOSUB);
+            if (e) {
+                char msg[128];
+                regerror(e, &re, msg, sizeof msg);
+                return usage_error("bad --benchmark_filter '%s': %s", val, msg);
+            }
+            regfree(&re);
+            c->filter = val;
         } else if (!strcmp(key, "--align")) {
             size_t v;
             if (parse_size(val, &v) || (v != 4 && v != 8 && v != 16 && v != 32 && v != 64))
@@ -307,6 +352,22 @@ static int parse_args(int argc, char **argv, bench_config *c)
         if (sl) *(sl == dir ? sl + 1 : sl) = 0;
         else snprintf(dir, sizeof dir, ".");
         if (access(dir, W_OK)) return usage_error("cannot write --out '%s': directory '%s' is not writable", c->out_path, dir);
+    }
+    if (c->plot_dir) { /* the same before any work: the folder, or the one it would be made in */
+        struct stat st;
+        char parent[4096];
+        snprintf(parent, sizeof parent, "%s", c->plot_dir);
+        size_t l = strlen(parent);
+        while (l > 1 && parent[l - 1] == '/') parent[--l] = 0;
+        char *sl = strrchr(parent, '/');
+        if (sl) *(sl == parent ? sl + 1 : sl) = 0;
+        else snprintf(parent, sizeof parent, ".");
+        if (stat(c->plot_dir, &st) == 0) {
+            if (!S_ISDIR(st.st_mode)) return usage_error("cannot write --plot '%s': not a directory%s", c->plot_dir, "");
+            if (access(c->plot_dir, W_OK)) return usage_error("cannot write --plot '%s': not writable%s", c->plot_dir, "");
+        } else if (access(parent, W_OK)) {
+            return usage_error("cannot make --plot '%s': directory '%s' is missing or not writable", c->plot_dir, parent);
+        }
     }
     c->cmp_n = c->compare_only ? 16384 : 1024;
     if (c->compare_only && c->n_sizes) c->cmp_n = c->sizes[0] < 100000 ? c->sizes[0] : 100000;
@@ -589,6 +650,11 @@ int main(int argc, char **argv)
         if (suite_rows(&r)) {
             fprintf(stderr, "qbatch-bench: out of memory\n");
             return EXIT_BENCH_RUNTIME;
+        }
+        if (c->filter && r.n_rows == 0) {
+            fprintf(stderr, "qbatch-bench: --benchmark_filter '%s' matches no row of the suite (names: "
+                            "op[/accuracy]/backend/n:N/threads:T)\n", c->filter);
+            return EXIT_BENCH_USAGE;
         }
         if (!c->no_roof) {
             size_t bytes = (size_t)(4 * r.machine.l3_effective);

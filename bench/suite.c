@@ -2,6 +2,7 @@
 #include "bench.h"
 
 #include <math.h>
+#include <regex.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -142,6 +143,38 @@ int suite_ops(const bench_report *r, bench_opsel *ops)
     return n;
 }
 
+/* --benchmark_filter: the rows whose name matches, with the scalar row of each kept (hidden
+ * where it does not match) for their speedups; rows left with nothing to go with are dropped */
+static void filter_rows(bench_report *r, const char *pattern)
+{
+    regex_t re;
+    if (regcomp(&re, pattern, REG_EXTENDED | REG_NOSUB)) return; /* checked when parsed */
+    int kept = 0;
+    for (int i = 0; i < r->n_rows; i++) {
+        bench_row *w = &r->rows[i];
+        char name[160];
+        row_name(w, name, sizeof name);
+        int match = regexec(&re, name, 0, NULL, 0) == 0;
+        if (w->backend == QB_BACKEND_SCALAR && !w->peer) {
+            int any = match;
+            for (int j = i + 1; j < r->n_rows && !any; j++) {
+                const bench_row *x = &r->rows[j];
+                if (x->op != w->op || x->acc != w->acc || x->n != w->n || x->threads_req != w->threads_req) continue;
+                char xn[160];
+                row_name(x, xn, sizeof xn);
+                any = regexec(&re, xn, 0, NULL, 0) == 0;
+            }
+            if (!any) continue;
+            if (!match) w->hidden = 1;
+        } else if (!match) {
+            continue;
+        }
+        r->rows[kept++] = *w;
+    }
+    r->n_rows = kept;
+    regfree(&re);
+}
+
 int suite_rows(bench_report *r)
 {
     const bench_config *c = &r->cfg;
@@ -224,5 +257,6 @@ int suite_rows(bench_report *r)
             }
         }
     }
+    if (c->filter) filter_rows(r, c->filter);
     return 0;
 }

@@ -120,15 +120,21 @@ int timer_cmp_double(const void *a, const void *b)
 int timer_measure(timed_fn fn, void *arg, size_t n, double min_time, int repeat, int reduce, bench_row *row)
 {
     size_t nw = n > WARM_PREFIX ? WARM_PREFIX : n;
-    double t0 = timer_now(), t_last = 0;
+    /* the call's time from the median of the last warm calls, not the last one alone: one slow
+     * call (a descheduled moment on a shared machine) would otherwise set the whole row's
+     * calls per sample */
+    enum { KEEP = 9 };
+    double t0 = timer_now(), last[KEEP];
     int warm = 0;
     do {
         double a = timer_now();
         if (fn(arg, nw)) return -1;
-        t_last = timer_now() - a;
+        last[warm % KEEP] = timer_now() - a;
         warm++;
-    } while (timer_now() - t0 < 0.01 && warm < 1000000);
-    double t_call = t_last * (double)n / (double)nw;
+    } while ((timer_now() - t0 < 0.01 || warm < 3) && warm < 1000000);
+    int kept = warm < KEEP ? warm : KEEP;
+    qsort(last, (size_t)kept, sizeof(double), timer_cmp_double);
+    double t_call = last[kept / 2] * (double)n / (double)nw;
     if (t_call < 1e-9) t_call = 1e-9;
     int samples = repeat, have_first = 0;
     double first_wall = 0, first_cpu = 0;

@@ -62,6 +62,15 @@ if len(simd) >= 2:
 else:
     check("the ISA floor check # SKIP fewer than two SIMD backends here", True)
 
+# ---- Google Benchmark's flags -----------------------------------------------------------------
+rc, so, se = run(["--benchmark_filter=rotate/avx2|rotate/sse41", "--benchmark_repetitions=3",
+                  "--benchmark_min_time=0.01s", "--benchmark_format=console", "--n", "4096", "--threads", "1",
+                  "--no-roof", "--no-compare"])
+rows = [l.split()[0] + "/" + l.split()[2] for l in so.splitlines() if l.startswith("rotate ")]
+check("--benchmark_filter, _repetitions, _min_time, _format: aliases of the native options",
+      rc == 0 and "repeat 3" in so and "min-time 0.01" in so and rows and
+      all(r.split("/")[1] in ("avx2", "sse41") for r in rows), so[-500:] + se[-300:])
+
 # ---- bad input ------------------------------------------------------------------------------
 bad("unknown option", ["--frobnicate"], "--frobnicate", "valid options")
 bad("option without its value", ["--n"], "--n", "needs a value")
@@ -77,6 +86,11 @@ bad("unknown accuracy", ["--accuracy", "medium"], "medium", "valid accuracies", 
 bad("empty list item", ["--op", "slerp,,rotate"], "slerp,,rotate")
 bad("bad thread count", ["--threads", "many"], "many", "all")
 bad("bad alignment", ["--align", "12"], "12", "--align")
+bad("bad --benchmark_filter", ["--benchmark_filter", "slerp("], "slerp(", "--benchmark_filter")
+bad("--benchmark_filter matching nothing", ["--benchmark_filter", "^nothing$", "--no-roof"], "matches no row")
+bad("--benchmark_min_time as an iteration count", ["--benchmark_min_time", "100x"], "iteration count")
+bad("--plot into a missing folder, refused before any row", ["--plot", "/nonexistent/qbatch-plots"],
+    "/nonexistent", "--plot")
 bad("size too large for memory", ["--n", "90G", "--op", "slerp"], "too large for memory")
 for b in unavailable:
     bad("unavailable backend %s names the reason" % b, ["--backend", b], "not available here:")
