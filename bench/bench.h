@@ -94,6 +94,7 @@ typedef struct {
     int done, ok;
     char error[160];
     double med_s, min_s, max_s;  /* one call over n elements, seconds */
+    double sample_s[64];         /* the first 64 samples, seconds a call (JSON repetitions) */
     double cpu_s;                /* process CPU seconds per call (median sample) */
     long long iterations;        /* calls timed in all samples */
     int samples, calls_per_sample;
@@ -145,6 +146,7 @@ typedef struct {
     uint64_t seed;
     int align;              /* --align: the arrays' byte offset from a 64-byte boundary is 64 - align (64: none) */
     const char *filter;     /* --benchmark_filter: an extended regex over the rows' names, or NULL */
+    int gb_repetitions;     /* --benchmark_repetitions given: JSON rows as Google Benchmark's repetitions */
     bench_format format;
     int format_set;
     const char *out_path;

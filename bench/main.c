@@ -166,6 +166,7 @@ static int parse_args(int argc, char **argv, bench_config *c)
                 if (!val && i + 1 < argc) val = argv[++i];
                 if (!val) return usage_error("option '%s' needs a value%s", gb[k][0], "");
                 size_t l = strlen(val);
+                if (!strcmp(key, "--repeat")) c->gb_repetitions = 1;
                 if (!strcmp(key, "--min-time") && l > 1 && val[l - 1] == 's' && l < sizeof gb_val) {
                     snprintf(gb_val, sizeof gb_val, "%.*s", (int)(l - 1), val); /* "0.5s" */
                     val = gb_val;

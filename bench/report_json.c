@@ -54,6 +54,59 @@ static void kv_n(FILE *f, const char *k, double v, int comma)
     fprintf(f, comma ? ",\n" : "\n");
 }
 
+/* One entry of "benchmarks": t is its time a call (a sample's, an aggregate's or the median);
+ * rep the repetition index, or -1 for the aggregate named agg (cv is a ratio, not a time) */
+static void row_entry(FILE *f, const bench_report *r, const bench_row *w, const char *name, int family, int reps,
+                      int rep, const char *agg, double t)
+{
+    double n = (double)w->n;
+    int is_cv = agg && !strcmp(agg, "cv");
+    char full[200];
+    snprintf(full, sizeof full, "%s%s%s", name, agg ? "_" : "", agg ? agg : "");
+    kv_s(f, "name", full, 1);
+    kv_i(f, "family_index", family, 1);
+    kv_i(f, "per_family_instance_index", 0, 1);
+    kv_s(f, "run_name", name, 1);
+    kv_s(f, "run_type", agg ? "aggregate" : "iteration", 1);
+    kv_i(f, "repetitions", reps, 1);
+    if (!agg) kv_i(f, "repetition_index", rep, 1);
+    kv_i(f, "threads", w->threads, 1);
+    if (agg) kv_s(f, "aggregate_name", agg, 1), kv_s(f, "aggregate_unit", is_cv ? "percentage" : "time", 1);
+    kv_i(f, "iterations", agg ? reps : (reps > 1 ? w->calls_per_sample : w->iterations), 1);
+    /* cpu_time: the process CPU time of the median sample, scaled like the wall time */
+    double cpu = w->med_s > 0 ? t * w->cpu_s / w->med_s : 0;
+    kv_n(f, "real_time", is_cv ? t : t * 1e9, 1);
+    kv_n(f, "cpu_time", is_cv ? t : cpu * 1e9, 1);
+    kv_s(f, "time_unit", "ns", 1);
+    if (!is_cv) {
+        kv_n(f, "items_per_second", n / t, 1);
+        kv_n(f, "bytes_per_second", n * (double)w->op->bytes / t, 1);
+    }
+    kv_s(f, "qb_operation", w->op->name, 1);
+    kv_s(f, "qb_accuracy", acc_name(w->acc), 1);
+    kv_s(f, "qb_backend", row_backend_name(w), 1);
+    kv_i(f, "qb_n", (long long)w->n, 1);
+    kv_s(f, "qb_level", level_name(w->level), 1);
+    kv_n(f, "qb_ns_per_elem", w->med_s * 1e9 / n, 1);
+    kv_n(f, "qb_min_ns_per_elem", w->min_s * 1e9 / n, 1);
+    kv_n(f, "qb_max_ns_per_elem", w->max_s * 1e9 / n, 1);
+    kv_i(f, "qb_samples", w->samples, 1);
+    kv_i(f, "qb_calls_per_sample", w->calls_per_sample, 1);
+    kv_n(f, "qb_speedup_vs_scalar", w->speedup > 0 ? w->speedup : NAN, 1);
+    kv_i(f, "qb_bytes_per_elem", (long long)w->op->bytes, 1);
+    kv_n(f, "qb_gb_per_s", w->gbps, 1);
+    kv_n(f, "qb_roof_gb_per_s", roof_gbps(&r->roof, w->threads) > 0 ? roof_gbps(&r->roof, w->threads) : NAN, 1);
+    kv_n(f, "qb_roof_share", w->roof_share > 0 ? w->roof_share : NAN, 1);
+    kv_s(f, "qb_bound", w->bound == 1 ? "memory" : w->bound == 2 ? "compute" : "", 1);
+    if (w->has_cl) {
+        kv_n(f, "qb_cl_kernel_time", w->cl_kernel_s * 1e9, 1);
+        kv_n(f, "qb_cl_total_time", w->cl_total_s * 1e9, 1);
+        kv_n(f, "qb_cl_build_seconds", w->cl_build_s, 1);
+    }
+    kv_n(f, "qb_max_abs_err_vs_scalar", w->ref_checked ? w->max_err : NAN, 1);
+    kv_n(f, "qb_max_ulp_vs_scalar", w->ref_checked ? (double)w->max_ulp : NAN, 0);
+}
+
 void report_json(FILE *f, const bench_report *r)
 {
     const bench_machine *m = &r->machine;
@@ -90,47 +143,23 @@ void report_json(FILE *f, const bench_report *r)
         if (w->hidden || !w->done || !w->ok) continue;
         char name[160];
         row_name(w, name, sizeof name);
-        double n = (double)w->n;
-        fprintf(f, "%s\n    {\n", first ? "" : ",");
-        first = 0;
-        kv_s(f, "name", name, 1);
-        kv_i(f, "family_index", family, 1);
-        kv_i(f, "per_family_instance_index", 0, 1);
-        kv_s(f, "run_name", name, 1);
-        kv_s(f, "run_type", "iteration", 1);
-        kv_i(f, "repetitions", 1, 1);
-        kv_i(f, "repetition_index", 0, 1);
-        kv_i(f, "threads", w->threads, 1);
-        kv_i(f, "iterations", w->iterations, 1);
-        kv_n(f, "real_time", w->med_s * 1e9, 1);
-        kv_n(f, "cpu_time", w->cpu_s * 1e9, 1);
-        kv_s(f, "time_unit", "ns", 1);
-        kv_n(f, "items_per_second", n / w->med_s, 1);
-        kv_n(f, "bytes_per_second", n * (double)w->op->bytes / w->med_s, 1);
-        kv_s(f, "qb_operation", w->op->name, 1);
-        kv_s(f, "qb_accuracy", acc_name(w->acc), 1);
-        kv_s(f, "qb_backend", row_backend_name(w), 1);
-        kv_i(f, "qb_n", (long long)w->n, 1);
-        kv_s(f, "qb_level", level_name(w->level), 1);
-        kv_n(f, "qb_ns_per_elem", w->med_s * 1e9 / n, 1);
-        kv_n(f, "qb_min_ns_per_elem", w->min_s * 1e9 / n, 1);
-        kv_n(f, "qb_max_ns_per_elem", w->max_s * 1e9 / n, 1);
-        kv_i(f, "qb_samples", w->samples, 1);
-        kv_i(f, "qb_calls_per_sample", w->calls_per_sample, 1);
-        kv_n(f, "qb_speedup_vs_scalar", w->speedup > 0 ? w->speedup : NAN, 1);
-        kv_i(f, "qb_bytes_per_elem", (long long)w->op->bytes, 1);
-        kv_n(f, "qb_gb_per_s", w->gbps, 1);
-        kv_n(f, "qb_roof_gb_per_s", roof_gbps(&r->roof, w->threads) > 0 ? roof_gbps(&r->roof, w->threads) : NAN, 1);
-        kv_n(f, "qb_roof_share", w->roof_share > 0 ? w->roof_share : NAN, 1);
-        kv_s(f, "qb_bound", w->bound == 1 ? "memory" : w->bound == 2 ? "compute" : "", 1);
-        if (w->has_cl) {
-            kv_n(f, "qb_cl_kernel_time", w->cl_kernel_s * 1e9, 1);
-            kv_n(f, "qb_cl_total_time", w->cl_total_s * 1e9, 1);
-            kv_n(f, "qb_cl_build_seconds", w->cl_build_s, 1);
+        /* Google Benchmark's shape with --benchmark_repetitions: one iteration entry a sample,
+         * then the mean, median, stddev and cv aggregates (what compare.py's U test reads);
+         * else one entry a row, its median */
+        int reps = r->cfg.gb_repetitions && w->samples > 1 ? (w->samples < 64 ? w->samples : 64) : 1;
+        double mean = 0, var = 0;
+        for (int k = 0; k < reps; k++) mean += w->sample_s[k] / reps;
+        for (int k = 0; k < reps; k++) var += (w->sample_s[k] - mean) * (w->sample_s[k] - mean) / (reps > 1 ? reps - 1 : 1);
+        static const char *const agg[4] = {"mean", "median", "stddev", "cv"};
+        for (int e = 0; e < reps + (reps > 1 ? 4 : 0); e++) {
+            int is_agg = e >= reps;
+            double t = reps == 1 ? w->med_s : !is_agg ? w->sample_s[e] : e - reps == 0 ? mean : e - reps == 1 ? w->med_s
+                                                              : e - reps == 2 ? sqrt(var) : sqrt(var) / mean;
+            fprintf(f, "%s\n    {\n", first ? "" : ",");
+            first = 0;
+            row_entry(f, r, w, name, family, reps, is_agg ? -1 : e, is_agg ? agg[e - reps] : NULL, t);
+            fprintf(f, "    }");
         }
-        kv_n(f, "qb_max_abs_err_vs_scalar", w->ref_checked ? w->max_err : NAN, 1);
-        kv_n(f, "qb_max_ulp_vs_scalar", w->ref_checked ? (double)w->max_ulp : NAN, 0);
-        fprintf(f, "    }");
         family++;
     }
     fprintf(f, "\n  ],\n  \"qbatch_roof\": {");

@@ -173,6 +173,7 @@ int timer_measure(timed_fn fn, void *arg, size_t n, double min_time, int repeat,
         if (fabs(wall[s] - med) < fabs(wall[best] - med)) best = s;
     row->med_s = med, row->min_s = sorted[0], row->max_s = sorted[samples - 1];
     row->cpu_s = cpu[best];
+    for (int s = 0; s < samples && s < 64; s++) row->sample_s[s] = wall[s];
     row->samples = samples, row->calls_per_sample = (int)(k > 2000000000LL ? 2000000000LL : k);
     row->iterations = k * samples;
     return 0;

@@ -229,9 +229,29 @@ if doc and os.path.exists(COMPARE_PY) and os.path.exists(SYS_PY):
     check("json: Google Benchmark's compare.py reads two reports", rc2 == 0 and p.returncode == 0 and
           doc["benchmarks"][0]["name"] in p.stdout and "OVERALL_GEOMEAN" in p.stdout,
           "rc=%d %s %s" % (p.returncode, p.stdout[-300:], p.stderr[-300:]))
+    # --benchmark_repetitions: one entry a sample and the four aggregates, which compare.py's
+    # U test reads
+    reps = ["--op", "rotate", "--backend", "scalar", "--n", "1024", "--threads", "1", "--no-roof", "--no-compare",
+            "--benchmark_repetitions=9", "--benchmark_min_time=0.02s"]
+    ja, jb = os.path.join(tmp, "rep_a.json"), os.path.join(tmp, "rep_b.json")
+    rca, _, _ = run(reps + ["--benchmark_out", ja, "--benchmark_out_format", "json"])
+    rcb, _, _ = run(reps + ["--out", jb])
+    try:
+        rep = json.load(open(ja))["benchmarks"]
+    except Exception:  # noqa: BLE001 - reported below
+        rep = []
+    kinds = sorted(set((x["run_type"], x.get("aggregate_name", "")) for x in rep))
+    check("--benchmark_repetitions: 9 iteration entries and mean, median, stddev, cv aggregates",
+          rca == 0 and [x["repetition_index"] for x in rep if x["run_type"] == "iteration"] == list(range(9)) and
+          kinds == [("aggregate", "cv"), ("aggregate", "mean"), ("aggregate", "median"), ("aggregate", "stddev"),
+                    ("iteration", "")], str(kinds))
+    p = subprocess.run([SYS_PY, COMPARE_PY, "benchmarks", ja, jb], capture_output=True, text=True, timeout=120)
+    check("compare.py runs its U test on two reports with repetitions",
+          rcb == 0 and p.returncode == 0 and "_pvalue" in p.stdout, p.stdout[-400:] + p.stderr[-300:])
 else:
     results.append(("json: Google Benchmark's compare.py reads two reports # SKIP compare.py not installed",
                     True, ""))
+    results.append(("compare.py's U test on repetitions # SKIP compare.py not installed", True, ""))
 
 # roof and compact compare present in a full-featured JSON (small roof: min-time only)
 rc, so, se = run(["--min-time", "0.002", "--repeat", "2", "--no-progress", "--op", "rotate", "--backend", "scalar",
