@@ -75,6 +75,7 @@ qb_status qb_context_create(const qb_options *opts, qb_context **out)
     qb_context *ctx = calloc(1, sizeof *ctx);
     if (!ctx) return qb_fail(NULL, QB_ERR_OUT_OF_MEMORY, "qb_context_create: out of memory");
     pthread_mutex_init(&ctx->err_lock, NULL);
+    ctx->id = qb_context_next_id();
     ctx->backend = b;
     ctx->accuracy = o->accuracy;
     ctx->threads = o->threads == QB_THREADS_ALL ? online_cores() : (o->threads > 1 ? o->threads : 1);

@@ -23,6 +23,7 @@ struct qb_context {
     struct qb_opencl *cl;             /* OPENCL backend */
     pthread_mutex_t err_lock;
     char err[1024];
+    unsigned long long id;            /* unique over the process's contexts (error.c) */
 };
 
 #endif /* QBATCH_CONTEXT_H */

@@ -7,6 +7,19 @@
 
 static _Thread_local char global_err[1024];
 
+/* This thread's last failure on a context, by the context's id (an address may be reused by a
+ * later context, an id is not): threads failing on one context at once each read their own. */
+static _Thread_local struct {
+    unsigned long long id;
+    char msg[1024];
+} mine;
+
+unsigned long long qb_context_next_id(void)
+{
+    static _Atomic unsigned long long next = 1;
+    return next++;
+}
+
 qb_status qb_fail(qb_context *ctx, qb_status st, const char *fmt, ...)
 {
     char buf[1024];
@@ -18,6 +31,8 @@ qb_status qb_fail(qb_context *ctx, qb_status st, const char *fmt, ...)
         pthread_mutex_lock(&ctx->err_lock);
         memcpy(ctx->err, buf, sizeof buf);
         pthread_mutex_unlock(&ctx->err_lock);
+        memcpy(mine.msg, buf, sizeof buf);
+        mine.id = ctx->id;
     } else {
         memcpy(global_err, buf, sizeof buf);
     }
@@ -28,7 +43,8 @@ const char *qb_last_error_global(void) { return global_err; }
 
 const char *qb_context_last_error(const qb_context *ctx)
 {
-    return ctx ? ctx->err : "qb_context_last_error: ctx is NULL";
+    if (!ctx) return "qb_context_last_error: ctx is NULL";
+    return mine.id == ctx->id ? mine.msg : ctx->err;
 }
 
 const char *qb_status_string(qb_status s)

@@ -287,8 +287,58 @@ static void test_stress(void **state)
     if (bad) fail_msg("%d of %d threads saw a result differ from the single-threaded run", bad, STRESS_THREADS);
 }
 
+/* Threads failing on one context at once each read their own failure's message: thread k
+ * passes a non-unit q1 at element k + 1 and must find "element k + 1" named. */
+typedef struct {
+    qb_context *ctx;
+    int id, iters, wrong;
+    char seen[160];
+} msg_worker;
+
+static void *msg_work(void *arg)
+{
+    msg_worker *m = arg;
+    enum { N = 64 };
+    float q[4][N], p[4][N], t[N], o[4][N];
+    for (int i = 0; i < N; i++) {
+        for (int c = 0; c < 4; c++) q[c][i] = p[c][i] = c == 3;
+        t[i] = 0.5f;
+    }
+    p[3][m->id + 1] = 2; /* |q1| = 2 at element id + 1 */
+    char want[32];
+    snprintf(want, sizeof want, "element %d of q1", m->id + 1);
+    for (int k = 0; k < m->iters; k++) {
+        qb_status st = qb_slerp(m->ctx, (qb_const_quat_soa){q[0], q[1], q[2], q[3]}, (qb_const_quat_soa){p[0], p[1], p[2], p[3]},
+                                t, (qb_quat_soa){o[0], o[1], o[2], o[3]}, N);
+        const char *msg = qb_context_last_error(m->ctx);
+        if (st != QB_ERR_INVALID_INPUT || !strstr(msg, want)) {
+            if (!m->wrong++) snprintf(m->seen, sizeof m->seen, "%s", msg);
+        }
+    }
+    return NULL;
+}
+
+static void test_messages_per_thread(void **state)
+{
+    qb_backend b = qbt_case_backend(state);
+    qb_context *c = make_ctx(b, QB_ACCURACY_HIGH, 1);
+    msg_worker w[8];
+    pthread_t th[8];
+    for (int i = 0; i < 8; i++) {
+        w[i] = (msg_worker){.ctx = c, .id = i, .iters = b == QB_BACKEND_OPENCL ? 50 : 2000};
+        assert_int_equal(pthread_create(&th[i], NULL, msg_work, &w[i]), 0);
+    }
+    int bad = 0;
+    for (int i = 0; i < 8; i++) {
+        pthread_join(th[i], NULL);
+        if (w[i].wrong) print_error("thread %d: %d of %d messages not its own, e.g. \"%s\"\n", i, w[i].wrong, w[i].iters, w[i].seen), bad++;
+    }
+    qb_context_destroy(c);
+    if (bad) fail_msg("%d of 8 threads read another thread's failure", bad);
+}
+
 int main(int argc, char **argv)
 {
-    static const qbt_case cases[] = {{"stress", test_stress, 1}};
-    return qbt_run_cases("stress", cases, 1, NULL, 0, argc, argv);
+    static const qbt_case cases[] = {{"stress", test_stress, 1}, {"messages_per_thread", test_messages_per_thread, 1}};
+    return qbt_run_cases("stress", cases, 2, NULL, 0, argc, argv);
 }

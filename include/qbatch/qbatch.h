@@ -134,8 +134,10 @@ QB_API qb_backend qb_backend_best(void);
 /* A short English description of a status, e.g. "invalid argument". */
 QB_API const char *qb_status_string(qb_status s);
 /*
- * The detail behind the last failure on this context (from any thread), e.g. which argument
- * was NULL or the first offending element index. "" when nothing failed yet.
+ * The detail behind the calling thread's last failure on this context (so threads that fail
+ * on one context at once each read their own), or, where this thread has had none on it, the
+ * context's last failure from any thread; e.g. which argument was NULL or the first
+ * offending element index. "" when nothing failed yet.
  */
 QB_API const char *qb_context_last_error(const qb_context *ctx);
 /* The detail behind the last failed qb_context_create in this thread. */
