@@ -463,7 +463,7 @@ static qb_status run_rotate(qb_context *c, const float *const *in, float *out, s
 
 /* The SoA-only operations, over chunks: AoS inputs transposed into SoA scratch, the SoA call,
  * its outputs transposed back. CHUNK elements of up to 9 + 9 streams stay in L1/L2. */
-enum { CHUNK = 512, FUSED_PIECE = 8192 };
+enum { CHUNK = 512 };
 typedef qb_status (*soa_fn)(qb_context *c, float **in, float **out, size_t n);
 
 static qb_status soa_quat_mul(qb_context *c, float **i, float **o, size_t n)
@@ -609,28 +609,12 @@ static PyObject *call_op(const op_spec *sp, PyObject *const *args, PyObject *acc
     size_t n = 1;
     for (int d = 0; d < bnd; d++) n *= (size_t)bshape[d];
     const float *in[MAX_IN];
-    size_t w_in[MAX_IN], w_out = (size_t)(sp->out_nd == 2 ? 9 : sp->out_item[0]);
-    for (int i = 0; i < sp->n_in; i++) {
-        in[i] = PyArray_DATA(ops[i].a);
-        w_in[i] = (size_t)(sp->in_nd[i] == 0 ? 1 : sp->in_nd[i] == 2 ? 9 : sp->in_item[i][0]);
-    }
+    for (int i = 0; i < sp->n_in; i++) in[i] = PyArray_DATA(ops[i].a);
     float *o = PyArray_DATA(res);
-    /* Into an array of ours, with input checks, a call runs in L2-sized pieces: each piece is
-     * checked and computed while in cache, instead of the checks reading every input from
-     * memory once more first (a failure leaves only our discarded array partly written). */
-    size_t piece = n;
-    if (!sp->chunked && co->opts.check_inputs && (PyObject *)res != out && qb_context_threads(c) <= 1 &&
-        co->opts.backend != QB_BACKEND_OPENCL)
-        piece = FUSED_PIECE;
     char err[1024] = "";
-    qb_status st = QB_OK;
+    qb_status st;
     Py_BEGIN_ALLOW_THREADS
-    for (size_t b = 0; b < n && st == QB_OK; b += piece) {
-        size_t m = n - b < piece ? n - b : piece;
-        const float *inb[MAX_IN];
-        for (int i = 0; i < sp->n_in; i++) inb[i] = in[i] + b * w_in[i];
-        st = sp->run(c, inb, o + b * w_out, m, b, err, sizeof err);
-    }
+    st = sp->run(c, in, o, n, 0, err, sizeof err);
     Py_END_ALLOW_THREADS
     operands_release(ops, sp->n_in);
     if (st != QB_OK) {
