@@ -175,8 +175,13 @@ printf '0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1.0005\n' > "$D/warn.txt"
 # the test then runs as nobody through setpriv)
 mkdir "$D/ro" && cp "$D/warn.txt" "$D/ro.in" && chmod 555 "$D/ro" && chmod 755 "$D" && chmod 644 "$D/ro.in"
 if [ "$(id -u)" != 0 ]; then AS=""; elif command -v setpriv >/dev/null; then AS="setpriv --reuid=65534 --regid=65534 --clear-groups"; else AS=none; fi
+if [ "$AS" != none ] && [ -n "$AS" ] && ! $AS "$TRAJ" --version >/dev/null 2>&1; then
+    AS=unreachable # the build tree (or its library) is not readable by nobody, e.g. under mktemp -d
+fi
 if [ "$AS" = none ]; then
     n=$((n + 1)); echo "ok $n - read-only directory # SKIP root without setpriv"
+elif [ "$AS" = unreachable ]; then
+    n=$((n + 1)); echo "ok $n - read-only directory # SKIP qbatch-traj cannot run as nobody from this build tree"
 else
     $AS "$TRAJ" "$D/ro.in" --rate 2 -o "$D/ro/out.txt" 2> "$D/err"
     st=$?
