@@ -143,6 +143,7 @@ typedef struct {
     const char *suite;
     double min_time;
     int repeat;
+    int repeat_given;       /* --repeat given (suites with their own default use it then) */
     uint64_t seed;
     int align;              /* --align: the arrays' byte offset from a 64-byte boundary is 64 - align (64: none) */
     const char *filter;     /* --benchmark_filter: an extended regex over the rows' names, or NULL */
@@ -241,7 +242,7 @@ void progress_end(void);
 void timer_init_opencl_unpinned(void);
 
 /* suite_skinning.c: --suite skinning (its own rows and report) */
-int bench_skinning_suite(int reps);
+int bench_skinning_suite(const bench_config *c);
 /* isa_rates.c: --suite isa (instruction rates at each vector width) */
 int bench_isa_suite(void);
 /* The lane rates of this run (floats per ns, the mean over mul, add and FMA where the width

@@ -219,7 +219,7 @@ static int parse_args(int argc, char **argv, bench_config *c)
         } else if (!strcmp(key, "--repeat")) {
             size_t v;
             if (parse_size(val, &v) || v < 1 || v > 1000) return usage_error("bad --repeat '%s': an integer in [1, 1000]%s", val, "");
-            c->repeat = (int)v;
+            c->repeat = (int)v, c->repeat_given = 1;
         } else if (!strcmp(key, "--seed")) {
             size_t v;
             if (parse_size(val, &v)) return usage_error("bad --seed '%s': a non-negative integer%s", val, "");
@@ -622,7 +622,14 @@ int main(int argc, char **argv)
         return 2;
     }
     if (c->asset_path) return bench_asset_suite(c->asset_path, c->instances ? c->instances : 16, c->repeat > 31 ? c->repeat : 31);
-    if (!strcmp(c->suite, "skinning")) return bench_skinning_suite(c->repeat > 31 ? c->repeat : 31);
+    if (!strcmp(c->suite, "skinning")) {
+        if (c->ops_given || c->n_sizes || c->accs_given || c->n_peers || c->plot_dir) {
+            fprintf(stderr, "qbatch-bench: --suite skinning times fixed shapes: --op, --n, --accuracy, peers and --plot "
+                            "do not apply (pick its rows with --benchmark_filter REGEX, e.g. 'blend|LBS')\n");
+            return EXIT_BENCH_USAGE;
+        }
+        return bench_skinning_suite(c);
+    }
     if (!strcmp(c->suite, "isa")) return bench_isa_suite();
     machine_probe(&r.machine);
     timer_pin_setup(&r.machine, argv); /* may re-execute this program once (OpenMP pinning) */

@@ -12,10 +12,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <regex.h>
+#include <stdarg.h>
 #include <time.h>
 
 #include "bench.h"
 #include "qbatch/qbatch_anim.h"
+#include "../tools/outfile.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -55,19 +58,81 @@ static int cmp(const void *a, const void *b)
 
 typedef void (*bench_fn)(void *arg);
 
-/* runs f `inner` times per sample, `reps` samples; median and min per unit */
-static void timeit(bench_fn f, void *arg, int inner, int reps, double units, double *med, double *mn)
+/* The suite's run: what the command line selected, and what was measured. */
+#define SK_MAX_RESULTS 512
+typedef struct {
+    const char *row, *unit;
+    const char *backend;
+    int threads;
+    double med, mn;
+} sk_result;
+
+typedef struct {
+    const bench_config *cfg;
+    int reps;
+    double min_time; /* seconds of timed calls a row, over all samples */
+    regex_t re;
+    int has_re;
+    FILE *txt;       /* the human-readable report (NULL with --format csv or json) */
+    qb_backend best; /* the all-cores sections' backend: the best CPU backend selected */
+    int n;
+    sk_result res[SK_MAX_RESULTS];
+} sk_run;
+
+/* the row is selected: --benchmark_filter's regex matches "ROW" or "ROW/BACKEND" */
+static int want(const sk_run *s, const char *row, const char *backend)
 {
-    double *s = malloc(sizeof(double) * (size_t)reps);
+    if (!s->has_re) return 1;
+    char name[160];
+    snprintf(name, sizeof name, "%s/%s", row, backend);
+    return regexec(&s->re, row, 0, NULL, 0) == 0 || regexec(&s->re, name, 0, NULL, 0) == 0;
+}
+
+static void record(sk_run *s, const char *row, const char *unit, const char *backend, int threads, double med,
+                   double mn)
+{
+    if (s->n < SK_MAX_RESULTS) s->res[s->n++] = (sk_result){row, unit, backend, threads, med, mn};
+}
+
+static void say(const sk_run *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void say(const sk_run *s, const char *fmt, ...)
+{
+    if (!s->txt) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(s->txt, fmt, ap);
+    va_end(ap);
+}
+
+/* Median and minimum per unit of `reps` samples of f. The calls a sample come from the median
+ * of five warm calls (one slow warm call cannot spoil the row), so that the samples fill
+ * min_time together; at least one call a sample, at most `cap` (the rows whose calls change
+ * state, e.g. sampling's playback time, stay in a sensible range). */
+static void timeit(const sk_run *s, bench_fn f, void *arg, long cap, double units, double *med, double *mn)
+{
+    const int reps = s->reps;
+    double *v = malloc(sizeof(double) * (size_t)(reps > 5 ? reps : 5));
+    if (!v) {
+        *med = *mn = NAN;
+        return;
+    }
     f(arg); /* warm */
+    for (int k = 0; k < 5; k++) {
+        double t0 = now();
+        f(arg);
+        v[k] = now() - t0;
+    }
+    qsort(v, 5, sizeof *v, cmp);
+    double calls = s->min_time / reps / (v[2] > 1e-9 ? v[2] : 1e-9);
+    long inner = calls < 1 ? 1 : calls > (double)cap ? cap : (long)calls;
     for (int r = 0; r < reps; r++) {
         double t0 = now();
-        for (int i = 0; i < inner; i++) f(arg);
-        s[r] = (now() - t0) / inner / units * 1e9;
+        for (long i = 0; i < inner; i++) f(arg);
+        v[r] = (now() - t0) / (double)inner / units * 1e9;
     }
-    qsort(s, (size_t)reps, sizeof *s, cmp);
-    *med = s[reps / 2], *mn = s[0];
-    free(s);
+    qsort(v, (size_t)reps, sizeof *v, cmp);
+    *med = v[reps / 2], *mn = v[0];
+    free(v);
 }
 
 /* ---- sampling ---- */
@@ -166,6 +231,21 @@ static void run_blend(void *p)
     blend_arg *a = p;
     if (a->N) qb_blend_poses_instances(a->ctx, a->J, a->N, a->rest, a->C, a->nl, NULL, 0, 0.1f, a->out);
     else qb_blend_poses(a->ctx, a->J, a->rest, a->L, a->nl, a->L + a->nl, a->na, 0.1f, a->out);
+}
+
+/* ---- palettes: matrices and dual quaternions of one skeleton ---- */
+typedef struct {
+    qb_context *ctx;
+    qb_pose_soa model, bind;
+    size_t J;
+    float *mat, *dq;
+} palette_arg;
+
+static void run_palette(void *p)
+{
+    palette_arg *a = p;
+    qb_palette_matrices(a->ctx, cpose(a->model), cpose(a->bind), a->J, a->mat);
+    qb_palette_dual_quats(a->ctx, cpose(a->model), cpose(a->bind), a->J, a->dq);
 }
 
 /* ---- skinning ---- */
@@ -271,17 +351,21 @@ static double skin_cached_ns(const skin_arg *t, qb_backend be, int threads, int 
 /* DRAM-sized batches on all cores with the best CPU backend, against the STREAM roof measured
  * just before, with the suite's palettes (PJ joints): LBS and DQS with 4 influences, positions and normals, SoA. Bytes per vertex as
  * STREAM counts them: 12 + 12 (position, normal) + 8 (indices) + 16 (weights) read, 24 written. */
-static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
+static const char *const dram_rows[2] = {"DRAM LBS 4 infl, positions + normals, SoA, all cores",
+                                          "DRAM DQS 4 infl, positions + normals, SoA, all cores"};
+
+static void skin_dram(sk_run *s, const float *mat, const float *dq, size_t PJ)
 {
     const size_t NV = 4000000;
-    const qb_backend be = qb_backend_best();
+    const qb_backend be = s->best;
+    if (!want(s, dram_rows[0], qb_backend_name(be)) && !want(s, dram_rows[1], qb_backend_name(be))) return;
     qb_options o = {.backend = be, .threads = QB_THREADS_ALL};
     qb_context *ctx;
     if (qb_context_create(&o, &ctx) != QB_OK) return;
     float *in = falloc(NV * 14), *out = falloc(NV * 6);
     uint16_t *jx = qb_aligned_alloc(NV * 4 * sizeof(uint16_t));
     if (!in || !out || !jx) {
-        printf("\nDRAM row: out of memory\n");
+        say(s, "\nDRAM row: out of memory\n");
         goto done;
     }
     for (size_t v = 0; v < NV; v++) {
@@ -295,7 +379,7 @@ static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
     double cached[2] = {0, 0}, cached1[2] = {0, 0}, dram[2] = {1, 1};
     double gb = roof_gbps(&roof, th);
     double sg = skin_streams_gbps(in, jx, out, NV, th, 5);
-    printf("\nDRAM-sized batches, all cores (%d threads, %s), %zu vertices, 4 influences, positions +\n"
+    say(s, "\nDRAM-sized batches, all cores (%d threads, %s), %zu vertices, 4 influences, positions +\n"
            "normals, SoA, 72 bytes a vertex; STREAM roof in the same run %.1f GB/s; the same fourteen\n"
            "streams moved without arithmetic (8 read, 6 written with streaming stores) %.1f GB/s:\n", th,
            qb_backend_name(be), NV, gb, sg);
@@ -307,9 +391,12 @@ static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
         a.d.out_positions = (qb_attr3_out){out, out + NV, out + 2 * NV, 4};
         a.d.out_normals = (qb_attr3_out){out + 3 * NV, out + 4 * NV, out + 5 * NV, 4};
         double med, mn;
-        timeit(run_skin, &a, 1, reps < 5 ? reps : 5, (double)NV, &med, &mn);
+        sk_run s5 = *s; /* a few samples: each call moves 288 MB */
+        s5.reps = s->reps < 5 ? s->reps : 5;
+        timeit(&s5, run_skin, &a, 1, (double)NV, &med, &mn);
+        record(s, dram_rows[dqs], "ns/vertex", qb_backend_name(be), th, med, mn);
         double gbps = 72.0 / med;
-        printf("  %s  %6.2f ns a vertex (min %.2f)  %6.1f GB/s  %3.0f %% of the roof, %3.0f %% of the fourteen streams\n",
+        say(s, "  %s  %6.2f ns a vertex (min %.2f)  %6.1f GB/s  %3.0f %% of the roof, %3.0f %% of the fourteen streams\n",
                dqs ? "DQS" : "LBS", med, mn, gbps, gb > 0 ? 100.0 * gbps / gb : 0.0, sg > 0 ? 100.0 * gbps / sg : 0.0);
         cached[dqs] = skin_cached_ns(&a, be, th, 40, 7);
         cached1[dqs] = skin_cached_ns(&a, be, 1, 40, 7);
@@ -317,12 +404,12 @@ static void skin_dram(int reps, const float *mat, const float *dq, size_t PJ)
     }
     /* the roofline's other roof: at 72 bytes a vertex, the kernels' cache-resident rate says how
      * much of the bandwidth they could use at most; a share of STREAM above it cannot be had */
-    printf("The same kernels on cache-resident slices (%d vertices a thread, all %d threads at once), the\n"
+    say(s, "The same kernels on cache-resident slices (%d vertices a thread, all %d threads at once), the\n"
            "most they could move were memory free, and how close the DRAM rows come to that:\n", SKIN_SLICE, th);
     for (int dqs = 0; dqs < 2; dqs++) {
         if (cached[dqs] <= 0) continue;
         double gbps = 72.0 / cached[dqs];
-        printf("  %s  %6.2f ns a vertex  %6.1f GB/s  %3.0f %% of the roof (one thread alone %.2f ns, %.2fx); the DRAM row at %3.0f %% of this rate\n",
+        say(s, "  %s  %6.2f ns a vertex  %6.1f GB/s  %3.0f %% of the roof (one thread alone %.2f ns, %.2fx); the DRAM row at %3.0f %% of this rate\n",
                dqs ? "DQS" : "LBS", cached[dqs], gbps, gb > 0 ? 100.0 * gbps / gb : 0.0, cached1[dqs],
                cached1[dqs] / cached[dqs], 100.0 * cached[dqs] / dram[dqs]);
     }
@@ -372,7 +459,10 @@ static skin_arg skin_row(qb_context *ctx, int r, const skin_bufs *B, const float
 /* The skinning rows and batched local to model on the OpenCL device, whole device (its own
  * threads): end to end (host arrays, zero-copy or staged), and the kernel's own time of the
  * last call (the pose arrays of the l2m row are not freed: a bench run ends soon after) */
-static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, const float *mat, const float *dq,
+static const char cl_crowd_row[] = "sample a crowd, 128 joints, 1024 instances";
+static const char cl_l2m_row[] = "local to model, 128 joints, 1024 instances";
+
+static void skin_opencl(sk_run *s, const char *const *rows, const skin_bufs *B, const float *mat, const float *dq,
                         size_t PJ, const int16_t *par)
 {
     if (!qb_backend_available(QB_BACKEND_OPENCL)) return;
@@ -381,14 +471,16 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
     if (qb_context_create(&o, &ctx) != QB_OK) return;
     qb_opencl_stats st;
     qb_context_opencl_stats(ctx, &st);
-    printf("\nOpenCL (kernels/skin.cl, sample.cl, l2m.cl) on %s, whole device, %zu vertices a call: median (min)\n"
+    say(s, "\nOpenCL (kernels/skin.cl, sample.cl, l2m.cl) on %s, whole device, %zu vertices a call: median (min)\n"
            "ns per vertex end to end, and the kernel's own time in the last call:\n", st.device_name, B->nv);
     for (int r = 6; r <= 10; r++) {
+        if (!want(s, rows[r], "opencl")) continue;
         skin_arg a = skin_row(ctx, r, B, mat, dq, PJ);
         double med, mn;
-        timeit(run_skin, &a, 3, reps, (double)B->nv, &med, &mn);
+        timeit(s, run_skin, &a, 1000, (double)B->nv, &med, &mn);
+        record(s, rows[r], "ns/vertex", "opencl", 0, med, mn);
         qb_context_opencl_stats(ctx, &st);
-        printf("  %-40s %6.2f (%.2f)   kernel %.2f\n", rows[r], med, mn, st.last_kernel_seconds * 1e9 / (double)B->nv);
+        say(s, "  %-40s %6.2f (%.2f)   kernel %.2f\n", rows[r], med, mn, st.last_kernel_seconds * 1e9 / (double)B->nv);
     }
     /* a crowd sampled: ns per joint and instance */
     const size_t N = 1024;
@@ -403,23 +495,29 @@ static void skin_opencl(int reps, const char *const *rows, const skin_bufs *B, c
         qb_clip *clip;
         float *when = falloc(N);
         for (size_t i = 0; i < N; i++) when[i] = (float)uni();
-        if (qb_clip_create(ctx, d, 128, 1.0f, &clip) == QB_OK) {
+        if (want(s, cl_crowd_row, "opencl") && qb_clip_create(ctx, d, 128, 1.0f, &clip) == QB_OK) {
             crowd_arg c = {ctx, clip, when, N, pose(128 * N)};
             double med, mn;
-            timeit(run_crowd, &c, 3, reps, 128.0 * (double)N, &med, &mn);
+            timeit(s, run_crowd, &c, 1000, 128.0 * (double)N, &med, &mn);
+            record(s, cl_crowd_row, "ns/joint", "opencl", 0, med, mn);
             qb_context_opencl_stats(ctx, &st);
-            printf("  %-40s %6.2f (%.2f)   kernel %.2f   (per joint)\n", "sample a crowd, 128 joints, 1024 instances",
+            say(s, "  %-40s %6.2f (%.2f)   kernel %.2f   (per joint)\n", cl_crowd_row,
                    med, mn, st.last_kernel_seconds * 1e9 / (128.0 * (double)N));
             qb_clip_destroy(clip);
         }
         qb_aligned_free(when);
     }
     /* batched local to model: ns per joint and instance */
+    if (!want(s, cl_l2m_row, "opencl")) {
+        qb_context_destroy(ctx);
+        return;
+    }
     l2m_arg a = {ctx, par, 128, N, cpose(pose(128 * N)), pose(128 * N)};
     double med, mn;
-    timeit(run_l2m, &a, 3, reps, 128.0 * (double)N, &med, &mn);
+    timeit(s, run_l2m, &a, 1000, 128.0 * (double)N, &med, &mn);
+    record(s, cl_l2m_row, "ns/joint", "opencl", 0, med, mn);
     qb_context_opencl_stats(ctx, &st);
-    printf("  %-40s %6.2f (%.2f)   kernel %.2f   (per joint)\n", "local to model, 128 joints, 1024 instances", med,
+    say(s, "  %-40s %6.2f (%.2f)   kernel %.2f   (per joint)\n", cl_l2m_row, med,
            mn, st.last_kernel_seconds * 1e9 / (128.0 * (double)N));
     qb_context_destroy(ctx);
 }
@@ -466,9 +564,12 @@ static void run_frame(void *p)
     }
 }
 
-static void crowd_frame(int reps, const skin_bufs *B, const int16_t *par, float (*rot)[4 * 30], const float *keyt)
+static const char frame_row[] = "crowd frame, 16 characters x 128 joints, all cores";
+
+static void crowd_frame(sk_run *s, const skin_bufs *B, const int16_t *par, float (*rot)[4 * 30], const float *keyt)
 {
-    const qb_backend be = qb_backend_best();
+    const qb_backend be = s->best;
+    if (!want(s, frame_row, qb_backend_name(be))) return;
     qb_options o = {.backend = be, .threads = QB_THREADS_ALL};
     frame_arg a = {0};
     if (qb_context_create(&o, &a.ctx) != QB_OK) return;
@@ -491,8 +592,9 @@ static void crowd_frame(int reps, const skin_bufs *B, const int16_t *par, float 
     a.d.out_positions = (qb_attr3_out){B->ox, B->oy, B->oz, 4};
     a.d.out_normals = (qb_attr3_out){B->onx, B->ony, B->onz, 4};
     double med, mn;
-    timeit(run_frame, &a, 20, reps, (double)FRAME_N, &med, &mn);
-    printf("\nA crowd frame, all cores (%d threads, %s): %d characters of %d joints each sample 2 clips,\n"
+    timeit(s, run_frame, &a, 1000, (double)FRAME_N, &med, &mn);
+    record(s, frame_row, "character-frames/s", qb_backend_name(be), qb_context_threads(a.ctx), 1e9 / med, 1e9 / mn);
+    say(s, "\nA crowd frame, all cores (%d threads, %s): %d characters of %d joints each sample 2 clips,\n"
            "blend them, local to model, palette and LBS of %d vertices (4 influences, positions + normals):\n"
            "  %.0f character-frames per second (best sample %.0f); %.2f us a character\n",
            qb_context_threads(a.ctx), qb_backend_name(be), FRAME_N, FRAME_J, FRAME_VERTS, 1e9 / med, 1e9 / mn,
@@ -501,10 +603,91 @@ static void crowd_frame(int reps, const skin_bufs *B, const int16_t *par, float 
     qb_context_destroy(a.ctx);
 }
 
-int bench_skinning_suite(int reps)
+/* the CSV and JSON forms of the results (the table is printed as the rows finish) */
+static void csv_field(FILE *f, const char *v)
 {
-    if (reps < 1) reps = 1;
+    if (!strpbrk(v, ",\"\n")) {
+        fputs(v, f);
+        return;
+    }
+    fputc('"', f);
+    for (; *v; v++) {
+        if (*v == '"') fputc('"', f);
+        fputc(*v, f);
+    }
+    fputc('"', f);
+}
+
+static void write_results(const sk_run *s, FILE *f, bench_format fmt)
+{
+    if (fmt == FMT_CSV) {
+        fprintf(f, "row,backend,unit,median,min,threads\n");
+        for (int i = 0; i < s->n; i++) {
+            const sk_result *r = &s->res[i];
+            csv_field(f, r->row);
+            fprintf(f, ",%s,%s,%.6g,%.6g,%d\n", r->backend, r->unit, r->med, r->mn, r->threads);
+        }
+        return;
+    }
+    /* Google Benchmark's schema: one entry a row and backend, real_time the median */
+    fprintf(f, "{\n  \"context\": {\"executable\": \"qbatch-bench\", \"suite\": \"skinning\", \"library\": \"%s\", "
+               "\"repetitions\": %d, \"min_time\": %g},\n  \"benchmarks\": [", qb_version_string(), s->reps, s->min_time);
+    for (int i = 0; i < s->n; i++) {
+        const sk_result *r = &s->res[i];
+        const int rate = !strcmp(r->unit, "character-frames/s");
+        fprintf(f, "%s\n    {\"name\": \"%s/%s/threads:%d\", \"run_name\": \"%s\", \"run_type\": \"iteration\", "
+                   "\"backend\": \"%s\", \"threads\": %d, \"unit\": \"%s\", ",
+                i ? "," : "", r->row, r->backend, r->threads, r->row, r->backend, r->threads, r->unit);
+        if (rate) fprintf(f, "\"items_per_second\": %.6g, \"best_items_per_second\": %.6g, ", r->med, r->mn);
+        fprintf(f, "\"real_time\": %.6g, \"min_time\": %.6g, \"time_unit\": \"ns\"}", rate ? 1e9 / r->med : r->med,
+                rate ? 1e9 / r->mn : r->mn);
+    }
+    fprintf(f, "\n  ]\n}\n");
+}
+
+static int pick_backend(const bench_config *c, qb_backend b)
+{
+    if (!qb_backend_available(b)) return 0;
+    if (!c->backends_given) return 1;
+    for (int k = 0; k < c->n_backends; k++)
+        if (c->backends[k] == (int)b) return 1;
+    return 0;
+}
+
+int bench_skinning_suite(const bench_config *c)
+{
+    static sk_run run; /* its results are large for a stack */
+    sk_run *s = &run;
+    memset(s, 0, sizeof *s);
+    s->cfg = c;
+    s->reps = c->repeat_given ? c->repeat : 31;
+    s->min_time = c->min_time;
+    if (c->filter) s->has_re = regcomp(&s->re, c->filter, REG_EXTENDED | REG_NOSUB) == 0;
+    const bench_format fmt = c->format; /* --format, or --out's extension */
+    s->txt = fmt == FMT_TABLE ? (c->out_path ? NULL : stdout) : NULL;
+    /* the output is opened before the first timed row: a bad path costs nothing */
+    qb_outfile of;
+    char err[512];
+    if (c->out_path && qb_outfile_open(&of, c->out_path, err, sizeof err)) {
+        fprintf(stderr, "qbatch-bench: %s\n", err);
+        return EXIT_BENCH_OUTPUT;
+    }
+    FILE *txt_file = NULL;
+    if (c->out_path && fmt == FMT_TABLE) s->txt = txt_file = of.f;
     const qb_backend bes[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
+    int use[4], any = 0;
+    s->best = QB_BACKEND_SCALAR;
+    for (int b = 0; b < 4; b++) {
+        use[b] = pick_backend(c, bes[b]);
+        any |= use[b];
+        if (use[b]) s->best = bes[b];
+    }
+    const int use_cl = pick_backend(c, QB_BACKEND_OPENCL);
+    if (!c->backends_given) s->best = qb_backend_best();
+    int nth = c->n_threads ? c->n_threads : 1;
+    const int *ths = c->n_threads ? c->threads : (const int[]){1};
+    const int reps = s->reps;
+    (void)txt_file;
 
     /* clips: 64 and 128 tracks, 30 keys each over 1 s, rotations, translations, scales */
     enum { KEYS = 30 };
@@ -535,9 +718,9 @@ int bench_skinning_suite(int reps)
         px[v] = (float)uni(), py[v] = (float)uni(), pz[v] = (float)uni();
         nx[v] = 0.6f, ny[v] = 0.8f, nz[v] = 0.0f;
         size_t base = (size_t)(uni() * (PJ - 4)); /* nearby joints, as on a real mesh */
-        double w[4], s = 0;
-        for (int k = 0; k < 4; k++) w[k] = uni() + 0.01, s += w[k];
-        for (int k = 0; k < 4; k++) jx[4 * v + k] = (uint16_t)(base + (size_t)k), wt[4 * v + k] = (float)(w[k] / s);
+        double w[4], ws = 0;
+        for (int k = 0; k < 4; k++) w[k] = uni() + 0.01, ws += w[k];
+        for (int k = 0; k < 4; k++) jx[4 * v + k] = (uint16_t)(base + (size_t)k), wt[4 * v + k] = (float)(w[k] / ws);
         memcpy(va[v].pos, (float[3]){px[v], py[v], pz[v]}, 12);
         memcpy(va[v].nrm, (float[3]){nx[v], ny[v], nz[v]}, 12);
         memcpy(va[v].j, jx + 4 * v, 8);
@@ -547,14 +730,7 @@ int bench_skinning_suite(int reps)
     qb_pose_soa model = pose(PJ), bind = pose(PJ);
     float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
 
-    printf("qbatch-bench --suite skinning: one thread, %d samples a row; median (min) ns per joint or "
-           "per vertex\n(ozz: ozz-animation 0.16's figures for the Zen 5 machine of docs/skinning.md, not run "
-           "here; floor: the project's target for the row)\n\n", reps);
-    printf("%-44s", "row");
-    for (int b = 0; b < 4; b++) printf(" %18s", qb_backend_name(bes[b]));
-    printf(" %6s %8s\n", "ozz", "floor");
-
-    enum { ROWS = 22, BLEND0 = 13 };
+    enum { ROWS = 23, BLEND0 = 13, L2M64 = 22 };
     const char *rows[ROWS] = {"sample playback 60 Hz, 64 joints (nlerp)", "sample playback 60 Hz, 128 joints (nlerp)",
                               "sample random seeks, 64 joints (nlerp)", "sample random seeks, 128 joints (nlerp)",
                               "local to model, 128 joints, 1 instance", "local to model, 128 joints, 16 instances",
@@ -566,89 +742,144 @@ int bench_skinning_suite(int reps)
                               "blend 64 joints x 4 layers", "blend 128 joints x 4 layers",
                               "blend 64 joints x 2, joint weights on one", "blend 128 joints x 2, joint weights on one",
                               "blend 64 joints, 2 layers + 1 additive", "blend 128 joints, 2 layers + 1 additive",
-                              "blend crowd 16 inst x 64 joints x 2 layers"};
-    double med[ROWS][4], mn[ROWS][4];
-    for (int b = 0; b < 4; b++) {
-        for (int r = 0; r < ROWS; r++) med[r][b] = mn[r][b] = NAN;
-        if (!qb_backend_available(bes[b])) continue;
-        qb_options o = {.backend = bes[b]};
-        qb_context *ctx;
-        if (qb_context_create(&o, &ctx) != QB_OK) continue;
-        for (int ji = 0; ji < 2; ji++) {
-            size_t J = Js[ji];
-            qb_track_desc d[128];
-            for (size_t j = 0; j < J; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], tr[j], sc[j], NULL};
-            qb_clip *clip;
-            qb_clip_create(ctx, d, J, 1.0f, &clip);
-            sample_arg a = {ctx, clip, NULL, pose(J), 0.0f, 1.0f / 60.0f, seeks, 0, 1, J, QB_INTERP_NLERP};
-            qb_sample_cursor_create(clip, &a.cur);
-            timeit(run_sample, &a, 2000, reps, (double)J, &med[ji][b], &mn[ji][b]);
-            if (ji == 1) { /* the C1 spline at the same playback */
-                a.interp = QB_INTERP_SPLINE, a.t = 0.0f;
-                timeit(run_sample, &a, 2000, reps, (double)J, &med[12][b], &mn[12][b]);
-                a.interp = QB_INTERP_NLERP;
-            }
-            a.playback = 0;
-            timeit(run_sample, &a, 2000, reps, (double)J, &med[2 + ji][b], &mn[2 + ji][b]);
-            qb_sample_cursor_destroy(a.cur);
-            qb_clip_destroy(clip);
-        }
-        for (int bi = 0; bi < 2; bi++) {
-            size_t N = bi ? 16 : 1;
-            l2m_arg a = {ctx, par, 128, N, cpose(pose(128 * N)), pose(128 * N)};
-            timeit(run_l2m, &a, bi ? 200 : 2000, reps, 128.0 * (double)N, &med[4 + bi][b], &mn[4 + bi][b]);
-        }
-        qb_palette_matrices(ctx, cpose(model), cpose(bind), PJ, mat);
-        for (size_t j = 0; j < PJ; j++) bind.scale[j] = model.scale[j] = 1.0f;
-        qb_palette_dual_quats(ctx, cpose(model), cpose(bind), PJ, dq);
-        for (int r = 6; r <= 10; r++) {
-            skin_arg a = skin_row(ctx, r, &bufs, mat, dq, PJ);
-            timeit(run_skin, &a, 3, reps, (double)NV, &med[r][b], &mn[r][b]);
-        }
-        {
-            double t0 = now();
-            int it = 20000;
-            for (int i = 0; i < it; i++) {
-                qb_palette_matrices(ctx, cpose(model), cpose(bind), PJ, mat);
-                qb_palette_dual_quats(ctx, cpose(model), cpose(bind), PJ, dq);
-            }
-            med[11][b] = mn[11][b] = (now() - t0) / it / PJ * 1e9;
-        }
-        for (int r = BLEND0; r < ROWS; r++) { /* blending: ns per joint (per joint and instance for the crowd) */
-            const int k = r - BLEND0;
-            const size_t J = k < 8 ? (k % 2 ? 128 : 64) : 64, N = k == 8 ? 16 : 0;
-            blend_arg a;
-            memset(&a, 0, sizeof a);
-            a.ctx = ctx, a.J = J, a.N = N, a.nl = k == 2 || k == 3 ? 4 : 2, a.na = k >= 6 && k < 8 ? 1 : 0;
-            a.rest = cpose(pose(J)), a.out = pose(J * (N ? N : 1));
-            float *jw = falloc(J), *cw = falloc(16);
-            for (size_t j = 0; j < J; j++) jw[j] = j < J / 2 ? 1.0f : 0.25f;
-            for (size_t i = 0; i < 16; i++) cw[i] = 0.5f;
-            for (size_t l = 0; l < a.nl + a.na; l++) {
-                a.L[l] = (qb_blend_layer){cpose(pose(J)), 0.5f, (k == 4 || k == 5) && l == 1 ? jw : NULL};
-                if (l < 2 && N) a.C[l] = (qb_blend_crowd_layer){cpose(pose(J * N)), cw, NULL};
-            }
-            timeit(run_blend, &a, 2000, reps, (double)(J * (N ? N : 1)), &med[r][b], &mn[r][b]);
-        }
-        qb_context_destroy(ctx);
-    }
+                              "blend crowd 16 inst x 64 joints x 2 layers", "local to model, 64 joints, 1 instance"};
+    /* the table's order: each row beside its kin */
+    static const int order[ROWS] = {0, 1, 2, 3, 12, 22, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14, 15, 16, 17, 18, 19, 20, 21};
     static const char *const ozz[ROWS] = {"7.2", "7.2", "66", "66", "5.8", "-", "3.4", "4.4", "-", "-", "-", "-", "-",
-                                          "-", "-", "-", "-", "-", "-", "-", "-", "-"};
+                                          "-", "-", "-", "-", "-", "-", "-", "-", "-", "-"};
     static const char *const floor_[ROWS] = {"<=4.8", "<=4.8", "<=16", "<=16", "<=5.8", "<=1.45", "<=2.1",
                                              "<=2.75", "-", "<=3.0", "-", "-", "-", "-", "-", "-", "-", "-", "-",
-                                             "-", "-", "-"};
+                                             "-", "-", "-", "-"};
+    int sel[ROWS], n_sel = 0;
     for (int r = 0; r < ROWS; r++) {
-        printf("%-44s", rows[r]);
-        for (int b = 0; b < 4; b++) {
-            char cell[32];
-            if (isnan(med[r][b])) snprintf(cell, sizeof cell, "n/a");
-            else snprintf(cell, sizeof cell, "%.2f (%.2f)", med[r][b], mn[r][b]);
-            printf(" %18s", cell);
-        }
-        printf(" %6s %8s\n", ozz[r], floor_[r]);
+        sel[r] = 0;
+        for (int b = 0; b < 4; b++) sel[r] |= use[b] && want(s, rows[r], qb_backend_name(bes[b]));
+        n_sel += sel[r];
     }
-    crowd_frame(reps, &bufs, par, rot, times);
-    skin_opencl(reps, rows, &bufs, mat, dq, PJ, par);
-    skin_dram(reps, mat, dq, PJ);
+    int n_other = want(s, frame_row, qb_backend_name(s->best)) || want(s, dram_rows[0], qb_backend_name(s->best)) ||
+                  want(s, dram_rows[1], qb_backend_name(s->best));
+    if (use_cl)
+        for (int r = 6; r <= 10; r++) n_other |= want(s, rows[r], "opencl");
+    if (use_cl) n_other |= want(s, cl_crowd_row, "opencl") || want(s, cl_l2m_row, "opencl");
+    if (!n_sel && !n_other) {
+        fprintf(stderr, "qbatch-bench: %s matches no row of the skinning suite (its rows: \"%s\", ..., \"%s\", "
+                        "\"%s\", \"%s\"; a row's name, or ROW/BACKEND)\n",
+                c->filter ? "--benchmark_filter" : "--backend", rows[0], rows[ROWS - 1], frame_row, dram_rows[0]);
+        if (c->out_path) qb_outfile_abort(&of);
+        return EXIT_BENCH_USAGE;
+    }
+    for (int ti = 0; ti < nth && n_sel; ti++) {
+        const int th = ths[ti];
+        char thn[32];
+        if (th == QB_THREADS_ALL) snprintf(thn, sizeof thn, "all cores");
+        else if (th == 1) snprintf(thn, sizeof thn, "one thread");
+        else snprintf(thn, sizeof thn, "%d threads", th);
+        say(s, "%sqbatch-bench --suite skinning: %s, %d samples a row, %.3g s of calls a row; median (min) ns\n"
+               "per joint or per vertex\n(ozz: ozz-animation 0.16's figures for the Zen 5 machine of docs/skinning.md, "
+               "not run here; floor: the project's target for the row)\n\n", ti ? "\n" : "", thn, reps, s->min_time);
+        say(s, "%-44s", "row");
+        for (int b = 0; b < 4; b++)
+            if (any ? use[b] : 1) say(s, " %18s", qb_backend_name(bes[b]));
+        say(s, " %6s %8s\n", "ozz", "floor");
+        double med[ROWS][4], mn[ROWS][4];
+        for (int b = 0; b < 4; b++) {
+            for (int r = 0; r < ROWS; r++) med[r][b] = mn[r][b] = NAN;
+            if (!use[b]) continue;
+            qb_options o = {.backend = bes[b], .threads = th};
+            qb_context *ctx;
+            if (qb_context_create(&o, &ctx) != QB_OK) continue;
+            const char *bn = qb_backend_name(bes[b]);
+            const int cth = qb_context_threads(ctx);
+#define ROW(r) (want(s, rows[r], bn))
+#define KEEP(r, unit) record(s, rows[r], unit, bn, cth, med[r][b], mn[r][b])
+            for (int ji = 0; ji < 2; ji++) {
+                size_t J = Js[ji];
+                if (!ROW(ji) && !ROW(2 + ji) && !(ji == 1 && ROW(12))) continue;
+                qb_track_desc d[128];
+                for (size_t j = 0; j < J; j++) d[j] = (qb_track_desc){KEYS, times, rot[j], tr[j], sc[j], NULL};
+                qb_clip *clip;
+                qb_clip_create(ctx, d, J, 1.0f, &clip);
+                sample_arg a = {ctx, clip, NULL, pose(J), 0.0f, 1.0f / 60.0f, seeks, 0, 1, J, QB_INTERP_NLERP};
+                qb_sample_cursor_create(clip, &a.cur);
+                if (ROW(ji)) timeit(s, run_sample, &a, 1000000, (double)J, &med[ji][b], &mn[ji][b]), KEEP(ji, "ns/joint");
+                if (ji == 1 && ROW(12)) { /* the C1 spline at the same playback */
+                    a.interp = QB_INTERP_SPLINE, a.t = 0.0f;
+                    timeit(s, run_sample, &a, 1000000, (double)J, &med[12][b], &mn[12][b]);
+                    KEEP(12, "ns/joint");
+                    a.interp = QB_INTERP_NLERP;
+                }
+                a.playback = 0;
+                if (ROW(2 + ji))
+                    timeit(s, run_sample, &a, 1000000, (double)J, &med[2 + ji][b], &mn[2 + ji][b]), KEEP(2 + ji, "ns/joint");
+                qb_sample_cursor_destroy(a.cur);
+                qb_clip_destroy(clip);
+            }
+            for (int bi = 0; bi < 3; bi++) {
+                const int r = bi == 2 ? L2M64 : 4 + bi;
+                if (!ROW(r)) continue;
+                size_t N = bi == 1 ? 16 : 1, J = bi == 2 ? 64 : 128;
+                l2m_arg a = {ctx, par, J, N, cpose(pose(J * N)), pose(J * N)};
+                timeit(s, run_l2m, &a, 1000000, (double)(J * N), &med[r][b], &mn[r][b]);
+                KEEP(r, "ns/joint");
+            }
+            qb_palette_matrices(ctx, cpose(model), cpose(bind), PJ, mat);
+            for (size_t j = 0; j < PJ; j++) bind.scale[j] = model.scale[j] = 1.0f;
+            qb_palette_dual_quats(ctx, cpose(model), cpose(bind), PJ, dq);
+            for (int r = 6; r <= 10; r++) {
+                if (!ROW(r)) continue;
+                skin_arg a = skin_row(ctx, r, &bufs, mat, dq, PJ);
+                timeit(s, run_skin, &a, 1000000, (double)NV, &med[r][b], &mn[r][b]);
+                KEEP(r, "ns/vertex");
+            }
+            if (ROW(11)) {
+                palette_arg a = {ctx, model, bind, PJ, mat, dq};
+                timeit(s, run_palette, &a, 1000000, (double)PJ, &med[11][b], &mn[11][b]);
+                KEEP(11, "ns/joint");
+            }
+            for (int r = BLEND0; r < BLEND0 + 9; r++) { /* ns per joint (per joint and instance for the crowd) */
+                if (!ROW(r)) continue;
+                const int k = r - BLEND0;
+                const size_t J = k < 8 ? (k % 2 ? 128 : 64) : 64, N = k == 8 ? 16 : 0;
+                blend_arg a;
+                memset(&a, 0, sizeof a);
+                a.ctx = ctx, a.J = J, a.N = N, a.nl = k == 2 || k == 3 ? 4 : 2, a.na = k >= 6 && k < 8 ? 1 : 0;
+                a.rest = cpose(pose(J)), a.out = pose(J * (N ? N : 1));
+                float *jw = falloc(J), *cw = falloc(16);
+                for (size_t j = 0; j < J; j++) jw[j] = j < J / 2 ? 1.0f : 0.25f;
+                for (size_t i = 0; i < 16; i++) cw[i] = 0.5f;
+                for (size_t l = 0; l < a.nl + a.na; l++) {
+                    a.L[l] = (qb_blend_layer){cpose(pose(J)), 0.5f, (k == 4 || k == 5) && l == 1 ? jw : NULL};
+                    if (l < 2 && N) a.C[l] = (qb_blend_crowd_layer){cpose(pose(J * N)), cw, NULL};
+                }
+                timeit(s, run_blend, &a, 1000000, (double)(J * (N ? N : 1)), &med[r][b], &mn[r][b]);
+                KEEP(r, r == BLEND0 + 8 ? "ns/joint-instance" : "ns/joint");
+            }
+#undef ROW
+#undef KEEP
+            qb_context_destroy(ctx);
+        }
+        for (int oi = 0; oi < ROWS; oi++) {
+            const int r = order[oi];
+            if (!sel[r]) continue;
+            say(s, "%-44s", rows[r]);
+            for (int b = 0; b < 4; b++) {
+                if (any ? !use[b] : 0) continue;
+                char cell[32];
+                if (isnan(med[r][b])) snprintf(cell, sizeof cell, "n/a");
+                else snprintf(cell, sizeof cell, "%.2f (%.2f)", med[r][b], mn[r][b]);
+                say(s, " %18s", cell);
+            }
+            say(s, " %6s %8s\n", ozz[r], floor_[r]);
+        }
+    }
+    crowd_frame(s, &bufs, par, rot, times);
+    if (use_cl) skin_opencl(s, rows, &bufs, mat, dq, PJ, par);
+    skin_dram(s, mat, dq, PJ);
+    if (s->has_re) regfree(&s->re);
+    if (fmt != FMT_TABLE) write_results(s, c->out_path ? of.f : stdout, fmt);
+    if (c->out_path && qb_outfile_commit(&of, err, sizeof err)) {
+        fprintf(stderr, "qbatch-bench: %s\n", err);
+        return EXIT_BENCH_OUTPUT;
+    }
     return 0;
 }

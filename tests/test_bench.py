@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 BENCH = sys.argv[1] if len(sys.argv) > 1 else "qbatch-bench"
 FAST = ["--min-time", "0.002", "--repeat", "2", "--no-roof", "--no-compare", "--no-progress"]
@@ -98,7 +99,7 @@ if not unavailable:
     check("unavailable backend # SKIP every backend is available here", True)
 
 # ---- skinning suite -------------------------------------------------------------------------
-rc, so, se = run(["--suite", "skinning", "--repeat", "1"])
+rc, so, se = run(["--suite", "skinning", "--repeat", "1", "--min-time", "0.01"])
 check("skinning suite: exit 0, every row reported", rc == 0 and "LBS 4 infl, positions + normals, SoA" in so
       and "local to model, 128 joints, 16 instances" in so, so + se)
 # the DRAM block: each kernel's row, then its cache-resident ceiling on the same threads (the
@@ -107,6 +108,53 @@ ceil = re.findall(r"^  (LBS|DQS) +([0-9.]+) ns a vertex +([0-9.]+) GB/s.*one thr
                   r"the DRAM row at +([0-9]+) % of this rate", so, re.M)
 check("skinning suite: the DRAM block gives LBS's and DQS's cache-resident ceilings",
       [c[0] for c in ceil] == ["LBS", "DQS"] and all(float(c[1]) > 0 and float(c[3]) > 0 for c in ceil), so)
+
+# the skinning suite's rows picked by --benchmark_filter (a regex over row names, or ROW/BACKEND),
+# --backend, --threads, --repeat, --min-time; CSV and JSON forms; bad selections refused up front
+SKF = ["--suite", "skinning", "--repeat", "3", "--min-time", "0.003", "--no-progress"]
+rc, so, se = run(SKF + ["--benchmark_filter", "^blend (64|128) joints x 2(, joint weights on one)?( layers)?$",
+                        "--backend", "scalar", "--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so))) if rc == 0 else []
+check("skinning suite --format csv: the header, the four picked rows (a comma in a name quoted), nothing else",
+      rc == 0 and so.splitlines()[0] == "row,backend,unit,median,min,threads" and
+      sorted(r["row"] for r in rows) == sorted(["blend 64 joints x 2 layers", "blend 128 joints x 2 layers",
+                                                "blend 64 joints x 2, joint weights on one",
+                                                "blend 128 joints x 2, joint weights on one"]) and
+      all(r["backend"] == "scalar" and r["unit"] == "ns/joint" and r["threads"] == "1" and
+          0 < float(r["min"]) <= float(r["median"]) for r in rows), so + se)
+rc, so, se = run(SKF + ["--benchmark_filter", "local to model, 64 joints, 1 instance/(scalar|sse41)$", "--threads", "1,2",
+                        "--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so))) if rc == 0 else []
+check("skinning suite: ROW/BACKEND filter and --threads 1,2: the 64-joint local to model row at each count",
+      rc == 0 and len(rows) >= 2 and {r["backend"] for r in rows} <= {"scalar", "sse41"} and
+      {r["threads"] for r in rows} == {"1", "2"} and
+      all(r["row"] == "local to model, 64 joints, 1 instance" for r in rows), so + se)
+tmp = tempfile.mkdtemp()
+jpath = os.path.join(tmp, "skin.json")
+rc, so, se = run(SKF + ["--benchmark_filter", "^palette", "--backend", "scalar", "--out", jpath])
+doc = None
+try:
+    doc = json.load(open(jpath))
+except Exception as ex:  # noqa: BLE001
+    se += repr(ex)
+check("skinning suite --out FILE.json: Google Benchmark's schema, one entry per row and backend",
+      rc == 0 and doc and [b["name"] for b in doc["benchmarks"]] == ["palette matrices + DQ, 128 joints/scalar/threads:1"]
+      and doc["benchmarks"][0]["real_time"] > 0 and doc["benchmarks"][0]["time_unit"] == "ns", se)
+rc, so, se = run(SKF + ["--benchmark_filter", "^crowd frame", "--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so))) if rc == 0 else []
+check("skinning suite: the crowd frame row alone, in character-frames per second",
+      rc == 0 and len(rows) == 1 and rows[0]["unit"] == "character-frames/s" and float(rows[0]["median"]) > 0, so + se)
+out = os.path.join(tmp, "none.csv")
+rc, so, se = run(SKF + ["--benchmark_filter", "no such row", "--out", out])
+check("skinning suite: a filter that matches no row exits 2, names the rows, writes nothing",
+      rc == 2 and "matches no row of the skinning suite" in se and not os.path.exists(out), se)
+t0 = time.time()
+rc, so, se = run(SKF + ["--out", os.path.join(tmp, "no", "dir", "x.csv")])
+check("skinning suite: an --out in a missing folder exits 2 naming it, before any row runs",
+      rc == 2 and "no/dir/x.csv" in se and time.time() - t0 < 5, se)
+rc, so, se = run(SKF + ["--op", "slerp"])
+check("skinning suite: --op is refused with the way to pick rows", rc == 2 and "--benchmark_filter" in se, se)
+shutil.rmtree(tmp)
 
 # ---- the skinning suite on a real character (the asset layer; skipped where it is not built) ----
 ASSET = "/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf"
