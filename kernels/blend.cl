@@ -36,7 +36,7 @@ kernel void qb_blend(global const float *in, global const long *desc, uint nl, u
         float lw, w = bl_weight(in, d, crowd, row, lane, &lw);
         vm c = v_gt(lw, 0.0f);
         bl_load(in, d, e, &x);
-        qb_blend_acc(&acc, &accw, &x, w, c);
+        qb_blend_acc(&acc, &accw, &x, w, c, 0, 1); /* masked: a work-item is one lane */
         any = v_mor(any, c);
     }
     qb_bxf rest;

@@ -40,10 +40,18 @@ typedef struct {
     int pose; /* a pose array: out may be it exactly */
 } span;
 
+/* & rather than &&: the addresses compare unpredictably, so each comparison as a branch
+ * would be a coin toss for the predictor */
 static int overlaps(const span *a, const span *b)
 {
     uintptr_t a0 = (uintptr_t)a->p, b0 = (uintptr_t)b->p;
-    return a0 < b0 + b->bytes && b0 < a0 + a->bytes;
+    return (a0 < b0 + b->bytes) & (b0 < a0 + a->bytes);
+}
+
+/* a shares memory with b other than as the very same pose array */
+static int clashes(const span *a, const span *b)
+{
+    return overlaps(a, b) & !(b->pose & (a->p == b->p) & (a->bytes == b->bytes));
 }
 
 /* a pose's arrays: rotation required, translation all three or none; the pose is named
@@ -128,9 +136,16 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     const size_t E = J * N * sizeof(float);
     span os[8];
     size_t no = pose_spans(oc, E, os);
+    int hit = 0;
     for (size_t a = 0; a < no; a++)
-        for (size_t b = a + 1; b < no; b++)
-            if (overlaps(&os[a], &os[b])) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
+        for (size_t b = a + 1; b < no; b++) hit |= overlaps(&os[a], &os[b]);
+    if (hit) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
+    uintptr_t lo = UINTPTR_MAX, hi = 0;
+    for (size_t a = 0; a < no; a++) {
+        uintptr_t p = (uintptr_t)os[a].p;
+        lo = p < lo ? p : lo, hi = p + os[a].bytes > hi ? p + os[a].bytes : hi;
+    }
+    const span hull = {(const void *)lo, hi - lo, 0};
     for (size_t k = 0; k <= nl + na; k++) {
         span is[10];
         size_t ni = k < nl + na ? pose_spans(in[k].pose, E, is) : pose_spans(rest, J * sizeof(float), is);
@@ -138,9 +153,16 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
             is[ni++] = (span){in[k].w, (crowd ? N : 1) * sizeof(float), 0};
             if (in[k].jw) is[ni++] = (span){in[k].jw, J * sizeof(float), 0};
         }
+        /* an input array outside the hull of out's arrays clashes with none of them: one test
+         * an array where poses live apart, the pairs only for arrays inside the hull */
+        int hit = 0;
+        for (size_t b = 0; b < ni; b++)
+            if (overlaps(&hull, &is[b]))
+                for (size_t a = 0; a < no; a++) hit |= clashes(&os[a], &is[b]);
+        if (!hit) continue;
         for (size_t a = 0; a < no; a++)
             for (size_t b = 0; b < ni; b++)
-                if (overlaps(&os[a], &is[b]) && !(is[b].pose && is[b].p == os[a].p && is[b].bytes == os[a].bytes)) {
+                if (clashes(&os[a], &is[b])) {
                     if (k == nl + na) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps rest", fn);
                     return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps %s[%zu] (only the very "
                                    "arrays of one pose may be shared)", fn, k < nl ? "layers" : "additive",

@@ -37,44 +37,76 @@ QB_INLINE vf weights(const qb_blend_job *j, const qb_blend_src *s, size_t row, s
     return v_mul(*lw, v_max(jw, v_set1(0.0f)));
 }
 
-QB_INLINE void blend_block(const qb_blend_job *j, size_t row, size_t l, size_t m)
+/*
+ * U blocks side by side (lanes [l, l + U m)): each block's result is one long chain (the
+ * dots, the flip, the square root and division of the normalisation), so a block alone leaves
+ * the core waiting; U of them interleaved give it independent work. crowd and U are constants
+ * at each call: one character's layers contribute in every lane or are skipped whole, so its
+ * accumulation needs no masks. Each block's arithmetic is the same whatever U.
+ */
+QB_INLINE void blend_blocks(const qb_blend_job *j, size_t row, size_t l, size_t m, const int crowd, const int U)
 {
     const size_t e = row * j->stride + l;
     const vf zero = v_set1(0.0f);
-    qb_bxf acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero}, x;
-    vf accw = zero;
-    vm any = v_gt(zero, zero);
+    const qb_bxf z = {{zero, zero, zero, zero}, {zero, zero, zero}, zero};
+    qb_bxf acc[2] = {z, z}, x[2];
+    vf accw[2] = {zero, zero};
+    vm any[2] = {v_gt(zero, zero), v_gt(zero, zero)};
+    int first = 1; /* acc is zero in every lane until a layer has run */
     for (size_t k = 0; k < j->layers; k++) {
         const qb_blend_src *s = &j->src[k];
-        if (!j->crowd && !(s->w[0] > 0)) continue; /* skipped in every lane */
-        vf lw, w = weights(j, s, row, l, m, &lw);
-        vm c = v_gt(lw, zero);
-        load_src(s, e, m, 0, &x);
-        qb_blend_acc(&acc, &accw, &x, w, c);
-        any = v_mor(any, c);
+        if (!crowd && !(s->w[0] > 0)) continue; /* skipped in every lane */
+        vm c[2];
+        vf lw, w[2];
+        QB_UNROLL for (int u = 0; u < U; u++) {
+            w[u] = weights(j, s, row, l + (size_t)u * m, m, &lw);
+            c[u] = v_gt(lw, zero);
+            load_src(s, e + (size_t)u * m, m, 0, &x[u]);
+        }
+        QB_UNROLL for (int u = 0; u < U; u++) {
+            if (first) qb_blend_acc(&acc[u], &accw[u], &x[u], w[u], c[u], 1, crowd);
+            else qb_blend_acc(&acc[u], &accw[u], &x[u], w[u], c[u], 0, crowd);
+            any[u] = v_mor(any[u], c[u]);
+        }
+        first = 0;
     }
-    qb_bxf rest;
-    if (j->crowd) load_src(&j->rest, row, m, 1, &rest);
-    else load_src(&j->rest, l, m, 0, &rest);
-    qb_bxf o = qb_blend_finish(acc, accw, &rest, v_set1(j->threshold), any);
+    qb_bxf o[2];
+    QB_UNROLL for (int u = 0; u < U; u++) {
+        qb_bxf rest;
+        if (crowd) load_src(&j->rest, row, m, 1, &rest);
+        else load_src(&j->rest, l + (size_t)u * m, m, 0, &rest);
+        o[u] = qb_blend_finish(acc[u], accw[u], &rest, v_set1(j->threshold), any[u]);
+    }
     for (size_t k = j->layers; k < j->layers + j->additive; k++) {
         const qb_blend_src *s = &j->src[k];
-        if (!j->crowd && (s->w[0] == 0 || s->w[0] != s->w[0])) continue;
-        vf lw, w = weights(j, s, row, l, m, &lw);
-        vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
-        w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
-        load_src(s, e, m, 0, &x);
-        qb_blend_add(&o, &x, w, neg, c);
+        if (!crowd && (s->w[0] == 0 || s->w[0] != s->w[0])) continue;
+        QB_UNROLL for (int u = 0; u < U; u++) {
+            vf lw, w = weights(j, s, row, l + (size_t)u * m, m, &lw);
+            vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
+            w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
+            load_src(s, e + (size_t)u * m, m, 0, &x[u]);
+            qb_blend_add(&o[u], &x[u], w, neg, c);
+        }
     }
-    for (int k = 0; k < 4; k++) stm(j->out_r[k], e, m, o.r[k]);
-    if (j->out_t[0])
-        for (int k = 0; k < 3; k++) stm(j->out_t[k], e, m, o.t[k]);
-    if (j->out_s) stm(j->out_s, e, m, o.s);
+    QB_UNROLL for (int u = 0; u < U; u++) {
+        const size_t eu = e + (size_t)u * m;
+        for (int k = 0; k < 4; k++) stm(j->out_r[k], eu, m, o[u].r[k]);
+        if (j->out_t[0])
+            for (int k = 0; k < 3; k++) stm(j->out_t[k], eu, m, o[u].t[k]);
+        if (j->out_s) stm(j->out_s, eu, m, o[u].s);
+    }
 }
 
 void QB_FN(anim_blend)(const qb_blend_job *j, size_t row, size_t l0, size_t l1)
 {
     size_t l = l0;
-    for (; l + QB_W <= l1; l += QB_W) blend_block(j, row, l, QB_W);
-    if (l < l1) blend_block(j, row, l, l1 - l);
+    if (j->crowd) {
+        for (; l + 2 * QB_W <= l1; l += 2 * QB_W) blend_blocks(j, row, l, QB_W, 1, 2);
+        for (; l + QB_W <= l1; l += QB_W) blend_blocks(j, row, l, QB_W, 1, 1);
+        if (l < l1) blend_blocks(j, row, l, l1 - l, 1, 1);
+    } else {
+        for (; l + 2 * QB_W <= l1; l += 2 * QB_W) blend_blocks(j, row, l, QB_W, 0, 2);
+        for (; l + QB_W <= l1; l += QB_W) blend_blocks(j, row, l, QB_W, 0, 1);
+        if (l < l1) blend_blocks(j, row, l, l1 - l, 0, 1);
+    }
 }

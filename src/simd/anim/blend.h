@@ -15,18 +15,25 @@ typedef struct {
     vf r[4], t[3], s;
 } qb_bxf;
 
-/* where c: acc += w x (the rotation negated where its dot with acc is < 0), accw += w */
-QB_INLINE void qb_blend_acc(qb_bxf *acc, vf *accw, const qb_bxf *x, vf w, vm c)
+/* where c: acc += w x (the rotation negated where its dot with acc is < 0), accw += w.
+ * Constants the callers pass: first, acc still zero (no dot, nothing to flip: w x exactly);
+ * masked, c may be false in some lanes (a crowd's per-instance weights, the rest pose's
+ * share); without it c is true in every lane and the selects go. */
+QB_INLINE void qb_blend_acc(qb_bxf *acc, vf *accw, const qb_bxf *x, vf w, vm c, int first, int masked)
 {
-    vf d = v_dot4(acc->r, x->r);
-    vm flip = v_lt(d, v_set1(0.0f));
+    vm flip = v_lt(first ? v_set1(0.0f) : v_dot4(acc->r, x->r), v_set1(0.0f));
     QB_UNROLL for (int k = 0; k < 4; k++) {
-        vf q = v_sel(flip, v_xor(x->r[k], v_signmask()), x->r[k]);
-        acc->r[k] = v_sel(c, v_fma(w, q, acc->r[k]), acc->r[k]);
+        vf q = first ? x->r[k] : v_sel(flip, v_xor(x->r[k], v_signmask()), x->r[k]);
+        vf a = first ? v_mul(w, q) : v_fma(w, q, acc->r[k]);
+        acc->r[k] = masked ? v_sel(c, a, acc->r[k]) : a;
     }
-    QB_UNROLL for (int k = 0; k < 3; k++) acc->t[k] = v_sel(c, v_fma(w, x->t[k], acc->t[k]), acc->t[k]);
-    acc->s = v_sel(c, v_fma(w, x->s, acc->s), acc->s);
-    *accw = v_sel(c, v_add(*accw, w), *accw);
+    QB_UNROLL for (int k = 0; k < 3; k++) {
+        vf a = first ? v_mul(w, x->t[k]) : v_fma(w, x->t[k], acc->t[k]);
+        acc->t[k] = masked ? v_sel(c, a, acc->t[k]) : a;
+    }
+    vf a = first ? v_mul(w, x->s) : v_fma(w, x->s, acc->s), aw = first ? w : v_add(*accw, w);
+    acc->s = masked ? v_sel(c, a, acc->s) : a;
+    *accw = masked ? v_sel(c, aw, *accw) : aw;
 }
 
 /* the rest pose with weight max(threshold - accw, 0), then the normalisation: rotation /
@@ -37,13 +44,15 @@ QB_INLINE qb_bxf qb_blend_finish(qb_bxf acc, vf accw, const qb_bxf *rest, vf thr
     vf zero = v_set1(0.0f);
     vf bp = v_sub(thr, accw);
     vm need = v_gt(bp, zero);
-    qb_blend_acc(&acc, &accw, rest, bp, need);
+    qb_blend_acc(&acc, &accw, rest, bp, need, 0, 1);
     accw = v_sel(need, thr, accw);
-    vf n = v_sqrt(v_dot4(acc.r, acc.r));
+    /* two reciprocals and eight multiplies where eight divides would queue on the divider:
+     * x (1/n) is within 1.5 ulp of x / n */
+    vf one = v_set1(1.0f), rn = v_div(one, v_sqrt(v_dot4(acc.r, acc.r))), rw = v_div(one, accw);
     qb_bxf o;
-    QB_UNROLL for (int k = 0; k < 4; k++) o.r[k] = v_sel(any, v_div(acc.r[k], n), rest->r[k]);
-    QB_UNROLL for (int k = 0; k < 3; k++) o.t[k] = v_sel(any, v_div(acc.t[k], accw), rest->t[k]);
-    o.s = v_sel(any, v_div(acc.s, accw), rest->s);
+    QB_UNROLL for (int k = 0; k < 4; k++) o.r[k] = v_sel(any, v_mul(acc.r[k], rn), rest->r[k]);
+    QB_UNROLL for (int k = 0; k < 3; k++) o.t[k] = v_sel(any, v_mul(acc.t[k], rw), rest->t[k]);
+    o.s = v_sel(any, v_mul(acc.s, rw), rest->s);
     return o;
 }
 
@@ -61,8 +70,8 @@ QB_INLINE void qb_blend_add(qb_bxf *o, const qb_bxf *x, vf w, vm neg, vm c)
     vf a[4];
     QB_UNROLL for (int k = 0; k < 4; k++) a[k] = v_sel(fix, v_xor(x->r[k], sm), x->r[k]);
     vf iq[4] = {v_mul(w, a[0]), v_mul(w, a[1]), v_mul(w, a[2]), v_fma(w, v_sub(a[3], one), one)};
-    vf n = v_sqrt(v_dot4(iq, iq));
-    QB_UNROLL for (int k = 0; k < 4; k++) iq[k] = v_div(iq[k], n);
+    vf rn = v_div(one, v_sqrt(v_dot4(iq, iq)));
+    QB_UNROLL for (int k = 0; k < 4; k++) iq[k] = v_mul(iq[k], rn);
     QB_UNROLL for (int k = 0; k < 3; k++) iq[k] = v_sel(neg, v_xor(iq[k], sm), iq[k]);
     /* Hamilton product iq q */
     const vf *p = iq, *l = o->r;
