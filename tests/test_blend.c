@@ -125,7 +125,7 @@ enum { MAXL = 6 };
 typedef struct {
     size_t J, nl, na;
     pose_buf rest, lay[MAXL], out;
-    float jw[MAXL][128];
+    float jw[MAXL][320];
     qb_blend_layer L[MAXL];
     qb_const_pose_soa restp;
     qb_pose_soa outp;
@@ -203,7 +203,10 @@ static void test_oracle(void **state)
     qb_backend b = qbt_case_backend(state);
     qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 1);
     uint64_t s = 4242;
-    for (size_t J = 1; J <= 70; J++) {
+    /* 1..70, then across the kernels' chunks of lanes (128) */
+    static const size_t more[] = {127, 128, 129, 200, 255, 256, 257, 300, 319, 320};
+    for (size_t ji = 0; ji < 70 + sizeof more / sizeof more[0]; ji++) {
+        const size_t J = ji < 70 ? ji + 1 : more[ji - 70];
         size_t nl = 1 + J % 4, na = J % 3;
         unsigned flags = (unsigned)(J * 37 % 256);
         if (nl < 2) flags &= ~4u;
@@ -362,12 +365,12 @@ static void test_crowd(void **state)
     qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 1);
     uint64_t s = 9;
     enum { J = 13, NL = 3, NA = 2 };
-    static const size_t Ns[] = {1, 5, 16, 19, 70};
+    static const size_t Ns[] = {1, 5, 16, 19, 70, 129, 300};
     for (size_t ni = 0; ni < sizeof Ns / sizeof Ns[0]; ni++) {
         const size_t N = Ns[ni], E = J * N;
         pose_buf rest = pose_alloc(J, 0), lay[NL + NA], out = pose_alloc(E, 1);
         fill_pose(&s, &rest, J);
-        float w[NL + NA][70], jw[NL + NA][J];
+        float w[NL + NA][300], jw[NL + NA][J];
         qb_blend_crowd_layer L[NL + NA];
         for (size_t k = 0; k < NL + NA; k++) {
             lay[k] = pose_alloc(E, (int)k % 3);

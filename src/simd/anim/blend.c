@@ -38,75 +38,113 @@ QB_INLINE vf weights(const qb_blend_job *j, const qb_blend_src *s, size_t row, s
 }
 
 /*
- * U blocks side by side (lanes [l, l + U m)): each block's result is one long chain (the
- * dots, the flip, the square root and division of the normalisation), so a block alone leaves
- * the core waiting; U of them interleaved give it independent work. crowd and U are constants
- * at each call: one character's layers contribute in every lane or are skipped whole, so its
- * accumulation needs no masks. Each block's arithmetic is the same whatever U.
+ * The job runs in chunks of BLEND_CHUNK lanes, one pass a layer over the chunk, the running
+ * sums in a scratch of the chunk's size (L1-resident): a block's whole blend is one long chain
+ * (each layer's dot with the sum, the flip, then the normalisation's square root and
+ * division), too long for the core to overlap with the next block's, while a pass's blocks
+ * are independent of one another. crowd is a constant at each call: one character's layers
+ * contribute in every lane or are skipped whole, so its accumulation needs no masks. An
+ * element's arithmetic is the same whatever the chunking, n or the lanes' position.
  */
-QB_INLINE void blend_blocks(const qb_blend_job *j, size_t row, size_t l, size_t m, const int crowd, const int U)
+#define BLEND_CHUNK 128
+enum { SR = 0, ST = 4, SS = 7, SW = 8, S_ROWS = 9 }; /* the scratch: rotation, translation, scale, weight */
+
+QB_INLINE qb_bxf sc_load(float (*sc)[BLEND_CHUNK], size_t o)
 {
-    const size_t e = row * j->stride + l;
+    qb_bxf x;
+    QB_UNROLL for (int k = 0; k < 4; k++) x.r[k] = v_load(&sc[SR + k][o]);
+    QB_UNROLL for (int k = 0; k < 3; k++) x.t[k] = v_load(&sc[ST + k][o]);
+    x.s = v_load(&sc[SS][o]);
+    return x;
+}
+
+QB_INLINE void sc_store(float (*sc)[BLEND_CHUNK], size_t o, const qb_bxf *x)
+{
+    QB_UNROLL for (int k = 0; k < 4; k++) v_store(&sc[SR + k][o], x->r[k]);
+    QB_UNROLL for (int k = 0; k < 3; k++) v_store(&sc[ST + k][o], x->t[k]);
+    v_store(&sc[SS][o], x->s);
+}
+
+QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf *o)
+{
+    for (int k = 0; k < 4; k++) stm(j->out_r[k], e, m, o->r[k]);
+    if (j->out_t[0])
+        for (int k = 0; k < 3; k++) stm(j->out_t[k], e, m, o->t[k]);
+    if (j->out_s) stm(j->out_s, e, m, o->s);
+}
+
+/* lanes [l0, l0 + n) of `row`, n <= BLEND_CHUNK */
+QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t n, const int crowd)
+{
+    _Alignas(64) float sc[S_ROWS][BLEND_CHUNK];
+    const size_t e0 = row * j->stride + l0;
     const vf zero = v_set1(0.0f);
-    const qb_bxf z = {{zero, zero, zero, zero}, {zero, zero, zero}, zero};
-    qb_bxf acc[2] = {z, z}, x[2];
-    vf accw[2] = {zero, zero};
-    vm any[2] = {v_gt(zero, zero), v_gt(zero, zero)};
-    int first = 1; /* acc is zero in every lane until a layer has run */
+    int first = 1; /* the scratch holds nothing until a layer has run */
     for (size_t k = 0; k < j->layers; k++) {
         const qb_blend_src *s = &j->src[k];
         if (!crowd && !(s->w[0] > 0)) continue; /* skipped in every lane */
-        vm c[2];
-        vf lw, w[2];
-        QB_UNROLL for (int u = 0; u < U; u++) {
-            w[u] = weights(j, s, row, l + (size_t)u * m, m, &lw);
-            c[u] = v_gt(lw, zero);
-            load_src(s, e + (size_t)u * m, m, 0, &x[u]);
-        }
-        QB_UNROLL for (int u = 0; u < U; u++) {
-            if (first) qb_blend_acc(&acc[u], &accw[u], &x[u], w[u], c[u], 1, crowd);
-            else qb_blend_acc(&acc[u], &accw[u], &x[u], w[u], c[u], 0, crowd);
-            any[u] = v_mor(any[u], c[u]);
+        for (size_t o = 0; o < n; o += QB_W) {
+            const size_t m = n - o < QB_W ? n - o : QB_W;
+            vf lw, w = weights(j, s, row, l0 + o, m, &lw);
+            qb_bxf x, acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero};
+            load_src(s, e0 + o, m, 0, &x);
+            vf accw = zero;
+            if (first) { /* lanes a crowd's layer skips keep the zeros */
+                qb_blend_acc(&acc, &accw, &x, w, v_gt(lw, zero), 1, crowd);
+            } else {
+                acc = sc_load(sc, o), accw = v_load(&sc[SW][o]);
+                qb_blend_acc(&acc, &accw, &x, w, v_gt(lw, zero), 0, crowd);
+            }
+            sc_store(sc, o, &acc);
+            v_store(&sc[SW][o], accw);
         }
         first = 0;
     }
-    qb_bxf o[2];
-    QB_UNROLL for (int u = 0; u < U; u++) {
+    if (first) /* no layer at all: the rest pose, exactly (any is false in every lane) */
+        for (size_t r = 0; r < S_ROWS; r++)
+            for (size_t o = 0; o < n; o += QB_W) v_store(&sc[r][o], zero);
+    const size_t na = j->additive;
+    for (size_t o = 0; o < n; o += QB_W) {
+        const size_t m = n - o < QB_W ? n - o : QB_W;
+        vm any = v_gt(zero, zero);
+        if (crowd) {
+            for (size_t k = 0; k < j->layers; k++) any = v_mor(any, v_gt(ldm(j->src[k].w, l0 + o, m), zero));
+        } else if (!first) {
+            any = v_eq(zero, zero);
+        }
         qb_bxf rest;
         if (crowd) load_src(&j->rest, row, m, 1, &rest);
-        else load_src(&j->rest, l + (size_t)u * m, m, 0, &rest);
-        o[u] = qb_blend_finish(acc[u], accw[u], &rest, v_set1(j->threshold), any[u]);
+        else load_src(&j->rest, l0 + o, m, 0, &rest);
+        qb_bxf out = qb_blend_finish(sc_load(sc, o), v_load(&sc[SW][o]), &rest, v_set1(j->threshold), any);
+        if (na) sc_store(sc, o, &out);
+        else out_store(j, e0 + o, m, &out);
     }
-    for (size_t k = j->layers; k < j->layers + j->additive; k++) {
+    for (size_t k = j->layers; k < j->layers + na; k++) {
         const qb_blend_src *s = &j->src[k];
-        if (!crowd && (s->w[0] == 0 || s->w[0] != s->w[0])) continue;
-        QB_UNROLL for (int u = 0; u < U; u++) {
-            vf lw, w = weights(j, s, row, l + (size_t)u * m, m, &lw);
-            vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
-            w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
-            load_src(s, e + (size_t)u * m, m, 0, &x[u]);
-            qb_blend_add(&o[u], &x[u], w, neg, c);
+        const int last = k + 1 == j->layers + na;
+        const int skip = !crowd && (s->w[0] == 0 || s->w[0] != s->w[0]);
+        if (skip && !last) continue;
+        for (size_t o = 0; o < n; o += QB_W) {
+            const size_t m = n - o < QB_W ? n - o : QB_W;
+            qb_bxf out = sc_load(sc, o), x;
+            if (!skip) {
+                vf lw, w = weights(j, s, row, l0 + o, m, &lw);
+                vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
+                w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
+                load_src(s, e0 + o, m, 0, &x);
+                qb_blend_add(&out, &x, w, neg, c);
+            }
+            if (last) out_store(j, e0 + o, m, &out);
+            else sc_store(sc, o, &out);
         }
-    }
-    QB_UNROLL for (int u = 0; u < U; u++) {
-        const size_t eu = e + (size_t)u * m;
-        for (int k = 0; k < 4; k++) stm(j->out_r[k], eu, m, o[u].r[k]);
-        if (j->out_t[0])
-            for (int k = 0; k < 3; k++) stm(j->out_t[k], eu, m, o[u].t[k]);
-        if (j->out_s) stm(j->out_s, eu, m, o[u].s);
     }
 }
 
 void QB_FN(anim_blend)(const qb_blend_job *j, size_t row, size_t l0, size_t l1)
 {
-    size_t l = l0;
-    if (j->crowd) {
-        for (; l + 2 * QB_W <= l1; l += 2 * QB_W) blend_blocks(j, row, l, QB_W, 1, 2);
-        for (; l + QB_W <= l1; l += QB_W) blend_blocks(j, row, l, QB_W, 1, 1);
-        if (l < l1) blend_blocks(j, row, l, l1 - l, 1, 1);
-    } else {
-        for (; l + 2 * QB_W <= l1; l += 2 * QB_W) blend_blocks(j, row, l, QB_W, 0, 2);
-        for (; l + QB_W <= l1; l += QB_W) blend_blocks(j, row, l, QB_W, 0, 1);
-        if (l < l1) blend_blocks(j, row, l, l1 - l, 0, 1);
+    for (size_t l = l0; l < l1; l += BLEND_CHUNK) {
+        const size_t n = l1 - l < BLEND_CHUNK ? l1 - l : BLEND_CHUNK;
+        if (j->crowd) blend_chunk(j, row, l, n, 1);
+        else blend_chunk(j, row, l, n, 0);
     }
 }
