@@ -146,7 +146,23 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
         lo = p < lo ? p : lo, hi = p + os[a].bytes > hi ? p + os[a].bytes : hi;
     }
     const span hull = {(const void *)lo, hi - lo, 0};
+    /* the common case in one branch-free sweep: no input array reaches into that hull */
+    int inside = 0;
     for (size_t k = 0; k <= nl + na; k++) {
+        const qb_const_pose_soa *p = k < nl + na ? &in[k].pose : &rest;
+        const size_t bytes = k < nl + na ? E : J * sizeof(float);
+        const int has_t = p->translation.x != NULL;
+        const float *c[10] = {p->rotation.x, p->rotation.y, p->rotation.z, p->rotation.w,
+                              has_t ? p->translation.x : NULL, has_t ? p->translation.y : NULL,
+                              has_t ? p->translation.z : NULL, p->scale,
+                              k < nl + na ? in[k].w : NULL, k < nl + na ? in[k].jw : NULL};
+        for (int q = 0; q < 10; q++) {
+            const uintptr_t a = (uintptr_t)c[q];
+            const size_t b = q < 8 ? bytes : q == 8 ? (crowd ? N : 1) * sizeof(float) : J * sizeof(float);
+            inside |= (c[q] != NULL) & (a < hi) & (a + b > lo);
+        }
+    }
+    for (size_t k = 0; inside && k <= nl + na; k++) {
         span is[10];
         size_t ni = k < nl + na ? pose_spans(in[k].pose, E, is) : pose_spans(rest, J * sizeof(float), is);
         if (k < nl + na) {
