@@ -41,7 +41,7 @@ kernel void qb_blend(global const float *in, global const long *desc, uint nl, u
     }
     qb_bxf rest;
     bl_load(in, desc + 10 * (nl + na), crowd ? row : lane, &rest);
-    qb_bxf o = qb_blend_finish(acc, accw, &rest, thr, any);
+    qb_bxf o = qb_blend_finish(acc, accw, &rest, thr, any, 1);
     for (uint k = nl; k < nl + na; k++) {
         global const long *d = desc + 10 * k;
         float lw, w = bl_weight(in, d, crowd, row, lane, &lw);

@@ -199,8 +199,22 @@ static void test_skin(void **state)
                     for (size_t n = 0; n <= 35; n++) {
                         size_t from = 3 + n;
                         qb_skin_desc td = skin_desc(&d, from, n, aos, normals, to, ta);
+                        if (aos) memset(ta, 0xA5, (N + 1) * sizeof *ta);
                         st = dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &td) : qb_skin_lbs(ctx, pal, SK_JOINTS, &td);
                         assert_int_equal(st, QB_OK);
+                        /* interleaved outputs: only each vertex's position (and normal) written,
+                         * the rest of the vertex and the vertices past n as they were */
+                        for (size_t v = 0; aos && v <= n; v++) {
+                            const unsigned char *b = (const unsigned char *)&ta[v];
+                            for (size_t byte = 0; byte < sizeof *ta; byte++) {
+                                const size_t pos = offsetof(aos_vertex, pos), nrm = offsetof(aos_vertex, nrm);
+                                int written = v < n && ((byte >= pos && byte < pos + 12) ||
+                                                        (normals && byte >= nrm && byte < nrm + 12));
+                                if (!written && b[byte] != 0xA5)
+                                    fail_msg("%s k=%d tail n=%zu: vertex %zu byte %zu written", dqs ? "dqs" : "lbs", k,
+                                             n, v, byte);
+                            }
+                        }
                         for (size_t v = 0; v < n; v++) {
                             float g1[6], g2[6];
                             read_out(aos, o, oa, from + v, g1);

@@ -249,4 +249,24 @@ QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf
     if (nf > 3) out[3] = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
 }
 
+/* The inverse of a 3-field load: lane l < m writes its x, y, z to the three floats at
+ * (char *)p + l * stride and nothing else (AVX2's masked stores are slow on Zen): a 4x4
+ * transpose within the 128-bit halves gives lane l's (x, y, z, z) in one xmm, stored as an
+ * 8-byte and a 4-byte store. */
+#define QB_LAYER_STORE_XYZ
+QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
+{
+    const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y); /* x0 y0 x1 y1, x2 y2 x3 y3 */
+    const __m256 t2 = _mm256_unpacklo_ps(z, z), t3 = _mm256_unpackhi_ps(z, z); /* z0 z0 z1 z1, z2 z2 z3 z3 */
+    const __m256 r[4] = {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xEE),
+                         _mm256_shuffle_ps(t1, t3, 0x44), _mm256_shuffle_ps(t1, t3, 0xEE)};
+    _Pragma("GCC unroll 8") for (int l = 0; l < 8; l++) {
+        if ((size_t)l >= m) break;
+        const __m128 v = l < 4 ? _mm256_castps256_ps128(r[l]) : _mm256_extractf128_ps(r[l - 4], 1);
+        float *q = (float *)((char *)p + (size_t)l * stride);
+        _mm_storel_pi((__m64 *)q, v);
+        _mm_store_ss(q + 2, _mm_movehl_ps(v, v));
+    }
+}
+
 #endif /* QBATCH_VEC_AVX2_H */

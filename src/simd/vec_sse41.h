@@ -215,4 +215,22 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
     }
 }
 
+/* The inverse of a 3-field load: lane l < m writes its x, y, z to the three floats at
+ * (char *)p + l * stride and nothing else (SSE has no masked store): a 4x4 transpose gives
+ * lane l's (x, y, z, z) in one register, stored as an 8-byte and a 4-byte store. */
+#define QB_LAYER_STORE_XYZ
+QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
+{
+    const __m128 t0 = _mm_unpacklo_ps(x, y), t1 = _mm_unpackhi_ps(x, y); /* x0 y0 x1 y1, x2 y2 x3 y3 */
+    const __m128 t2 = _mm_unpacklo_ps(z, z), t3 = _mm_unpackhi_ps(z, z); /* z0 z0 z1 z1, z2 z2 z3 z3 */
+    const __m128 r[4] = {_mm_shuffle_ps(t0, t2, 0x44), _mm_shuffle_ps(t0, t2, 0xEE), _mm_shuffle_ps(t1, t3, 0x44),
+                         _mm_shuffle_ps(t1, t3, 0xEE)};
+    _Pragma("GCC unroll 4") for (int l = 0; l < 4; l++) {
+        if ((size_t)l >= m) break;
+        float *q = (float *)((char *)p + (size_t)l * stride);
+        _mm_storel_pi((__m64 *)q, r[l]);
+        _mm_store_ss(q + 2, _mm_movehl_ps(r[l], r[l]));
+    }
+}
+
 #endif /* QBATCH_VEC_SSE41_H */

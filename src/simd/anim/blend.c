@@ -112,10 +112,16 @@ QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t 
         } else if (!first) {
             any = v_eq(zero, zero);
         }
-        qb_bxf rest;
-        if (crowd) load_src(&j->rest, row, m, 1, &rest);
-        else load_src(&j->rest, l0 + o, m, 0, &rest);
-        qb_bxf out = qb_blend_finish(sc_load(sc, o), v_load(&sc[SW][o]), &rest, v_set1(j->threshold), any);
+        const vf accw = v_load(&sc[SW][o]), thr = v_set1(j->threshold);
+        qb_bxf out;
+        if (qb_blend_rest_unneeded(accw, thr, any)) { /* the common case: the rest pose is not read */
+            out = qb_blend_finish(sc_load(sc, o), accw, NULL, thr, any, 0);
+        } else {
+            qb_bxf rest;
+            if (crowd) load_src(&j->rest, row, m, 1, &rest);
+            else load_src(&j->rest, l0 + o, m, 0, &rest);
+            out = qb_blend_finish(sc_load(sc, o), accw, &rest, thr, any, 1);
+        }
         if (na) sc_store(sc, o, &out);
         else out_store(j, e0 + o, m, &out);
     }

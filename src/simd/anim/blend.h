@@ -38,22 +38,38 @@ QB_INLINE void qb_blend_acc(qb_bxf *acc, vf *accw, const qb_bxf *x, vf w, vm c, 
 
 /* the rest pose with weight max(threshold - accw, 0), then the normalisation: rotation /
  * |rotation|, translation and scale / max(threshold, accw); lanes without any contributing
- * layer (any false) take the rest pose as it is */
-QB_INLINE qb_bxf qb_blend_finish(qb_bxf acc, vf accw, const qb_bxf *rest, vf thr, vm any)
+ * layer (any false) take the rest pose as it is. with_rest 0 (a constant) when the caller
+ * knows that no lane needs the rest pose (accw >= thr and any in every lane): the same bits
+ * without reading it. */
+QB_INLINE qb_bxf qb_blend_finish(qb_bxf acc, vf accw, const qb_bxf *rest, vf thr, vm any, const int with_rest)
 {
     vf zero = v_set1(0.0f);
-    vf bp = v_sub(thr, accw);
-    vm need = v_gt(bp, zero);
-    qb_blend_acc(&acc, &accw, rest, bp, need, 0, 1);
-    accw = v_sel(need, thr, accw);
+    if (with_rest) {
+        vf bp = v_sub(thr, accw);
+        vm need = v_gt(bp, zero);
+        qb_blend_acc(&acc, &accw, rest, bp, need, 0, 1);
+        accw = v_sel(need, thr, accw);
+    }
     /* two reciprocals and eight multiplies where eight divides would queue on the divider:
      * x (1/n) is within 1.5 ulp of x / n */
     vf one = v_set1(1.0f), rn = v_div(one, v_sqrt(v_dot4(acc.r, acc.r))), rw = v_div(one, accw);
     qb_bxf o;
-    QB_UNROLL for (int k = 0; k < 4; k++) o.r[k] = v_sel(any, v_mul(acc.r[k], rn), rest->r[k]);
-    QB_UNROLL for (int k = 0; k < 3; k++) o.t[k] = v_sel(any, v_mul(acc.t[k], rw), rest->t[k]);
-    o.s = v_sel(any, v_mul(acc.s, rw), rest->s);
+    QB_UNROLL for (int k = 0; k < 4; k++) o.r[k] = v_mul(acc.r[k], rn);
+    QB_UNROLL for (int k = 0; k < 3; k++) o.t[k] = v_mul(acc.t[k], rw);
+    o.s = v_mul(acc.s, rw);
+    if (with_rest) {
+        QB_UNROLL for (int k = 0; k < 4; k++) o.r[k] = v_sel(any, o.r[k], rest->r[k]);
+        QB_UNROLL for (int k = 0; k < 3; k++) o.t[k] = v_sel(any, o.t[k], rest->t[k]);
+        o.s = v_sel(any, o.s, rest->s);
+    }
     return o;
+}
+
+/* no lane of the block needs the rest pose: every one has a contributing layer and the
+ * threshold's worth of weight */
+QB_INLINE int qb_blend_rest_unneeded(vf accw, vf thr, vm any)
+{
+    return v_all(any) && !v_any(v_gt(v_sub(thr, accw), v_set1(0.0f)));
 }
 
 /*
