@@ -136,30 +136,38 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     const size_t E = J * N * sizeof(float);
     span os[8];
     size_t no = pose_spans(oc, E, os);
-    int hit = 0;
-    for (size_t a = 0; a < no; a++)
-        for (size_t b = a + 1; b < no; b++) hit |= overlaps(&os[a], &os[b]);
-    if (hit) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
-    uintptr_t lo = UINTPTR_MAX, hi = 0;
+    /* all of out's arrays have E bytes: sorted by address, they are disjoint when each starts
+     * E or more past the one before (they come in allocation order, mostly sorted already) */
+    uintptr_t st_[8];
     for (size_t a = 0; a < no; a++) {
         uintptr_t p = (uintptr_t)os[a].p;
-        lo = p < lo ? p : lo, hi = p + os[a].bytes > hi ? p + os[a].bytes : hi;
+        size_t b = a;
+        for (; b > 0 && st_[b - 1] > p; b--) st_[b] = st_[b - 1];
+        st_[b] = p;
     }
+    int hit = 0;
+    for (size_t a = 1; a < no; a++) hit |= st_[a] - st_[a - 1] < E;
+    if (hit) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
+    const uintptr_t lo = st_[0], hi = st_[no - 1] + E;
     const span hull = {(const void *)lo, hi - lo, 0};
-    /* the common case in one branch-free sweep: no input array reaches into that hull */
+    /* the common case without a branch: no input pose's own hull reaches into out's */
     int inside = 0;
     for (size_t k = 0; k <= nl + na; k++) {
         const qb_const_pose_soa *p = k < nl + na ? &in[k].pose : &rest;
         const size_t bytes = k < nl + na ? E : J * sizeof(float);
-        const int has_t = p->translation.x != NULL;
-        const float *c[10] = {p->rotation.x, p->rotation.y, p->rotation.z, p->rotation.w,
-                              has_t ? p->translation.x : NULL, has_t ? p->translation.y : NULL,
-                              has_t ? p->translation.z : NULL, p->scale,
-                              k < nl + na ? in[k].w : NULL, k < nl + na ? in[k].jw : NULL};
-        for (int q = 0; q < 10; q++) {
+        const float *c[8] = {p->rotation.x, p->rotation.y, p->rotation.z, p->rotation.w,
+                             p->translation.x, p->translation.y, p->translation.z, p->scale};
+        uintptr_t plo = UINTPTR_MAX, phi = 0;
+        for (int q = 0; q < 8; q++) {
             const uintptr_t a = (uintptr_t)c[q];
-            const size_t b = q < 8 ? bytes : q == 8 ? (crowd ? N : 1) * sizeof(float) : J * sizeof(float);
-            inside |= (c[q] != NULL) & (a < hi) & (a + b > lo);
+            const int use = (c[q] != NULL) & (q < 4 || q == 7 || c[4] != NULL);
+            plo = use && a < plo ? a : plo, phi = use && a + bytes > phi ? a + bytes : phi;
+        }
+        inside |= (plo < hi) & (phi > lo);
+        if (k < nl + na) {
+            const uintptr_t w = (uintptr_t)in[k].w, jw = (uintptr_t)in[k].jw;
+            inside |= (w < hi) & (w + (crowd ? N : 1) * sizeof(float) > lo);
+            inside |= (jw != 0) & (jw < hi) & (jw + J * sizeof(float) > lo);
         }
     }
     for (size_t k = 0; inside && k <= nl + na; k++) {
