@@ -47,6 +47,11 @@ qb_status qb_context_create(const qb_options *opts, qb_context **out)
         return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT,
                        "qb_context_create: threads %d: use 0 or 1 (one thread), N > 1, or "
                        "QB_THREADS_ALL (-1)", o->threads);
+    for (int k = 0; k < (int)(sizeof o->reserved / sizeof o->reserved[0]); k++)
+        if (o->reserved[k])
+            return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT,
+                           "qb_context_create: reserved[%d] is %d; the reserved fields must be zero "
+                           "(zero the struct, or initialise it by field names)", k, o->reserved[k]);
     if (!(o->unit_tolerance >= 0.0f && o->unit_tolerance < 1.0f))
         return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT,
                        "qb_context_create: unit_tolerance %g must be in [0, 1) (0: default 1e-3)",

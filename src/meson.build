@@ -129,8 +129,14 @@ else
   asset_src = files('asset/none.c')
 endif
 
+# exported symbols: qb_* only, versioned (src/libqbatch.ver) where the linker takes a script
+ver_script = files('libqbatch.ver')[0]
+ver_args = cc.has_link_argument('-Wl,--version-script,' + meson.current_source_dir() / 'libqbatch.ver') ? \
+  ['-Wl,--version-script,' + meson.current_source_dir() / 'libqbatch.ver'] : []
 libqbatch = library('qbatch', core_src, ref_src, opencl_src, asset_src,
   c_args : lib_args,
+  link_args : ver_args,
+  link_depends : ver_script,
   include_directories : inc,
   link_whole : isa_libs,
   dependencies : [m_dep, thread_dep, omp_dep],

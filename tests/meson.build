@@ -176,6 +176,14 @@ if have_opencl
 endif
 readelf = find_program('readelf', required : false)
 if readelf.found() and get_option('default_library') != 'static'
+  # the shared library exports qb_* alone, each at the version node QBATCH_0 (src/libqbatch.ver)
+  test('exported-symbols', find_program('sh'),
+    args : ['-c', 'syms=$("$1" --dyn-syms -W "$2" | awk \'$1 ~ /^[0-9]+:$/ && $5 != "LOCAL" && $7 != "UND" && $8 != "" {print $8}\' | grep -v "^QBATCH_0\(@@QBATCH_0\)\?$"); ' +
+            'n=$(echo "$syms" | grep -c .); bad=$(echo "$syms" | grep -v "^qb_[a-z0-9_]*@@QBATCH_0$"); ' +
+            'echo "$n exported symbols"; if [ -n "$bad" ]; then echo "FAIL: not qb_*@@QBATCH_0:"; echo "$bad"; exit 1; fi; ' +
+            'if [ "$n" -lt 50 ]; then echo "FAIL: too few exported symbols"; exit 1; fi',
+            'sh', readelf.full_path(), libqbatch.get_shared_lib().full_path()],
+    depends : libqbatch)
   test('no-opencl-needed', find_program('sh'),
     args : ['-c', '"$1" -d "$2" | grep NEEDED; if "$1" -d "$2" | grep -q "NEEDED.*libOpenCL"; then ' +
             'echo "FAIL: libqbatch needs libOpenCL"; exit 1; fi; ' +

@@ -143,6 +143,12 @@ static void test_options(void **st)
     o.threads = 0, o.unit_tolerance = -1;
     assert_int_equal(qb_context_create(&o, &c), QB_ERR_INVALID_ARGUMENT);
     o.unit_tolerance = 0;
+    /* the reserved fields: zero, or refused by name */
+    o.reserved[7] = 3;
+    assert_int_equal(qb_context_create(&o, &c), QB_ERR_INVALID_ARGUMENT);
+    assert_null(c);
+    assert_non_null(strstr(qb_last_error_global(), "reserved[7] is 3"));
+    o.reserved[7] = 0;
     assert_int_equal(qb_context_create(NULL, NULL), QB_ERR_INVALID_ARGUMENT);
     /* zeroed options and NULL mean the same */
     assert_int_equal(qb_context_create(NULL, &c), QB_OK);

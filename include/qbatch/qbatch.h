@@ -104,6 +104,10 @@ typedef struct {
     int opencl_platform;
     int opencl_device;
     const char *opencl_device_name;
+    /* Must be zero (a zeroed or designated-initialised struct is): room for options to come
+     * without changing the struct's size, so a program built against this header keeps
+     * working with later libraries of the same major version. Non-zero is refused. */
+    int reserved[8];
 } qb_options;
 
 /* ------------------------------------------------------------------------------------------ */
