@@ -4,6 +4,7 @@
  *   suite.c      suites and filters -> the list of rows; sizes from the cache hierarchy
  *   data.c       distinct random inputs (parallel, deterministic), scalar references, errors
  *   timer.c      clocks, warm-up, calibration, median of repeated samples, thread pinning
+ *   cpustat.c    per-core busy time from /proc/stat (busy samples)
  *   roof.c       STREAM-style copy and triad (the memory-bandwidth roof)
  *   machine.c    CPU model, ISA extensions, cores, caches, compiler, library, backends
  *   compare.c    accuracy of every backend and peer on every input class (--compare)
@@ -98,6 +99,9 @@ typedef struct {
     double cpu_s;                /* process CPU seconds per call (median sample) */
     long long iterations;        /* calls timed in all samples */
     int samples, calls_per_sample;
+    int samples_redone;          /* samples taken again: another core was busy during them */
+    int busy_kept;               /* samples kept although another core was busy (retries ran out) */
+    int busy_watched;            /* 0: no other core to watch (all cores, OpenCL) or no /proc/stat */
     double max_err;              /* max |out - scalar| per component (rotate: / |p|) */
     uint32_t max_ulp;            /* max ulp distance from the scalar backend */
     int ref_checked;             /* 0: no reference (scalar itself or not comparable) */
@@ -214,6 +218,25 @@ void timer_pin(int threads);
 void timer_pin_setup(bench_machine *m, char **argv);
 typedef int (*timed_fn)(void *arg, size_t n); /* one call on the first n elements; non-zero on failure */
 int timer_measure(timed_fn fn, void *arg, size_t n, double min_time, int repeat, int reduce, bench_row *row);
+/* the floor of calls per sample (a sample may stay below it only when it would last over
+ * TIMER_FLOOR_SAMPLE_S seconds) and the busy share of another core that makes a sample redone */
+#define TIMER_CALLS_FLOOR 10
+#define TIMER_FLOOR_SAMPLE_S 0.01
+#define TIMER_BUSY_SHARE 0.10
+void timer_notes(bench_report *r); /* the calibration's and busy samples' notes, after the rows */
+
+/* cpustat.c: cumulative busy time per online core (user, nice, system, irq, softirq, steal) */
+#define CPUSTAT_MAX 1024
+typedef struct {
+    double t;                           /* timer_now() when read */
+    int n;                              /* highest core number + 1 */
+    unsigned char present[CPUSTAT_MAX];
+    unsigned long long busy[CPUSTAT_MAX]; /* clock ticks (sysconf(_SC_CLK_TCK) a second) */
+} cpustat;
+int cpustat_read(cpustat *s); /* 0, or -1 when /proc/stat cannot be read */
+/* the largest share of the time between two readings that one core of `watch` (NULL: every
+ * core) spent busy, its number in *which; -1 when no such core was in both readings */
+double cpustat_busiest(const cpustat *a, const cpustat *b, const unsigned char *watch, int *which);
 
 /* roof.c */
 void roof_measure(bench_roof *roof, size_t bytes, double min_time);

@@ -550,8 +550,8 @@ static int run_rows(bench_report *r)
         w->ok = 1;
         if (getenv("QBATCH_BENCH_DEBUG")) fprintf(stderr, "   measure %.3f s (%d x %d)\n", timer_now() - tm, w->samples, w->calls_per_sample);
         if (reduce && w->samples < c->repeat)
-            report_note(r, "rows whose single call takes over min-time / repeat take fewer samples (at least 3, one "
-                           "call each) in the quick and default suites; --suite full always takes --repeat");
+            report_note(r, "rows whose single call takes over min-time / repeat take fewer samples (at least 3) in "
+                           "the quick and default suites; --suite full always takes --repeat");
         if (w->backend == QB_BACKEND_SCALAR && !have_ref[a]) {
             for (int k = 0; k < op->n_out; k++) {
                 size_t bytes = w->n * (size_t)op->out_stride[k] * sizeof(float);
@@ -675,6 +675,7 @@ int main(int argc, char **argv)
         double t = timer_now();
         failures = run_rows(&r);
         t_rows = timer_now() - t;
+        timer_notes(&r);
         /* the ISA ratios' ceiling, measured in the same run (report_table.c prints the check) */
         int simd_backends = 0;
         for (int k = 0; k < c->n_backends; k++)

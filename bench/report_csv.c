@@ -30,7 +30,8 @@ void report_csv(FILE *f, const bench_report *r)
     }
     fprintf(f, "name,operation,accuracy,backend,n,level,threads,ns_per_elem,min_ns_per_elem,max_ns_per_elem,"
                "melem_per_s,speedup_vs_scalar,bytes_per_elem,gb_per_s,roof_gb_per_s,roof_share,bound,"
-               "max_abs_err_vs_scalar,max_ulp_vs_scalar,samples,calls_per_sample,cpu_ns_per_elem,"
+               "max_abs_err_vs_scalar,max_ulp_vs_scalar,samples,calls_per_sample,samples_redone,busy_samples_kept,"
+               "cpu_ns_per_elem,"
                "cl_kernel_ns_per_elem,cl_total_ns_per_elem,cl_build_s,error\n");
     for (int i = 0; i < r->n_rows; i++) {
         const bench_row *w = &r->rows[i];
@@ -41,7 +42,7 @@ void report_csv(FILE *f, const bench_report *r)
         fprintf(f, "%s,%s,%s,%s,%zu,%s,%d", name, w->op->name, acc_name(w->acc), row_backend_name(w), w->n,
                 level_name(w->level), w->threads);
         if (!w->ok) {
-            fprintf(f, ",,,,,,%zu,,,,,,,,,,,,,%s\n", w->op->bytes, w->error);
+            fprintf(f, ",,,,,,%zu,,,,,,,,,,,,,,,%s\n", w->op->bytes, w->error);
             continue;
         }
         num(f, w->med_s * 1e9 / n), num(f, w->min_s * 1e9 / n), num(f, w->max_s * 1e9 / n);
@@ -53,7 +54,7 @@ void report_csv(FILE *f, const bench_report *r)
         fprintf(f, ",%s", w->bound == 1 ? "memory" : w->bound == 2 ? "compute" : "");
         if (w->ref_checked) num(f, w->max_err), fprintf(f, ",%u", w->max_ulp);
         else fprintf(f, ",,");
-        fprintf(f, ",%d,%d", w->samples, w->calls_per_sample);
+        fprintf(f, ",%d,%d,%d,%d", w->samples, w->calls_per_sample, w->samples_redone, w->busy_kept);
         num(f, w->cpu_s * 1e9 / n);
         if (w->has_cl) num(f, w->cl_kernel_s * 1e9 / n), num(f, w->cl_total_s * 1e9 / n), num(f, w->cl_build_s);
         else fprintf(f, ",,,");

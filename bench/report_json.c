@@ -92,6 +92,8 @@ static void row_entry(FILE *f, const bench_report *r, const bench_row *w, const 
     kv_n(f, "qb_max_ns_per_elem", w->max_s * 1e9 / n, 1);
     kv_i(f, "qb_samples", w->samples, 1);
     kv_i(f, "qb_calls_per_sample", w->calls_per_sample, 1);
+    kv_i(f, "qb_samples_redone", w->samples_redone, 1);
+    kv_i(f, "qb_busy_samples_kept", w->busy_kept, 1);
     kv_n(f, "qb_speedup_vs_scalar", w->speedup > 0 ? w->speedup : NAN, 1);
     kv_i(f, "qb_bytes_per_elem", (long long)w->op->bytes, 1);
     kv_n(f, "qb_gb_per_s", w->gbps, 1);
@@ -133,6 +135,7 @@ void report_json(FILE *f, const bench_report *r)
     fprintf(f, "    \"qb_pinning\": "), str(f, m->pinning), fprintf(f, ",\n");
     fprintf(f, "    \"qb_suite\": "), str(f, r->cfg.suite), fprintf(f, ",\n");
     fprintf(f, "    \"qb_min_time\": "), num(f, r->cfg.min_time), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_calls_per_sample_floor\": %d,\n", TIMER_CALLS_FLOOR);
     fprintf(f, "    \"qb_repeat\": %d,\n    \"qb_seed\": %llu,\n    \"qb_align\": %d\n  },\n", r->cfg.repeat,
             (unsigned long long)r->cfg.seed, r->cfg.align);
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """qbatch-bench command-line tests (TAP): option parsing, every report format (the JSON
 checked against the fields Google Benchmark's compare.py reads), the --compare exit status,
-bad input, --plot. Tiny sizes and times only; no timing thresholds.
+bad input, --plot, calibration and busy samples. Tiny sizes and times only; no timing
+thresholds.
 
 usage: test_bench.py PATH/TO/qbatch-bench
 """
@@ -353,6 +354,55 @@ check("--out: permissions kept and nothing beside it", (st.st_mode & 0o777) == 0
 shutil.rmtree(os.path.dirname(keep))
 rc, so, se = run(small + ["--plot", "/dev/null/plots"])
 check("--plot into an impossible directory: exit 2 naming it", rc == 2 and "/dev/null/plots" in se, "rc=%d %s" % (rc, se))
+
+# ---- calibration: the floor of calls per sample at any --min-time; busy samples taken again ----
+rc, so, se = run(["--op", "slerp,rotate", "--backend", "scalar,avx2" if "avx2" not in unavailable else "scalar",
+                  "--n", "1024", "--threads", "1", "--min-time", "0.0005", "--no-roof", "--no-compare", "--format",
+                  "json"])
+try:
+    doc = json.loads(so)
+    floor = doc["context"]["qb_calls_per_sample_floor"]
+    cps = [(b["name"], b["qb_calls_per_sample"]) for b in doc["benchmarks"]]
+except Exception as ex:  # noqa: BLE001 - reported below
+    floor, cps, se = 0, [], se + repr(ex)
+check("--min-time 0.0005: every row takes at least the floor of calls a sample (JSON qb_calls_per_sample)",
+      rc == 0 and floor >= 10 and cps and all(k >= floor for _, k in cps), "floor %r: %r %s" % (floor, cps, se[-300:]))
+rc, so, se = run(FAST + ["--op", "rotate", "--backend", "scalar", "--n", "256", "--threads", "1", "--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so))) if rc == 0 else []
+check("csv: samples_redone and busy_samples_kept columns", rows and all(r["samples_redone"].isdigit() and
+      r["busy_samples_kept"].isdigit() for r in rows), so[:300])
+
+ncpu = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
+BUSY = "import os, sys\nos.sched_setaffinity(0, {int(sys.argv[1])})\nwhile True: pass\n"
+
+
+def busy_core(cpu):
+    """a process that keeps one core busy (the tests of the busy-core checks)"""
+    p = subprocess.Popen([sys.executable, "-c", BUSY, str(cpu)])
+    time.sleep(0.3)
+    return p
+
+
+if ncpu >= 2:
+    # one-thread rows run on the first core; a loop on the last one makes every sample busy:
+    # the row takes some again (at most half), then keeps the rest and says so
+    cpus = sorted(os.sched_getaffinity(0))
+    hog = busy_core(cpus[-1])
+    try:
+        rc, so, se = run(["--op", "rotate", "--backend", "scalar", "--n", "4096", "--threads", "1", "--min-time", "0.2",
+                          "--repeat", "5", "--no-roof", "--no-compare", "--format", "json"])
+    finally:
+        hog.kill()
+        hog.wait()
+    try:
+        b = json.loads(so)["benchmarks"][0]
+    except Exception as ex:  # noqa: BLE001 - reported below
+        b, se = {}, se + repr(ex)
+    check("another core busy: samples taken again (at most half of them), the rest kept and counted",
+          rc == 0 and b and 1 <= b["qb_samples_redone"] <= 3 and b["qb_samples_redone"] + b["qb_busy_samples_kept"] >= 3,
+          "%r %s" % ({k: v for k, v in b.items() if "samples" in k}, se[-300:]))
+else:
+    check("busy samples # SKIP one core only", True)
 
 # ---- TAP -------------------------------------------------------------------------------------------
 print("1..%d" % len(results))
