@@ -4,13 +4,16 @@
  *   suite.c      suites and filters -> the list of rows; sizes from the cache hierarchy
  *   data.c       distinct random inputs (parallel, deterministic), scalar references, errors
  *   timer.c      clocks, warm-up, calibration, median of repeated samples, thread pinning
- *   cpustat.c    per-core busy time from /proc/stat (busy samples)
+ *   cpustat.c    per-core busy time from /proc/stat (busy samples, the --ab idle check)
  *   roof.c       STREAM-style copy and triad (the memory-bandwidth roof)
  *   machine.c    CPU model, ISA extensions, cores, caches, compiler, library, backends
  *   compare.c    accuracy of every backend and peer on every input class (--compare)
  *   report_*.c   table, CSV, Google Benchmark JSON
  *   plot.c       gnuplot data, scripts and images (--plot DIR)
  *   progress.c   progress bar on standard error (terminal only)
+ *   ab.c         --ab A B: two builds or settings timed alternately as child processes
+ *   ab_stats.c   --ab: per-row medians, ratio, Hodges-Lehmann interval, verdict
+ *   report_ab.c  --ab: table, CSV, JSON
  *   peers/       cglm, Eigen and a double-precision Lie-group comparator
  */
 #ifndef QBATCH_BENCH_H
@@ -170,6 +173,11 @@ typedef struct {
     int n_sizes; size_t sizes[BENCH_MAX_SIZES];
     int n_threads; int threads[BENCH_MAX_THREADS];
     int accs_given; int acc_mask;   /* bit 0 HIGH, bit 1 FAST */
+    /* --ab A B (ab.c) */
+    const char *ab[2];
+    int ab_pairs;           /* --ab-pairs (0: not given) */
+    double ab_time;         /* --ab-time seconds (0: not given) */
+    double ab_wait;         /* --ab-wait seconds (-1: not given) */
 } bench_config;
 
 typedef struct {
@@ -274,5 +282,66 @@ int bench_isa_suite(void);
 void bench_lane_rates(double rate[3]);
 /* the per-frame pipeline of a real character (bench/suite_asset.c) */
 int bench_asset_suite(const char *path, size_t instances, int reps);
+
+/* ---- --ab A B (ab.c, ab_stats.c, report_ab.c) ---------------------------------------- */
+
+#define AB_MAX_PAIRS 200
+#define AB_MIN_PAIRS 6          /* the fewest pairs with a 95 % signed-rank interval */
+#define AB_CONFIDENCE 0.95
+#define AB_IDLE_SHARE 0.10      /* the idle check: every core under this busy share */
+#define AB_IDLE_WINDOW_S 0.2    /* over one window this long */
+
+typedef enum { AB_BUILD, AB_PREFIX, AB_BACKEND, AB_ACCURACY } ab_kind;
+
+typedef struct {
+    const char *spec;           /* as given */
+    ab_kind kind;
+    char binary[4096];
+    char setting[2][64];        /* the child's extra option and value (settings), or "" */
+    char libpath[8192];         /* LD_LIBRARY_PATH entries of an installed prefix, or "" */
+    char version[128];          /* its --version line */
+} ab_side;
+
+typedef struct {
+    char key[256];              /* what matches A's row with B's */
+    char name[256];             /* shown: the row's name without the setting compared */
+    char unit[32];              /* ns/elem, or the skinning suite's unit */
+    int rate;                   /* the unit is a rate (higher is faster): compared as 1/value */
+    double v[2][AB_MAX_PAIRS];  /* A's and B's value in each pair (as printed: the unit's) */
+    unsigned char have[2][AB_MAX_PAIRS];
+    int redone[2], busy_kept[2];
+    /* ab_stats */
+    int pairs;                  /* pairs with both values */
+    double med[2];              /* A's and B's median over those pairs */
+    double ratio;               /* median of the per-pair time_A / time_B */
+    double hl;                  /* the Hodges-Lehmann estimate of it */
+    double lo, hi, level;       /* the interval and its exact coverage (0: none) */
+    int verdict;                /* 1 faster, -1 slower, 0 no difference, -2 too few pairs */
+} ab_row;
+
+typedef struct {
+    ab_side side[2];
+    bench_machine machine;
+    char child_args[1024];      /* the options every child gets, for the header */
+    char pinning[160];
+    int pairs;
+    double wait_s;              /* the idle check's longest wait (0: off) */
+    int idle_met;               /* pairs started with every core idle */
+    char idle_missed[400];      /* the pairs that started anyway */
+    double idle_worst;          /* the busiest share seen when it was not met */
+    ab_row *rows;
+    int n_rows;
+    char notes[12][480];
+    int n_notes;
+    double wall_s;
+} ab_run;
+
+int ab_main(const bench_config *c, int argc, char **argv); /* the exit status */
+void ab_stats(ab_row *row);
+const char *ab_verdict_name(int verdict);
+void ab_note(ab_run *run, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void report_ab_table(FILE *f, const ab_run *run);
+void report_ab_csv(FILE *f, const ab_run *run);
+void report_ab_json(FILE *f, const ab_run *run);
 
 #endif

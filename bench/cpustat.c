@@ -1,5 +1,5 @@
 /* Per-core busy time from /proc/stat: whether another core was busy during a sample
- * (timer.c). */
+ * (timer.c) or before an --ab pair (ab.c). */
 #include "bench.h"
 
 #include <string.h>

@@ -57,11 +57,27 @@ static const char *g_help =
     "                     *.png, *.svg when gnuplot is installed\n"
     "  --no-progress      no progress bar (it is only drawn on a terminal anyway)\n"
     "  --help, --version\n"
+    "A/B comparison:\n"
+    "  --ab A B           time the rows on A and on B alternately (ABBA), each run a pinned child\n"
+    "                     process (one core for one-thread rows), each pair after an idle check\n"
+    "                     of the cores. A and B: build directories (DIR/bench/qbatch-bench),\n"
+    "                     installed prefixes (PREFIX/bin/qbatch-bench), or settings of this\n"
+    "                     build: backend:NAME, accuracy:high|fast. Rows: the filters above\n"
+    "                     (default: --suite quick --threads 1; --suite skinning too). Per row:\n"
+    "                     A's and B's medians over the pairs, the median of the per-pair ratios\n"
+    "                     time_A / time_B (> 1: B is faster), its 95%% Hodges-Lehmann interval\n"
+    "                     and a verdict: faster, slower or no difference (the interval excludes\n"
+    "                     1 or not); --format and --out apply\n"
+    "  --ab-pairs N       pairs of runs, 6 to 200                              (default: 10)\n"
+    "  --ab-time S        pairs until S seconds have passed (at least 6, an even number)\n"
+    "  --ab-wait S        longest wait before a pair for every core to be under 10%% busy\n"
+    "                     (/proc/stat); 0: no idle check                       (default: 2)\n"
     "\n"
     "Exit status: 0 success; 1 an accuracy bound failed (or a row failed); 2 bad command line,\n"
     "unavailable backend or a size too large for memory (nothing is run or written), or an\n"
     "output (--out, --plot) that could not be written (no partial file is left; an existing\n"
-    "--out file keeps its contents); 3 a run-time failure (allocation, library error).\n";
+    "--out file keeps its contents); 3 a run-time failure (allocation, library error). --ab: 2\n"
+    "also for a bad A or B (before anything runs) or options a child refused; 3 a child failed.\n";
 
 static char g_ops_list[512];
 
@@ -145,6 +161,7 @@ static int parse_args(int argc, char **argv, bench_config *c)
 {
     memset(c, 0, sizeof *c);
     c->suite = "default", c->min_time = 0.1, c->repeat = 7, c->seed = 1, c->progress = 1, c->align = 64;
+    c->ab_wait = -1;
     for (int i = 1; i < argc; i++) {
         char *arg = argv[i], *val = NULL, key[64];
         if (strncmp(arg, "--", 2)) return usage_error("unexpected argument '%s'%s", arg, "");
@@ -178,18 +195,26 @@ static int parse_args(int argc, char **argv, bench_config *c)
                 }
                 break;
             }
+        if (!strcmp(key, "--ab")) { /* the one option with two values */
+            if (val || i + 2 >= argc)
+                return usage_error("--ab takes two values, --ab A B: build directories, installed prefixes, "
+                                   "backend:NAME or accuracy:high|fast%s%s", "", "");
+            c->ab[0] = argv[i + 1], c->ab[1] = argv[i + 2], i += 2;
+            continue;
+        }
         static const char *const flags[] = {"--help", "--version", "--compare", "--no-compare", "--no-roof",
                                             "--list", "--no-progress"};
         static const char *const valued[] = {"--suite", "--op", "--backend", "--n", "--threads", "--accuracy",
                                              "--min-time", "--repeat", "--seed", "--format", "--out", "--plot",
-                                             "--asset", "--instances", "--align", "--benchmark_filter"};
+                                             "--asset", "--instances", "--align", "--benchmark_filter",
+                                             "--ab-pairs", "--ab-time", "--ab-wait"};
         int is_flag = 0, is_valued = 0;
         for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++) is_flag |= !strcmp(key, flags[k]);
         for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++) is_valued |= !strcmp(key, valued[k]);
         if (!is_flag && !is_valued)
             return usage_error("unknown option '%s'; valid options: --suite --op --backend --n --threads --accuracy "
                                "--min-time --repeat --seed --align --format --out --plot --asset --instances --compare --no-compare --no-roof "
-                               "--list --no-progress --help --version (and Google Benchmark's --benchmark_filter, "
+                               "--list --no-progress --ab --ab-pairs --ab-time --ab-wait --help --version (and Google Benchmark's --benchmark_filter, "
                                "--benchmark_repetitions, --benchmark_min_time, --benchmark_format, --benchmark_out, "
                                "--benchmark_out_format)%s", key, "");
         if (is_flag && val) return usage_error("option '%s' takes no value%s", key, "");
@@ -256,6 +281,18 @@ static int parse_args(int argc, char **argv, bench_config *c)
             if (parse_size(val, &v) || v < 1 || v > 65536)
                 return usage_error("bad --instances '%s': an integer in [1, 65536]%s", val, "");
             c->instances = v;
+        } else if (!strcmp(key, "--ab-pairs")) {
+            size_t v;
+            if (parse_size(val, &v) || v < AB_MIN_PAIRS || v > AB_MAX_PAIRS)
+                return usage_error("bad --ab-pairs '%s': an integer in [6, 200] (6: the fewest with a 95%% interval)%s",
+                                   val, "");
+            c->ab_pairs = (int)v;
+        } else if (!strcmp(key, "--ab-time")) {
+            if (parse_double(val, &c->ab_time) || !(c->ab_time > 0) || c->ab_time > 86400)
+                return usage_error("bad --ab-time '%s': seconds in (0, 86400]%s", val, "");
+        } else if (!strcmp(key, "--ab-wait")) {
+            if (parse_double(val, &c->ab_wait) || c->ab_wait < 0 || c->ab_wait > 600)
+                return usage_error("bad --ab-wait '%s': seconds in [0, 600]%s", val, "");
         } else if (!strcmp(key, "--plot")) {
             if (!*val) return usage_error("--plot needs a directory%s%s", "", "");
             c->plot_dir = val;
@@ -341,6 +378,8 @@ static int parse_args(int argc, char **argv, bench_config *c)
             }
         }
     }
+    if (!c->ab[0] && (c->ab_pairs || c->ab_time > 0 || c->ab_wait >= 0))
+        return usage_error("--ab-pairs, --ab-time and --ab-wait go with --ab A B%s%s", "", "");
     if (!c->format_set && c->out_path) {
         size_t l = strlen(c->out_path);
         if (l > 5 && !strcmp(c->out_path + l - 5, ".json")) c->format = FMT_JSON;
@@ -613,6 +652,7 @@ int main(int argc, char **argv)
         list_all();
         return 0;
     }
+    if (c->ab[0]) return ab_main(c, argc, argv);
     if (c->asset_path && strcmp(c->suite, "skinning")) {
         fprintf(stderr, "qbatch-bench: --asset runs with --suite skinning only\n");
         return 2;

@@ -4,6 +4,7 @@
 
 bench_src = files('main.c', 'suite.c', 'data.c', 'timer.c', 'roof.c', 'machine.c', 'compare.c',
                   'report_table.c', 'report_csv.c', 'report_json.c', 'plot.c', 'progress.c', 'cpustat.c',
+                  'ab.c', 'ab_stats.c', 'report_ab.c',
                   'suite_skinning.c', 'suite_asset.c', 'isa_rates.c', 'peers/peers.c', 'peers/liegroup.c',
                   '../tools/outfile.c')
 bench_args = [

@@ -143,6 +143,10 @@ int suite_ops(const bench_report *r, bench_opsel *ops)
     return n;
 }
 
+/* QBATCH_BENCH_NO_BASELINE (set by --ab for its children, which report no speedups): the
+ * scalar rows nobody asked for are not timed at all */
+static int no_baseline(void) { return getenv("QBATCH_BENCH_NO_BASELINE") != NULL; }
+
 /* --benchmark_filter: the rows whose name matches, with the scalar row of each kept (hidden
  * where it does not match) for their speedups; rows left with nothing to go with are dropped */
 static void filter_rows(bench_report *r, const char *pattern)
@@ -164,7 +168,7 @@ static void filter_rows(bench_report *r, const char *pattern)
                 row_name(x, xn, sizeof xn);
                 any = regexec(&re, xn, 0, NULL, 0) == 0;
             }
-            if (!any) continue;
+            if (!any || (!match && no_baseline())) continue;
             if (!match) w->hidden = 1;
         } else if (!match) {
             continue;
@@ -237,7 +241,7 @@ int suite_rows(bench_report *r)
                 /* the scalar row first: every other row's speedup is against it */
                 bench_row row = base;
                 row.backend = QB_BACKEND_SCALAR, row.hidden = !want_scalar;
-                r->rows[r->n_rows++] = row;
+                if (!(row.hidden && no_baseline())) r->rows[r->n_rows++] = row;
                 for (int bi = 0; bi < n_be; bi++) {
                     if (backends[bi] == QB_BACKEND_SCALAR) continue;
                     /* OpenCL: the device uses its own compute units whatever the thread count:

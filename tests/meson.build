@@ -93,12 +93,14 @@ foreach job : [['clip', false], ['sample', true], ['l2m', true], ['palette', tru
 endforeach
 
 # qbatch-bench's command line: options, formats (JSON against Google Benchmark's schema), the
-# --compare exit status, bad input, --plot (tests/test_bench.py, TAP; tiny sizes, no timings).
+# --compare exit status, bad input, --plot, calibration, --ab (tests/test_bench.py, TAP; tiny
+# sizes, no timings; the build directory for --ab BUILD BUILD).
 # bench/ is configured after tests/, so the binary is named by path (meson test builds first).
 bench_python = find_program('python3', required : false)
 if build_bench and bench_python.found()
   test('bench-cli', bench_python,
-    args : [files('test_bench.py'), meson.project_build_root() / 'bench' / 'qbatch-bench'],
+    args : [files('test_bench.py'), meson.project_build_root() / 'bench' / 'qbatch-bench',
+            meson.project_build_root()],
     protocol : 'tap', timeout : 300)
 endif
 

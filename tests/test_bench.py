@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """qbatch-bench command-line tests (TAP): option parsing, every report format (the JSON
 checked against the fields Google Benchmark's compare.py reads), the --compare exit status,
-bad input, --plot, calibration and busy samples. Tiny sizes and times only; no timing
-thresholds.
+bad input, --plot, calibration and busy samples, --ab. Tiny sizes and times only; no timing
+thresholds (--ab's verdicts are statistical: see there).
 
-usage: test_bench.py PATH/TO/qbatch-bench
+usage: test_bench.py PATH/TO/qbatch-bench [PATH/TO/BUILD-DIRECTORY]
 """
 import csv
 import io
@@ -14,10 +14,13 @@ import re
 import shutil
 import subprocess
 import sys
+import sysconfig
 import tempfile
 import time
 
 BENCH = sys.argv[1] if len(sys.argv) > 1 else "qbatch-bench"
+# the meson build directory (for --ab BUILD BUILD): given, or the one the binary sits in
+BUILD = sys.argv[2] if len(sys.argv) > 2 else os.path.dirname(os.path.dirname(os.path.abspath(BENCH)))
 FAST = ["--min-time", "0.002", "--repeat", "2", "--no-roof", "--no-compare", "--no-progress"]
 results = []
 
@@ -48,7 +51,8 @@ def bad(name, args, *needles):
 rc, so, se = run(["--help"])
 check("--help exits 0 and shows usage and every option", rc == 0 and "usage: qbatch-bench" in so and
       all(o in so for o in ["--suite", "--op", "--backend", "--n", "--threads", "--accuracy", "--min-time",
-                             "--repeat", "--seed", "--align", "--format", "--out", "--plot", "--compare"]))
+                             "--repeat", "--seed", "--align", "--format", "--out", "--plot", "--compare", "--ab",
+                             "--ab-pairs", "--ab-time", "--ab-wait"]))
 rc, so, se = run(["--list"])
 check("--list exits 0 and lists operations and backends", rc == 0 and "slerp" in so and "scalar" in so)
 unavailable = [l.split()[0] for l in so.splitlines() if "unavailable:" in l]
@@ -403,6 +407,123 @@ if ncpu >= 2:
           "%r %s" % ({k: v for k, v in b.items() if "samples" in k}, se[-300:]))
 else:
     check("busy samples # SKIP one core only", True)
+
+# ---- --ab A B: two builds or two settings timed alternately, per-pair ratios ---------------------
+best = next((b for b in ("avx512", "avx2", "sse41") if b not in unavailable), None)
+AB = ["--op", "rotate", "--n", "4096", "--min-time", "0.01", "--repeat", "3", "--ab-wait", "0.2"]
+if best:
+    rc, so, se = run(["--ab", "backend:scalar", "backend:" + best, "--ab-pairs", "6", "--format", "csv"] + AB)
+    rows = list(csv.DictReader(io.StringIO(so))) if rc == 0 else []
+    check("--ab backend:scalar backend:%s --format csv: one row, 6 pairs, 'faster', the interval above 1" % best,
+          rc == 0 and len(rows) == 1 and rows[0]["row"] == "rotate/n:4096/threads:1" and rows[0]["pairs"] == "6" and
+          rows[0]["verdict"] == "faster" and float(rows[0]["ci_low"]) > 1 and
+          float(rows[0]["ratio_a_over_b"]) > float(rows[0]["ci_low"]), so + se[-500:])
+    # the same setting on both sides. At 95 % a true no-difference still shows a verdict now and
+    # then by design (1 run in 32 with 6 pairs, whose interval covers 96.9 %), so a second run is
+    # allowed before the check fails (a real bias fails both)
+    for attempt in range(2):
+        rc, so, se = run(["--ab", "backend:" + best, "backend:" + best, "--ab-time", "0.1", "--format", "json"] + AB)
+        try:
+            doc = json.loads(so)
+            r = doc["rows"][0]
+            ok = (rc == 0 and len(doc["rows"]) == 1 and doc["pairs"] == 6 and r["pairs"] == 6 and
+                  r["verdict"] == "no difference" and r["ci_low"] <= 1 <= r["ci_high"] and
+                  len(r["a_values"]) == 6 and doc["a"]["spec"] == "backend:" + best and doc["ratio"] == "time_A / time_B")
+        except Exception as ex:  # noqa: BLE001 - reported below
+            ok, se = False, se + repr(ex)
+        if ok:
+            break
+    check("--ab backend:%s backend:%s --ab-time 0.1 --format json: 6 pairs, 'no difference', 1 in the interval"
+          % (best, best), ok, so[-800:] + se[-300:])
+else:
+    check("--ab backend:scalar backend:SIMD # SKIP no SIMD backend here", True)
+    check("--ab backend:SIMD backend:SIMD # SKIP no SIMD backend here", True)
+
+# a build directory against itself, while a loop keeps the first core busy: every idle check
+# waits its bound and the report says so; the table and --out FILE.json
+tmp = tempfile.mkdtemp()
+jpath = os.path.join(tmp, "ab.json")
+hog = busy_core(sorted(os.sched_getaffinity(0))[0]) if ncpu >= 2 else None
+try:
+    rc, so, se = run(["--ab", BUILD, BUILD, "--ab-pairs", "6", "--backend", "scalar"] + AB)
+    rc2, so2, se2 = run(["--ab", BUILD, BUILD, "--ab-pairs", "6", "--backend", "scalar", "--ab-wait", "0",
+                         "--out", jpath] + AB[:-2])
+finally:
+    if hog:
+        hog.kill()
+        hog.wait()
+line = [l for l in so.splitlines() if l.startswith("rotate/scalar/n:4096/threads:1 ")]
+check("--ab BUILD BUILD: the table, A and B the build's binary, the row with a verdict",
+      rc == 0 and len(line) == 1 and line[0].split()[-1] in ("difference", "faster", "slower") and
+      so.count(os.path.join(os.path.realpath(BUILD), "bench", "qbatch-bench")) == 2, so + se[-300:])
+if hog:
+    check("--ab: a busy core fails the idle check before every pair, which the table says",
+          rc == 0 and "met before 0 of 6 pairs" in so and "never all under 10% busy" in so, so[-1500:])
+try:
+    doc = json.load(open(jpath))
+    ok = rc2 == 0 and so2 == "" and doc["a"]["kind"] == "build" and doc["rows"][0]["pairs"] == 6
+except Exception as ex:  # noqa: BLE001 - reported below
+    ok, se2 = False, se2 + repr(ex)
+check("--ab BUILD BUILD --ab-wait 0 --out FILE.json: the JSON report in the file, nothing on stdout", ok, so2 + se2[-300:])
+shutil.rmtree(tmp)
+
+# an installed prefix: PREFIX/bin/qbatch-bench with its library under PREFIX/lib/<multiarch>
+# (the build's binary copied there finds no library by its run path, only by LD_LIBRARY_PATH)
+libs = [f for f in os.listdir(os.path.join(BUILD, "src")) if re.match(r"libqbatch\.so(\.[0-9]+)*$", f)]
+if libs and os.path.exists(os.path.join(BUILD, "bench", "qbatch-bench")):
+    tmp = tempfile.mkdtemp()
+    arch = (sysconfig.get_config_var("MULTIARCH") or "%s-linux-gnu" % os.uname().machine)
+    os.makedirs(os.path.join(tmp, "bin"))
+    os.makedirs(os.path.join(tmp, "lib", arch))
+    shutil.copy(os.path.join(BUILD, "bench", "qbatch-bench"), os.path.join(tmp, "bin"))
+    for f in libs:
+        shutil.copy(os.path.join(BUILD, "src", f), os.path.join(tmp, "lib", arch, f))
+    rc, so, se = run(["--ab", tmp, BUILD, "--ab-pairs", "6", "--backend", "scalar", "--ab-wait", "0", "--format",
+                      "json"] + AB[:-2])
+    try:
+        doc = json.loads(so)
+        ok = (rc == 0 and doc["a"]["kind"] == "prefix" and doc["b"]["kind"] == "build" and
+              doc["a"]["ld_library_path"].split(":")[0] == os.path.join(tmp, "lib", arch) and doc["rows"][0]["pairs"] == 6)
+    except Exception as ex:  # noqa: BLE001 - reported below
+        ok, se = False, se + repr(ex)
+    check("--ab PREFIX BUILD: an installed prefix, its library found under PREFIX/lib/%s" % arch, ok, so[:600] + se[-400:])
+    shutil.rmtree(tmp)
+else:
+    check("--ab PREFIX BUILD # SKIP no shared library in the build", True)
+
+
+def bad_ab(name, args, *needles):
+    """exit status 2 at once (nothing run), the message names the problem, no --out file"""
+    d = tempfile.mkdtemp()
+    out = os.path.join(d, "ab.csv")
+    t0 = time.time()
+    rc, so, se = run(["--out", out] + args)
+    ok = rc == 2 and all(n in se for n in needles) and not os.path.exists(out) and os.listdir(d) == []
+    check("--ab, bad input: " + name, ok and time.time() - t0 < 10, "rc=%d stderr=%r" % (rc, se[:400]))
+    shutil.rmtree(d)
+
+
+empty = tempfile.mkdtemp()
+bad_ab("a missing directory", ["--ab", "/nonexistent/qb-build", BUILD], "A '/nonexistent/qb-build'", "No such file")
+bad_ab("a directory without qbatch-bench", ["--ab", BUILD, empty], "B '%s'" % empty, "neither a build directory",
+       "bin/qbatch-bench")
+bad_ab("an unknown backend", ["--ab", "backend:avx1024", "backend:scalar"], "avx1024", "valid: scalar")
+bad_ab("an unknown setting", ["--ab", "speed:fast", "speed:slow"], "speed:fast", "unknown setting", "accuracy:high")
+bad_ab("an unknown accuracy", ["--ab", "accuracy:high", "accuracy:medium"], "medium", "accuracy:fast")
+bad_ab("a build against a setting", ["--ab", BUILD, "backend:scalar"], "not alike")
+bad_ab("one value", ["--ab", "backend:scalar"], "two values")
+bad_ab("--backend beside backend: settings", ["--ab", "backend:scalar", "backend:scalar", "--backend", "scalar"],
+       "drop one")
+bad_ab("too few pairs", ["--ab", "backend:scalar", "backend:scalar", "--ab-pairs", "3"], "--ab-pairs", "[6, 200]")
+bad_ab("--ab-pairs without --ab", ["--ab-pairs", "10"], "go with --ab")
+bad_ab("--out in a missing folder", ["--ab", "backend:scalar", "backend:scalar", "--out", "/nonexistent/dir/ab.csv"],
+       "/nonexistent/dir/ab.csv")
+bad_ab("a child refusing the options (a filter matching no row)",
+       ["--ab", "backend:scalar", "backend:scalar", "--benchmark_filter", "^nothing$", "--ab-wait", "0"],
+       "refused the options", "matches no row")
+for b in unavailable:
+    bad_ab("an unavailable backend %s" % b, ["--ab", "backend:scalar", "backend:" + b], "not available here")
+shutil.rmtree(empty)
 
 # ---- TAP -------------------------------------------------------------------------------------------
 print("1..%d" % len(results))
