@@ -275,13 +275,13 @@ void timer_init_opencl_unpinned(void);
 /* suite_skinning.c: --suite skinning (its own rows and report) */
 int bench_skinning_suite(const bench_config *c);
 /* isa_rates.c: --suite isa (instruction rates at each vector width) */
-int bench_isa_suite(void);
+int bench_isa_suite(const bench_config *c);
 /* The lane rates of this run (floats per ns, the mean over mul, add and FMA where the width
  * has it) at SSE, AVX2 and AVX-512 width, 0 where the CPU lacks one: the ceiling of a
  * narrower backend's speed over a wider one's on compute-bound kernels. */
 void bench_lane_rates(double rate[3]);
 /* the per-frame pipeline of a real character (bench/suite_asset.c) */
-int bench_asset_suite(const char *path, size_t instances, int reps);
+int bench_asset_suite(const bench_config *c);
 
 /* ---- --ab A B (ab.c, ab_stats.c, report_ab.c) ---------------------------------------- */
 

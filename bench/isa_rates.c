@@ -12,6 +12,7 @@
  * measured here), AVX2 can come close to AVX-512.
  * The table prints those ratios for the instructions the kernels are made of.
  */
+#include <regex.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -59,13 +60,13 @@ static double now(void)
 #define Z_SQRT(r) V_SQRT("zmm", r)
 #define Z_DIV(r) V_DIV("zmm", r)
 
-/* ns per instruction: the best of 5 timed runs of `iters` loop trips of 12 instructions */
+/* ns per instruction: the best of `runs` timed runs of `iters` loop trips of 12 instructions */
 #define RATE_FN(name, attr, init, fini, op)                                                    \
-    attr static double name(long iters)                                                        \
+    attr static double name(long iters, int runs)                                              \
     {                                                                                          \
         static const float one = 1.0f;                                                         \
         double best = 1e30;                                                                    \
-        for (int r = 0; r < 5; r++) {                                                          \
+        for (int r = 0; r < runs; r++) {                                                       \
             __asm__ volatile(init ::"m"(one) : CLOB);                                          \
             double t0 = now();                                                                 \
             for (long i = 0; i < iters; i++) __asm__ volatile(R12(op) ::: CLOB);               \
@@ -78,11 +79,11 @@ static double now(void)
 
 /* loads and stores, L1-resident: 12 different 64-byte slots of buf (address in %0) */
 #define RATE_MEM_FN(name, attr, fini, op)                                                      \
-    attr static double name(long iters)                                                        \
+    attr static double name(long iters, int runs)                                              \
     {                                                                                          \
         static float buf[12 * 16] __attribute__((aligned(64)));                                \
         double best = 1e30;                                                                    \
-        for (int r = 0; r < 5; r++) {                                                          \
+        for (int r = 0; r < runs; r++) {                                                       \
             double t0 = now();                                                                 \
             for (long i = 0; i < iters; i++) __asm__ volatile(R12(op) ::"r"(buf) : CLOB, "memory"); \
             double t = (now() - t0) / ((double)iters * 12) * 1e9;                              \
@@ -140,32 +141,69 @@ RATE_MEM_FN(y_store, AVX2_ATTR, FINI_V, Y_STORE)
 RATE_MEM_FN(z_load, AVX512_ATTR, FINI_V, Z_LOAD)
 RATE_MEM_FN(z_store, AVX512_ATTR, FINI_V, Z_STORE)
 
-typedef double (*rate_fn)(long);
+typedef double (*rate_fn)(long iters, int runs);
 
-int bench_isa_suite(void)
+/* the widths --backend asks for (sse41, avx2, avx512; all when not given) */
+static int width_wanted(const bench_config *c, int w)
+{
+    static const qb_backend wb[3] = {QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
+    if (!c->backends_given) return 1;
+    for (int k = 0; k < c->n_backends; k++)
+        if (c->backends[k] == (int)wb[w]) return 1;
+    return 0;
+}
+
+int bench_isa_suite(const bench_config *c)
 {
     enum { NI = 8 };
     static const char *const names[NI] = {"fma", "mul", "add", "shuffle", "sqrt", "div", "load", "store"};
+    static const char *const wname[3] = {"sse41", "avx2", "avx512"};
     static const rate_fn fns[3][NI] = {{NULL, s_mul, s_add, s_shuf, s_sqrt, s_div, s_load, s_store},
                                        {y_fma, y_mul, y_add, y_shuf, y_sqrt, y_div, y_load, y_store},
                                        {z_fma, z_mul, z_add, z_shuf, z_sqrt, z_div, z_load, z_store}};
     static const int lanes[3] = {4, 8, 16};
     /* the library's own detection (cpuid and the OS's register support, xgetbv) */
-    const int have[3] = {qb_backend_available(QB_BACKEND_SSE41), qb_backend_available(QB_BACKEND_AVX2),
-                         qb_backend_available(QB_BACKEND_AVX512)};
+    int have[3] = {qb_backend_available(QB_BACKEND_SSE41), qb_backend_available(QB_BACKEND_AVX2),
+                   qb_backend_available(QB_BACKEND_AVX512)};
+    const int runs = c->repeat_given ? c->repeat : 5;
+    regex_t re_, *re = NULL;
+    if (c->filter && regcomp(&re_, c->filter, REG_EXTENDED | REG_NOSUB) == 0) re = &re_;
+    int any_w = 0, any_row = 0;
+    for (int w = 0; w < 3; w++) any_w |= width_wanted(c, w) && have[w];
+    for (int i = 0; i < NI; i++)
+        for (int w = 0; w < 3; w++) {
+            char nm[32];
+            snprintf(nm, sizeof nm, "%s/%s", names[i], wname[w]);
+            any_row |= width_wanted(c, w) && (!re || !regexec(re, names[i], 0, NULL, 0) || !regexec(re, nm, 0, NULL, 0));
+        }
+    if (!any_w || !any_row) {
+        fprintf(stderr, "qbatch-bench: %s matches no row of --suite isa (rows: INSTR or INSTR/WIDTH, INSTR one of "
+                        "fma, mul, add, shuffle, sqrt, div, load, store; WIDTH, as --backend, sse41, avx2, avx512, "
+                        "those this CPU has)\n", !any_w ? "--backend" : "--benchmark_filter");
+        if (re) regfree(re);
+        return EXIT_BENCH_USAGE;
+    }
     printf("qbatch-bench --suite isa: instruction throughput at each vector width, one thread, 12\n"
-           "independent chains an instruction (ns per instruction, best of 5 runs), and what it makes of\n"
-           "the lane rate (floats per ns) of each backend; '-' where the CPU lacks the ISA (SSE has no\n"
-           "FMA). A wider backend can be at most 'lanes ratio' times as fast on work bound by these\n"
-           "instructions.\n\n");
+           "independent chains an instruction (ns per instruction, best of %d runs of about %.3g s), and\n"
+           "what it makes of the lane rate (floats per ns) of each backend; '-' where the CPU lacks the ISA\n"
+           "(SSE has no FMA) or --backend leaves it out. A wider backend can be at most 'lanes ratio'\n"
+           "times as fast on work bound by these instructions.\n\n", runs, c->min_time / runs);
     printf("%-8s %10s %10s %10s   %8s %8s %8s   %11s %11s\n", "instr", "sse ns", "avx2 ns", "avx512 ns",
            "sse f/ns", "avx2", "avx512", "avx2/avx512", "sse/avx512");
     for (int i = 0; i < NI; i++) {
         double ns[3] = {0, 0, 0};
-        /* about 30 ms a rate: long enough for the clock to settle, short enough for a test */
-        const long iters = (i == 4 || i == 5 ? 100000L : 500000L);
-        for (int w = 0; w < 3; w++)
-            if (have[w] && fns[w][i]) ns[w] = fns[w][i](iters);
+        int shown = 0;
+        for (int w = 0; w < 3; w++) {
+            char nm[32];
+            snprintf(nm, sizeof nm, "%s/%s", names[i], wname[w]);
+            if (!have[w] || !fns[w][i] || !width_wanted(c, w)) continue;
+            if (re && regexec(re, names[i], 0, NULL, 0) && regexec(re, nm, 0, NULL, 0)) continue;
+            /* --min-time over the runs: iterations from a short probe's rate */
+            const double probe = fns[w][i](2000, 1), per = 12e-9 * (probe > 1e-3 ? probe : 1e-3);
+            const double it = c->min_time / runs / per;
+            ns[w] = fns[w][i](it < 1000 ? 1000 : it > 1e9 ? 1000000000L : (long)it, runs), shown = 1;
+        }
+        if (!shown) continue;
         printf("%-8s", names[i]);
         for (int w = 0; w < 3; w++) {
             if (ns[w] > 0) printf(" %10.3f", ns[w]);
@@ -183,6 +221,7 @@ int bench_isa_suite(void)
         }
         printf("\n");
     }
+    if (re) regfree(re);
     printf("\nRatios near 0.50 and 0.25: 512-bit instructions issue as fast as narrower ones here, so\n"
            "compute-bound kernels cannot run AVX2 at more than half of AVX-512's speed, nor SSE4.1 at\n"
            "more than a quarter (docs/bench.md, 'Instruction rates').\n");
@@ -199,7 +238,7 @@ void bench_lane_rates(double rate[3])
         double sum = 0;
         int k = 0;
         for (int i = 0; i < 3 && have[w]; i++)
-            if (fns[w][i]) sum += lanes[w] / fns[w][i](500000L), k++;
+            if (fns[w][i]) sum += lanes[w] / fns[w][i](500000L, 5), k++;
         rate[w] = k ? sum / k : 0;
     }
 }
@@ -208,8 +247,9 @@ void bench_lane_rates(double rate[3])
 
 void bench_lane_rates(double rate[3]) { rate[0] = rate[1] = rate[2] = 0; }
 
-int bench_isa_suite(void)
+int bench_isa_suite(const bench_config *c)
 {
+    (void)c;
     printf("qbatch-bench --suite isa: measures x86 vector instruction rates; not available on this "
            "architecture or compiler\n");
     return 0;

@@ -661,7 +661,26 @@ int main(int argc, char **argv)
         fprintf(stderr, "qbatch-bench: --instances needs --asset\n");
         return 2;
     }
-    if (c->asset_path) return bench_asset_suite(c->asset_path, c->instances ? c->instances : 16, c->repeat > 31 ? c->repeat : 31);
+    if (c->asset_path || !strcmp(c->suite, "isa")) {
+        /* suites of fixed shapes that print a table: what does not apply is refused, not ignored */
+        const char *suite = c->asset_path ? "--suite skinning --asset" : "--suite isa";
+        if (c->ops_given || c->n_sizes || c->accs_given || c->n_peers || c->plot_dir || c->compare_only) {
+            fprintf(stderr, "qbatch-bench: %s times fixed shapes: --op, --n, --accuracy, peers, --plot and --compare "
+                            "do not apply (pick rows with --benchmark_filter REGEX)\n", suite);
+            return EXIT_BENCH_USAGE;
+        }
+        if (c->format != FMT_TABLE || c->out_path) {
+            fprintf(stderr, "qbatch-bench: %s prints a table on standard output only: --format csv|json and --out do "
+                            "not apply\n", suite);
+            return EXIT_BENCH_USAGE;
+        }
+        if (!c->asset_path && c->n_threads) {
+            fprintf(stderr, "qbatch-bench: --suite isa measures one core's instruction rates: --threads does not "
+                            "apply\n");
+            return EXIT_BENCH_USAGE;
+        }
+        return c->asset_path ? bench_asset_suite(c) : bench_isa_suite(c);
+    }
     if (!strcmp(c->suite, "skinning")) {
         if (c->ops_given || c->n_sizes || c->accs_given || c->n_peers || c->plot_dir) {
             fprintf(stderr, "qbatch-bench: --suite skinning times fixed shapes: --op, --n, --accuracy, peers and --plot "
@@ -670,7 +689,6 @@ int main(int argc, char **argv)
         }
         return bench_skinning_suite(c);
     }
-    if (!strcmp(c->suite, "isa")) return bench_isa_suite();
     machine_probe(&r.machine);
     timer_pin_setup(&r.machine, argv); /* may re-execute this program once (OpenMP pinning) */
     /* sizes too large for memory: refuse before allocating anything */

@@ -11,6 +11,7 @@
  */
 #include <math.h>
 #include <stdint.h>
+#include <regex.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -201,8 +202,9 @@ static worker *workers_new(const scene *s, qb_backend be, size_t total, int thre
     return w;
 }
 
-/* runs the pipeline on `threads` cores over `total` instances: median of reps frames */
-static row measure(const scene *s, qb_backend be, size_t total, int threads, int reps, worker *ref)
+/* runs the pipeline on `threads` cores over `total` instances: the median of reps samples of
+ * `inner` frames each, inner from a warm frame's time so that the samples fill min_time */
+static row measure(const scene *s, qb_backend be, size_t total, int threads, int reps, double min_time, worker *ref)
 {
     row r = {0};
     const qb_asset *a = s->a;
@@ -211,13 +213,21 @@ static row measure(const scene *s, qb_backend be, size_t total, int threads, int
     if (!w) return r;
     double *fr = zalloc((size_t)reps * sizeof(double));
     int bad = 0;
+    long inner = 1;
     for (int dqs = 0; dqs <= s->rigid; dqs++) {
+        double t0 = timer_now();
         for (size_t t = 0; t < nw; t++) bad |= frame(&w[t], s, dqs, 0); /* warm */
+        if (!dqs) {
+            const double one = (timer_now() - t0) * (double)threads / (double)nw, calls = min_time / reps / (one > 1e-9 ? one : 1e-9);
+            inner = calls < 1 ? 1 : calls > 100000 ? 100000 : (long)calls;
+        }
         for (int k = 0; k < reps && !bad; k++) {
-            double t0 = timer_now();
+            t0 = timer_now();
+            for (long i = 0; i < inner; i++) {
 #pragma omp parallel for num_threads((int)nw) schedule(static, 1) reduction(| : bad)
-            for (long t = 0; t < (long)nw; t++) bad |= frame(&w[t], s, dqs, 1);
-            fr[k] = timer_now() - t0;
+                for (long t = 0; t < (long)nw; t++) bad |= frame(&w[t], s, dqs, 1);
+            }
+            fr[k] = (timer_now() - t0) / (double)inner;
         }
         if (!dqs && !bad) {
             qsort(fr, (size_t)reps, sizeof *fr, timer_cmp_double);
@@ -232,13 +242,13 @@ static row measure(const scene *s, qb_backend be, size_t total, int threads, int
     for (size_t t = 0; t < nw; t++) ts += w[t].t_sample, tl += w[t].t_l2m, tp += w[t].t_pal, tb += w[t].t_lbs, td += w[t].t_dqs;
     size_t V = 0, P = 0;
     for (size_t k = 0; k < a->mesh_count; k++) V += a->meshes[k].vertex_count, P += a->meshes[k].palette_count;
-    const double frames = (double)reps * (double)total;
+    const double frames = (double)reps * (double)inner * (double)total;
     const double jf = frames * (double)a->joint_count;
     r.sample = ts / jf * 1e9;
     r.l2m = tl / jf * 1e9;
     r.pal = tp / (frames * (double)P) * 1e9;
-    r.lbs = tb / ((double)reps * (double)total * (double)V) * 1e9;
-    r.dqs = s->rigid ? td / ((double)reps * (double)total * (double)V) * 1e9 : NAN;
+    r.lbs = tb / (frames * (double)V) * 1e9;
+    r.dqs = s->rigid ? td / (frames * (double)V) * 1e9 : NAN;
     r.ok = 1;
 out:
     for (size_t t = 0; t < nw; t++) worker_free(&w[t], s);
@@ -257,7 +267,8 @@ static worker *reference(const scene *s, size_t total, int threads)
 
 /* ns per vertex of LBS of one mesh: partitioned by influence count as loaded (one call a
  * part), or every vertex padded with zero weights to the mesh's most (one call) */
-static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pal, int padded, int reps)
+static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pal, int padded, int reps,
+                         double min_time)
 {
     qb_options o = {.backend = be, .threads = 1};
     qb_context *ctx;
@@ -283,7 +294,12 @@ static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pa
         pm.part_count = 1, pm.parts = &one;
     }
     double *t = zalloc((size_t)reps * sizeof(double));
-    int inner = (int)(200000 / (V + 1)) + 1;
+    /* calls a sample from a warm call's time, so that the samples fill min_time */
+    skin_mesh(ctx, &pm, pal, 0, out);
+    double t0 = timer_now();
+    skin_mesh(ctx, &pm, pal, 0, out);
+    const double call = timer_now() - t0, calls = min_time / reps / (call > 1e-9 ? call : 1e-9);
+    const int inner = calls < 1 ? 1 : calls > 1e6 ? 1000000 : (int)calls;
     for (int r = -3; r < reps; r++) {
         double t0 = timer_now();
         for (int i = 0; i < inner; i++) skin_mesh(ctx, &pm, pal, 0, out);
@@ -298,7 +314,7 @@ static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pa
 
 /* ns per vertex of LBS on synthetic data: V vertices, K influences each (random joints and
  * weights), P palette entries, as the synthetic skinning suite makes them */
-static double lbs_synthetic(size_t V, int K, size_t P, qb_backend be, const float *pal, int reps)
+static double lbs_synthetic(size_t V, int K, size_t P, qb_backend be, const float *pal, int reps, double min_time)
 {
     uint64_t x = 88172645463325252ull;
 #define RND() (x ^= x << 13, x ^= x >> 7, x ^= x << 17, (double)(x >> 11) / 9007199254740992.0)
@@ -318,13 +334,32 @@ static double lbs_synthetic(size_t V, int K, size_t P, qb_backend be, const floa
     qb_asset_mesh me = {.vertex_count = V, .influences = K, .part_count = 1, .parts = &one,
                         .positions = {pos, pos + V, pos + 2 * V}, .normals = {pos + 3 * V, pos + 4 * V, pos + 5 * V},
                         .palette_count = P};
-    double r = lbs_layout(&me, be, pal, 0, reps);
+    double r = lbs_layout(&me, be, pal, 0, reps, min_time);
     free(pos), free(w), free(j);
     return r;
 }
 
-int bench_asset_suite(const char *path, size_t instances, int reps)
+/* the row is selected: --benchmark_filter's regex matches its name */
+static int want(const regex_t *re, const char *name) { return !re || regexec(re, name, 0, NULL, 0) == 0; }
+
+/* the backend is available and --backend (if given) names it */
+static int pick(const bench_config *c, qb_backend b)
 {
+    if (!qb_backend_available(b)) return 0;
+    if (!c->backends_given) return 1;
+    for (int k = 0; k < c->n_backends; k++)
+        if (c->backends[k] == (int)b) return 1;
+    return 0;
+}
+
+int bench_asset_suite(const bench_config *c)
+{
+    const char *path = c->asset_path;
+    const size_t instances = c->instances ? c->instances : 16;
+    const int reps = c->repeat_given ? c->repeat : 31;
+    const double min_time = c->min_time;
+    regex_t re_, *re = NULL;
+    if (c->filter && regcomp(&re_, c->filter, REG_EXTENDED | REG_NOSUB) == 0) re = &re_;
     qb_context *ctx;
     if (qb_context_create(NULL, &ctx)) return 3;
     qb_asset *a;
@@ -347,29 +382,69 @@ int bench_asset_suite(const char *path, size_t instances, int reps)
         worker_free(&w, &s);
     }
     const int cores = omp_get_max_threads();
+    qb_backend bes[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512, QB_BACKEND_OPENCL};
+    size_t counts[2] = {1, instances};
+    int thr[BENCH_MAX_THREADS] = {1, cores}, nth = cores > 1 ? 2 : 1;
+    if (c->n_threads) { /* --threads: those counts (all: every core) */
+        nth = c->n_threads;
+        for (int t = 0; t < nth; t++) thr[t] = c->threads[t] == QB_THREADS_ALL ? cores : c->threads[t];
+    }
+    /* the rows selected, counted before anything is printed or timed */
+    int selected = 0;
+    for (int ci = 0; ci < 2; ci++)
+        for (int ti = 0; ti < nth; ti++)
+            for (size_t b = 0; b < sizeof bes / sizeof bes[0]; b++) {
+                char name[160];
+                snprintf(name, sizeof name, "pipeline/%s/instances:%zu/threads:%d", qb_backend_name(bes[b]),
+                         counts[ci], thr[ti]);
+                selected += pick(c, bes[b]) && want(re, name) && !(bes[b] == QB_BACKEND_OPENCL && thr[ti] != 1);
+            }
+    for (size_t k = 0; k < a->mesh_count; k++) {
+        char name[160];
+        snprintf(name, sizeof name, "layouts/%s", a->meshes[k].name[0] ? a->meshes[k].name : "(unnamed)");
+        selected += want(re, name);
+    }
+    if (!selected) {
+        fprintf(stderr, "qbatch-bench: %s matches no row of the asset suite (rows: "
+                        "pipeline/BACKEND/instances:N/threads:T, layouts/MESH)\n",
+                c->filter ? "--benchmark_filter" : "--backend");
+        qb_asset_destroy(a);
+        qb_context_destroy(ctx);
+        if (re) regfree(re);
+        return 2;
+    }
     printf("qbatch-bench --suite skinning --asset %s --instances %zu\n", path, instances);
     printf("%zu joints, clip '%s' (%.3g s), %zu meshes: %zu vertices after welding, %zu palette entries%s\n",
            a->joint_count, s.clip->name, (double)s.clip->duration, a->mesh_count, V, P,
            s.rigid ? "" : "; DQS n/a (a palette is not rigid)");
     printf("one frame: sample every joint (slerp), local to model (affine), palettes and LBS (and DQS) of\n"
-           "every mesh; median of %d frames; ns per joint (sample, l2m), per palette entry, per vertex;\n"
-           "character-frames per second of the LBS pipeline; max |position - scalar's|.\n\n", reps);
+           "every mesh; median of %d samples (%.3g s of frames a row); ns per joint (sample, l2m), per\n"
+           "palette entry, per vertex; character-frames per second of the LBS pipeline; max |position -\n"
+           "scalar's|. Rows: pipeline/BACKEND/instances:N/threads:T, layouts/MESH (--benchmark_filter).\n\n",
+           reps, min_time);
     printf("%-8s %9s %8s %7s %7s %7s %7s %7s %12s %10s\n", "backend", "instances", "threads", "sample",
            "l2m", "palette", "lbs", "dqs", "frames/s", "max diff");
-    qb_backend bes[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512, QB_BACKEND_OPENCL};
-    size_t counts[2] = {1, instances};
-    int thr[2] = {1, cores};
     for (int ci = 0; ci < 2; ci++)
-        for (int ti = 0; ti < 2; ti++) {
-            if (ti == 1 && cores == 1) continue;
+        for (int ti = 0; ti < nth; ti++) {
+            char name[160];
+            int any = 0;
+            for (size_t b = 0; b < sizeof bes / sizeof bes[0]; b++) {
+                snprintf(name, sizeof name, "pipeline/%s/instances:%zu/threads:%d", qb_backend_name(bes[b]),
+                         counts[ci], thr[ti]);
+                any |= want(re, name) && pick(c, bes[b]);
+            }
+            if (!any) continue;
             worker *ref = reference(&s, counts[ci], thr[ti]);
             int lib;
             size_t nw = workers_of(counts[ci], thr[ti], &lib);
             for (size_t b = 0; b < sizeof bes / sizeof bes[0]; b++) {
-                if (!qb_backend_available(bes[b])) continue;
+                if (!pick(c, bes[b])) continue;
                 /* OpenCL: the device's own parallelism, one host thread */
-                if (bes[b] == QB_BACKEND_OPENCL && ti == 1) continue;
-                row r = measure(&s, bes[b], counts[ci], thr[ti], reps, ref);
+                if (bes[b] == QB_BACKEND_OPENCL && thr[ti] != 1) continue;
+                snprintf(name, sizeof name, "pipeline/%s/instances:%zu/threads:%d", qb_backend_name(bes[b]),
+                         counts[ci], thr[ti]);
+                if (!want(re, name)) continue;
+                row r = measure(&s, bes[b], counts[ci], thr[ti], reps, min_time, ref);
                 if (!r.ok) {
                     printf("%-8s %9zu %8d   failed\n", qb_backend_name(bes[b]), counts[ci], thr[ti]);
                     continue;
@@ -382,8 +457,18 @@ int bench_asset_suite(const char *path, size_t instances, int reps)
                 free(ref);
             }
         }
-    /* the layout measurement and the synthetic comparison, best CPU backend, one thread */
-    qb_backend best = qb_backend_best();
+    /* the layout measurement and the synthetic comparison, best CPU backend (of those
+     * --backend names), one thread */
+    qb_backend best = QB_BACKEND_SCALAR;
+    for (size_t b = 0; b + 1 < sizeof bes / sizeof bes[0]; b++)
+        if (pick(c, bes[b])) best = bes[b];
+    int layouts = 0;
+    for (size_t k = 0; k < a->mesh_count; k++) {
+        char name[160];
+        snprintf(name, sizeof name, "layouts/%s", a->meshes[k].name[0] ? a->meshes[k].name : "(unnamed)");
+        layouts += want(re, name);
+    }
+    if (!layouts) goto done;
     float *pal = zalloc(12 * maxP * sizeof(float));
     for (size_t e = 0; e < maxP; e++) {
         static const float m[12] = {0.8f, -0.6f, 0, 0.1f, 0.6f, 0.8f, 0, 0.2f, 0, 0, 1, 0.3f};
@@ -396,12 +481,17 @@ int bench_asset_suite(const char *path, size_t instances, int reps)
     printf("%-24s %8s %3s %12s %9s %10s %8s\n", "mesh", "vertices", "k", "partitioned", "padded", "synthetic", "ratio");
     for (size_t k = 0; k < a->mesh_count; k++) {
         const qb_asset_mesh *me = &a->meshes[k];
-        double part = lbs_layout(me, best, pal, 0, reps), pad = lbs_layout(me, best, pal, 1, reps);
-        double syn = lbs_synthetic(me->vertex_count, me->influences, me->palette_count, best, pal, reps);
+        char name[160];
+        snprintf(name, sizeof name, "layouts/%s", me->name[0] ? me->name : "(unnamed)");
+        if (!want(re, name)) continue;
+        double part = lbs_layout(me, best, pal, 0, reps, min_time), pad = lbs_layout(me, best, pal, 1, reps, min_time);
+        double syn = lbs_synthetic(me->vertex_count, me->influences, me->palette_count, best, pal, reps, min_time);
         printf("%-24.24s %8zu %3d %12.3f %9.3f %10.3f %7.2fx\n", me->name[0] ? me->name : "(unnamed)",
                me->vertex_count, me->influences, part, pad, syn, part / syn);
     }
     free(pal);
+done:
+    if (re) regfree(re);
     qb_asset_destroy(a);
     qb_context_destroy(ctx);
     return 0;

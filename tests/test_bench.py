@@ -163,7 +163,7 @@ shutil.rmtree(tmp)
 
 # ---- the skinning suite on a real character (the asset layer; skipped where it is not built) ----
 ASSET = "/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf"
-rc, so, se = run(["--suite", "skinning", "--asset", ASSET, "--instances", "3", "--repeat", "1"])
+rc, so, se = run(["--suite", "skinning", "--asset", ASSET, "--instances", "3", "--repeat", "1", "--min-time", "0.01"])
 if "built without assimp" in se or not os.path.exists(ASSET):
     check("skinning suite --asset # SKIP no asset layer or no test model", True)
 else:
@@ -176,6 +176,25 @@ else:
           all(float(r[3]) > 0 and float(r[6]) > 0 and float(r[8]) > 0 and float(r[9]) <= 1e-5 for r in rows), so)
     check("skinning suite --asset: the layout rows (partitioned, padded, synthetic)",
           re.search(r"^meshes\[0\] +10 +2 +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+x$", so, re.M) is not None, so)
+    # its rows picked: --backend, --threads, --repeat, --min-time, --benchmark_filter on
+    # pipeline/BACKEND/instances:N/threads:T and layouts/MESH
+    rc, so, se = run(["--suite", "skinning", "--asset", ASSET, "--instances", "2", "--backend", "scalar",
+                      "--threads", "2", "--repeat", "3", "--min-time", "0.005", "--benchmark_filter", "^pipeline/"])
+    rows = [l.split() for l in so.splitlines() if l.split() and l.split()[0] in
+            ("scalar", "sse41", "avx2", "avx512", "opencl")]
+    check("skinning suite --asset --backend scalar --threads 2 --benchmark_filter ^pipeline/: those rows alone",
+          rc == 0 and len(rows) == 2 and all(r[0] == "scalar" and r[2] == "2" for r in rows) and
+          {r[1] for r in rows} == {"1", "2"} and "median of 3 samples" in so and "meshes[0]" not in so, so + se)
+    rc, so, se = run(["--suite", "skinning", "--asset", ASSET, "--benchmark_filter", "^layouts/", "--repeat", "2",
+                      "--min-time", "0.005"])
+    check("skinning suite --asset --benchmark_filter ^layouts/: the layout rows, no pipeline row",
+          rc == 0 and re.search(r"^meshes\[0\] ", so, re.M) and
+          not re.search(r"^(scalar|sse41|avx2|avx512) ", so, re.M), so + se)
+    for args, needle in ((["--benchmark_filter", "no such row"], "matches no row of the asset suite"),
+                         (["--format", "csv"], "prints a table"), (["--op", "slerp"], "do not apply")):
+        rc, so, se = run(["--suite", "skinning", "--asset", ASSET] + args)
+        check("skinning suite --asset %s: exit 2 with the reason, nothing timed" % " ".join(args),
+              rc == 2 and needle in se and "frames/s" not in so, se)
 rc, so, se = run(["--suite", "skinning", "--asset", "/nonexistent.gltf"])
 check("skinning suite --asset: a missing file exits 2 naming it", rc == 2 and "/nonexistent.gltf" in se, se)
 rc, so, se = run(["--suite", "default", "--asset", ASSET])
@@ -190,6 +209,22 @@ check("isa suite: exit 0, a row per instruction with its width ratios",
 # a measured ratio is a positive number, or '-' where the ISA is missing (SSE has no FMA)
 check("isa suite: ratios are positive where measured",
       all(x == "-" or float(x) > 0 for v in rows.values() for x in v[6:]), so)
+
+# its rows picked: --benchmark_filter on INSTR or INSTR/WIDTH, --backend widths, --repeat runs
+best = "avx512" if "avx512" not in unavailable else "avx2" if "avx2" not in unavailable else "sse41"
+rc, so, se = run(["--suite", "isa", "--benchmark_filter", "^(mul|div)$", "--backend", best, "--repeat", "2",
+                  "--min-time", "0.01"])
+rows = {l.split()[0]: l.split()[1:] for l in so.splitlines() if l.split() and l.split()[0] in
+        ("fma", "mul", "add", "shuffle", "sqrt", "div", "load", "store")}
+col = {"sse41": 0, "avx2": 1, "avx512": 2}[best]
+check("isa suite --benchmark_filter ^(mul|div)$ --backend %s --repeat 2: those rows, that width alone" % best,
+      rc == 0 and sorted(rows) == ["div", "mul"] and "best of 2 runs" in so and
+      all(float(v[col]) > 0 and all(v[w] == "-" for w in range(3) if w != col) for v in rows.values()), so + se)
+for args, needle in ((["--threads", "2"], "--threads does not apply"),
+                     (["--benchmark_filter", "nothing"], "matches no row of --suite isa"),
+                     (["--out", "x.csv"], "prints a table")):
+    rc, so, se = run(["--suite", "isa"] + args)
+    check("isa suite %s: exit 2 with the reason" % " ".join(args), rc == 2 and needle in se and not so, se)
 
 # ---- formats ----------------------------------------------------------------------------------
 sel = ["--op", "slerp,rotate", "--backend", "scalar,avx2,peer:lie", "--n", "256,1000", "--threads", "1"]
