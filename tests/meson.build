@@ -176,6 +176,26 @@ if have_opencl
   test('opencl-not-a-loader', test_cl_loader, args : ['nosymbols'],
     env : {'QBATCH_OPENCL_LIBRARY' : 'libm.so.6'})
 endif
+# allocation failure: the k-th of libqbatch's allocations fails, k = 1, 2, ... through each
+# call that allocates, until it succeeds (tests/alloc_fail_shim.c, an LD_PRELOAD library; not
+# under the sanitizers, whose runtime must come first)
+if get_option('b_sanitize') == 'none' and host_machine.system() == 'linux'
+  alloc_fail_shim = shared_module('alloc_fail_shim', 'alloc_fail_shim.c',
+    dependencies : [cc.find_library('dl', required : false), dependency('threads')])
+  test_alloc_fail = executable('test_alloc_fail', 'test_alloc_fail.c',
+    dependencies : [qbatch_dep, cc.find_library('dl', required : false)])
+  test('alloc-fail', test_alloc_fail, args : ['/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf'],
+    env : (have_opencl ? cl_test_env : test_env) + {'LD_PRELOAD' : alloc_fail_shim.full_path()}, depends : alloc_fail_shim,
+    protocol : 'tap', timeout : 300)
+  if build_tools
+    test('alloc-fail-tools', find_program('sh'),
+      args : [files('alloc_fail_test.sh'), alloc_fail_shim.full_path(), qbatch_traj.full_path(),
+              have_qbatch_anim ? qbatch_anim.full_path() : '',
+              '/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf'],
+      depends : have_qbatch_anim ? [alloc_fail_shim, qbatch_traj, qbatch_anim] : [alloc_fail_shim, qbatch_traj],
+      protocol : 'tap', timeout : 300)
+  endif
+endif
 readelf = find_program('readelf', required : false)
 if readelf.found() and get_option('default_library') != 'static'
   # the shared library exports qb_* alone, each at the version node QBATCH_0 (src/libqbatch.ver)

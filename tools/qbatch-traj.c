@@ -356,6 +356,7 @@ int main(int argc, char **argv)
     fprintf(f, "# timestamp tx ty tz qx qy qz qw (qbatch-traj %s, %s of %s)\n", qb_version_string(),
             interp == QB_INTERP_SPLINE ? "spline" : interp == QB_INTERP_NLERP ? "nlerp" : "slerp", in);
     char *line = malloc(1 << 16);
+    if (!line) die("out of memory"); /* cleanup() removes the temporary file: OUTPUT is untouched */
     size_t used = 0;
     for (size_t i = 0; i < nq; i++) {
         char *w = line + used;
