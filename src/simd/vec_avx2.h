@@ -225,9 +225,11 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
 }
 
 /* Strided fields (interleaved vertices): out[f][l] = ((const float *)((const char *)p + l *
- * stride))[f] for f < nf <= 4 and lanes l < m; lanes >= m are 0 and read nothing: one masked
- * load a lane (nothing past its nf floats is touched), lanes g and g + 4 in one register, a
- * 4x4 transpose within the 128-bit halves (the AVX-512 layer says more). */
+ * stride))[f] for f < nf <= 4 and lanes l < m; lanes >= m are 0 and read nothing. A lane
+ * whose next lane follows at 16 bytes or more reads 16 bytes (the rest of its own record, not
+ * past the next one's start), the last lane a masked load of its nf floats alone (nothing past
+ * them is touched); lanes g and g + 4 in one register, a 4x4 transpose within the 128-bit
+ * halves (the AVX-512 layer says more). */
 #define QB_LAYER_LOAD_FIELDS
 QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf *out)
 {
@@ -237,7 +239,8 @@ QB_INLINE void v_load_fields(const float *p, size_t stride, size_t m, int nf, vf
         __m128 q[2];
         _Pragma("GCC unroll 2") for (int b = 0; b < 2; b++) {
             const size_t l = (size_t)(4 * b + g);
-            q[b] = l < m ? _mm_maskload_ps((const float *)((const char *)p + l * stride), fm) : _mm_setzero_ps();
+            const float *a = (const float *)((const char *)p + l * stride);
+            q[b] = l + 1 < m && stride >= 16 ? _mm_loadu_ps(a) : l < m ? _mm_maskload_ps(a, fm) : _mm_setzero_ps();
         }
         r[g] = _mm256_insertf128_ps(_mm256_castps128_ps256(q[0]), q[1], 1);
     }
