@@ -274,6 +274,10 @@ void timer_init_opencl_unpinned(void);
 
 /* suite_skinning.c: --suite skinning (its own rows and report) */
 int bench_skinning_suite(const bench_config *c);
+/* the report writers' escaping, shared by every report: report_json.c, report_csv.c */
+void bench_json_str(FILE *f, const char *s);
+void bench_json_num(FILE *f, double v);
+void bench_csv_field(FILE *f, const char *s);
 /* isa_rates.c: --suite isa (instruction rates at each vector width) */
 int bench_isa_suite(const bench_config *c);
 /* The lane rates of this run (floats per ns, the mean over mul, add and FMA where the width

@@ -79,20 +79,6 @@ void report_ab_table(FILE *f, const ab_run *run)
     fprintf(f, "\ntotal wall time %.1f s\n", run->wall_s);
 }
 
-static void csv_str(FILE *f, const char *s)
-{
-    if (!strpbrk(s, ",\"\n")) {
-        fputs(s, f);
-        return;
-    }
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"') fputc('"', f);
-        fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
 static void csv_num(FILE *f, double v)
 {
     if (isfinite(v)) fprintf(f, ",%.6g", v);
@@ -105,9 +91,9 @@ void report_ab_csv(FILE *f, const ab_run *run)
                "a_samples_redone,b_samples_redone,a_busy_samples_kept,b_busy_samples_kept\n");
     for (int i = 0; i < run->n_rows; i++) {
         const ab_row *r = &run->rows[i];
-        csv_str(f, r->name);
+        bench_csv_field(f, r->name);
         fputc(',', f);
-        csv_str(f, r->unit);
+        bench_csv_field(f, r->unit);
         fprintf(f, ",%d", r->pairs);
         csv_num(f, r->med[0]), csv_num(f, r->med[1]), csv_num(f, r->ratio);
         csv_num(f, r->level > 0 ? r->lo : NAN), csv_num(f, r->level > 0 ? r->hi : NAN);
@@ -117,73 +103,55 @@ void report_ab_csv(FILE *f, const ab_run *run)
     }
 }
 
-static void jstr(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
-        else if (c < 0x20) fprintf(f, "\\u%04x", c);
-        else fputc(c, f);
-    }
-    fputc('"', f);
-}
-
-static void jnum(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.9g", v);
-    else fprintf(f, "null");
-}
-
 static void json_side(FILE *f, const ab_side *s)
 {
-    fprintf(f, "{\"spec\": "), jstr(f, s->spec);
-    fprintf(f, ", \"kind\": "), jstr(f, kind_name(s->kind));
-    fprintf(f, ", \"binary\": "), jstr(f, s->binary);
+    fprintf(f, "{\"spec\": "), bench_json_str(f, s->spec);
+    fprintf(f, ", \"kind\": "), bench_json_str(f, kind_name(s->kind));
+    fprintf(f, ", \"binary\": "), bench_json_str(f, s->binary);
     fprintf(f, ", \"setting\": ");
-    if (s->setting[0][0]) fprintf(f, "["), jstr(f, s->setting[0]), fprintf(f, ", "), jstr(f, s->setting[1]), fprintf(f, "]");
+    if (s->setting[0][0]) fprintf(f, "["), bench_json_str(f, s->setting[0]), fprintf(f, ", "), bench_json_str(f, s->setting[1]), fprintf(f, "]");
     else fprintf(f, "[]");
-    fprintf(f, ", \"ld_library_path\": "), jstr(f, s->libpath);
-    fprintf(f, ", \"version\": "), jstr(f, s->version);
+    fprintf(f, ", \"ld_library_path\": "), bench_json_str(f, s->libpath);
+    fprintf(f, ", \"version\": "), bench_json_str(f, s->version);
     fprintf(f, "}");
 }
 
 void report_ab_json(FILE *f, const ab_run *run)
 {
     const bench_machine *m = &run->machine;
-    fprintf(f, "{\n  \"context\": {\"date\": "), jstr(f, m->date);
-    fprintf(f, ", \"host_name\": "), jstr(f, m->host);
-    fprintf(f, ", \"num_cpus\": %d, \"qb_cpu_model\": ", m->cores_online), jstr(f, m->cpu_model);
-    fprintf(f, ", \"qb_isa\": "), jstr(f, m->isa);
-    fprintf(f, ", \"qb_pinning\": "), jstr(f, run->pinning);
-    fprintf(f, ", \"qb_child_args\": "), jstr(f, run->child_args);
-    fprintf(f, ",\n    \"idle_check\": {\"wait_s\": "), jnum(f, run->wait_s);
-    fprintf(f, ", \"threshold\": "), jnum(f, AB_IDLE_SHARE);
-    fprintf(f, ", \"window_s\": "), jnum(f, AB_IDLE_WINDOW_S);
+    fprintf(f, "{\n  \"context\": {\"date\": "), bench_json_str(f, m->date);
+    fprintf(f, ", \"host_name\": "), bench_json_str(f, m->host);
+    fprintf(f, ", \"num_cpus\": %d, \"qb_cpu_model\": ", m->cores_online), bench_json_str(f, m->cpu_model);
+    fprintf(f, ", \"qb_isa\": "), bench_json_str(f, m->isa);
+    fprintf(f, ", \"qb_pinning\": "), bench_json_str(f, run->pinning);
+    fprintf(f, ", \"qb_child_args\": "), bench_json_str(f, run->child_args);
+    fprintf(f, ",\n    \"idle_check\": {\"wait_s\": "), bench_json_num(f, run->wait_s);
+    fprintf(f, ", \"threshold\": "), bench_json_num(f, AB_IDLE_SHARE);
+    fprintf(f, ", \"window_s\": "), bench_json_num(f, AB_IDLE_WINDOW_S);
     fprintf(f, ", \"met_pairs\": %d, \"missed_pairs\": [%s]}},\n", run->idle_met, run->idle_missed);
     fprintf(f, "  \"a\": "), json_side(f, &run->side[0]);
     fprintf(f, ",\n  \"b\": "), json_side(f, &run->side[1]);
     fprintf(f, ",\n  \"pairs\": %d,\n  \"order\": \"ABBA\",\n  \"ratio\": \"time_A / time_B\",\n", run->pairs);
-    fprintf(f, "  \"confidence\": "), jnum(f, AB_CONFIDENCE);
-    fprintf(f, ",\n  \"interval\": "), jstr(f, interval_words());
+    fprintf(f, "  \"confidence\": "), bench_json_num(f, AB_CONFIDENCE);
+    fprintf(f, ",\n  \"interval\": "), bench_json_str(f, interval_words());
     fprintf(f, ",\n  \"rows\": [");
     for (int i = 0; i < run->n_rows; i++) {
         const ab_row *r = &run->rows[i];
-        fprintf(f, "%s\n    {\"name\": ", i ? "," : ""), jstr(f, r->name);
-        fprintf(f, ", \"unit\": "), jstr(f, r->unit);
-        fprintf(f, ", \"pairs\": %d, \"a_median\": ", r->pairs), jnum(f, r->med[0]);
-        fprintf(f, ", \"b_median\": "), jnum(f, r->med[1]);
-        fprintf(f, ", \"ratio\": "), jnum(f, r->ratio);
-        fprintf(f, ", \"ci_low\": "), jnum(f, r->level > 0 ? r->lo : NAN);
-        fprintf(f, ", \"ci_high\": "), jnum(f, r->level > 0 ? r->hi : NAN);
-        fprintf(f, ", \"ci_level\": "), jnum(f, r->level > 0 ? r->level : NAN);
-        fprintf(f, ", \"hodges_lehmann\": "), jnum(f, r->hl);
-        fprintf(f, ", \"verdict\": "), jstr(f, ab_verdict_name(r->verdict));
+        fprintf(f, "%s\n    {\"name\": ", i ? "," : ""), bench_json_str(f, r->name);
+        fprintf(f, ", \"unit\": "), bench_json_str(f, r->unit);
+        fprintf(f, ", \"pairs\": %d, \"a_median\": ", r->pairs), bench_json_num(f, r->med[0]);
+        fprintf(f, ", \"b_median\": "), bench_json_num(f, r->med[1]);
+        fprintf(f, ", \"ratio\": "), bench_json_num(f, r->ratio);
+        fprintf(f, ", \"ci_low\": "), bench_json_num(f, r->level > 0 ? r->lo : NAN);
+        fprintf(f, ", \"ci_high\": "), bench_json_num(f, r->level > 0 ? r->hi : NAN);
+        fprintf(f, ", \"ci_level\": "), bench_json_num(f, r->level > 0 ? r->level : NAN);
+        fprintf(f, ", \"hodges_lehmann\": "), bench_json_num(f, r->hl);
+        fprintf(f, ", \"verdict\": "), bench_json_str(f, ab_verdict_name(r->verdict));
         for (int s = 0; s < 2; s++) {
             fprintf(f, ",\n     \"%c_values\": [", s ? 'b' : 'a');
             for (int p = 0; p < run->pairs; p++) {
                 if (p) fprintf(f, ", ");
-                if (r->have[s][p]) jnum(f, r->v[s][p]);
+                if (r->have[s][p]) bench_json_num(f, r->v[s][p]);
                 else fprintf(f, "null");
             }
             fprintf(f, "]");
@@ -192,7 +160,7 @@ void report_ab_json(FILE *f, const ab_run *run)
                    "\"b_busy_samples_kept\": %d}", r->redone[0], r->redone[1], r->busy_kept[0], r->busy_kept[1]);
     }
     fprintf(f, "\n  ],\n  \"notes\": [");
-    for (int i = 0; i < run->n_notes; i++) fprintf(f, "%s\n    ", i ? "," : ""), jstr(f, run->notes[i]);
-    fprintf(f, "\n  ],\n  \"wall_s\": "), jnum(f, run->wall_s);
+    for (int i = 0; i < run->n_notes; i++) fprintf(f, "%s\n    ", i ? "," : ""), bench_json_str(f, run->notes[i]);
+    fprintf(f, "\n  ],\n  \"wall_s\": "), bench_json_num(f, run->wall_s);
     fprintf(f, "\n}\n");
 }

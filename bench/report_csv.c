@@ -2,11 +2,27 @@
 #include "bench.h"
 
 #include <math.h>
+#include <string.h>
 
 static void num(FILE *f, double v)
 {
     if (isfinite(v)) fprintf(f, ",%.6g", v);
     else fprintf(f, ",");
+}
+
+/* a CSV field, quoted (RFC 4180) where it holds a comma, a quote or a line break; bench.h */
+void bench_csv_field(FILE *f, const char *s)
+{
+    if (!strpbrk(s, ",\"\r\n")) {
+        fputs(s, f);
+        return;
+    }
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"') fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
 }
 
 void report_csv(FILE *f, const bench_report *r)

@@ -11,7 +11,8 @@
 #include <math.h>
 #include <string.h>
 
-static void str(FILE *f, const char *s)
+/* a JSON string (quoted, escaped) and number (null where not finite); bench.h */
+void bench_json_str(FILE *f, const char *s)
 {
     fputc('"', f);
     for (; *s; s++) {
@@ -23,7 +24,7 @@ static void str(FILE *f, const char *s)
     fputc('"', f);
 }
 
-static void num(FILE *f, double v)
+void bench_json_num(FILE *f, double v)
 {
     if (isfinite(v)) fprintf(f, "%.9g", v);
     else fprintf(f, "null");
@@ -32,25 +33,25 @@ static void num(FILE *f, double v)
 static void kv_s(FILE *f, const char *k, const char *v, int comma)
 {
     fprintf(f, "      ");
-    str(f, k);
+    bench_json_str(f, k);
     fprintf(f, ": ");
-    str(f, v);
+    bench_json_str(f, v);
     fprintf(f, comma ? ",\n" : "\n");
 }
 
 static void kv_i(FILE *f, const char *k, long long v, int comma)
 {
     fprintf(f, "      ");
-    str(f, k);
+    bench_json_str(f, k);
     fprintf(f, ": %lld%s", v, comma ? ",\n" : "\n");
 }
 
 static void kv_n(FILE *f, const char *k, double v, int comma)
 {
     fprintf(f, "      ");
-    str(f, k);
+    bench_json_str(f, k);
     fprintf(f, ": ");
-    num(f, v);
+    bench_json_num(f, v);
     fprintf(f, comma ? ",\n" : "\n");
 }
 
@@ -113,28 +114,28 @@ void report_json(FILE *f, const bench_report *r)
 {
     const bench_machine *m = &r->machine;
     fprintf(f, "{\n  \"context\": {\n");
-    fprintf(f, "    \"date\": "), str(f, m->date), fprintf(f, ",\n");
-    fprintf(f, "    \"host_name\": "), str(f, m->host), fprintf(f, ",\n");
+    fprintf(f, "    \"date\": "), bench_json_str(f, m->date), fprintf(f, ",\n");
+    fprintf(f, "    \"host_name\": "), bench_json_str(f, m->host), fprintf(f, ",\n");
     fprintf(f, "    \"executable\": \"qbatch-bench\",\n");
     fprintf(f, "    \"num_cpus\": %d,\n    \"mhz_per_cpu\": 0,\n    \"cpu_scaling_enabled\": false,\n", m->cores_online);
     fprintf(f, "    \"caches\": [\n");
     fprintf(f, "      {\"type\": \"Data\", \"level\": 1, \"size\": %ld, \"num_sharing\": 1},\n", m->l1d);
     fprintf(f, "      {\"type\": \"Unified\", \"level\": 2, \"size\": %ld, \"num_sharing\": 1},\n", m->l2);
     fprintf(f, "      {\"type\": \"Unified\", \"level\": 3, \"size\": %ld, \"num_sharing\": %d}\n    ],\n", m->l3, m->cores_online);
-    fprintf(f, "    \"library_build_type\": "), str(f, m->build_type), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_cpu_model\": "), str(f, m->cpu_model), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_isa\": "), str(f, m->isa), fprintf(f, ",\n");
+    fprintf(f, "    \"library_build_type\": "), bench_json_str(f, m->build_type), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_cpu_model\": "), bench_json_str(f, m->cpu_model), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_isa\": "), bench_json_str(f, m->isa), fprintf(f, ",\n");
     fprintf(f, "    \"qb_l3_effective\": %ld,\n", m->l3_effective);
-    fprintf(f, "    \"qb_l3_note\": "), str(f, m->l3_note), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_compiler\": "), str(f, m->compiler), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_flags\": "), str(f, m->flags), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_library\": "), str(f, m->library), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_backends\": "), str(f, m->backends_built), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_opencl\": "), str(f, m->opencl), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_peers\": "), str(f, m->peers), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_pinning\": "), str(f, m->pinning), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_suite\": "), str(f, r->cfg.suite), fprintf(f, ",\n");
-    fprintf(f, "    \"qb_min_time\": "), num(f, r->cfg.min_time), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_l3_note\": "), bench_json_str(f, m->l3_note), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_compiler\": "), bench_json_str(f, m->compiler), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_flags\": "), bench_json_str(f, m->flags), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_library\": "), bench_json_str(f, m->library), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_backends\": "), bench_json_str(f, m->backends_built), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_opencl\": "), bench_json_str(f, m->opencl), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_peers\": "), bench_json_str(f, m->peers), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_pinning\": "), bench_json_str(f, m->pinning), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_suite\": "), bench_json_str(f, r->cfg.suite), fprintf(f, ",\n");
+    fprintf(f, "    \"qb_min_time\": "), bench_json_num(f, r->cfg.min_time), fprintf(f, ",\n");
     fprintf(f, "    \"qb_calls_per_sample_floor\": %d,\n", TIMER_CALLS_FLOOR);
     fprintf(f, "    \"qb_repeat\": %d,\n    \"qb_seed\": %llu,\n    \"qb_align\": %d\n  },\n", r->cfg.repeat,
             (unsigned long long)r->cfg.seed, r->cfg.align);
@@ -168,11 +169,11 @@ void report_json(FILE *f, const bench_report *r)
     fprintf(f, "\n  ],\n  \"qbatch_roof\": {");
     if (r->roof.done) {
         fprintf(f, "\"bytes\": %zu, \"threads_all\": %d, \"copy_gb_per_s\": [", r->roof.bytes, r->roof.threads_all);
-        num(f, r->roof.copy_gbps[0]), fprintf(f, ", "), num(f, r->roof.copy_gbps[1]);
+        bench_json_num(f, r->roof.copy_gbps[0]), fprintf(f, ", "), bench_json_num(f, r->roof.copy_gbps[1]);
         fprintf(f, "], \"triad_gb_per_s\": [");
-        num(f, r->roof.triad_gbps[0]), fprintf(f, ", "), num(f, r->roof.triad_gbps[1]);
+        bench_json_num(f, r->roof.triad_gbps[0]), fprintf(f, ", "), bench_json_num(f, r->roof.triad_gbps[1]);
         fprintf(f, "], \"copy_nontemporal_gb_per_s\": [");
-        num(f, r->roof.copy_nt_gbps[0]), fprintf(f, ", "), num(f, r->roof.copy_nt_gbps[1]);
+        bench_json_num(f, r->roof.copy_nt_gbps[0]), fprintf(f, ", "), bench_json_num(f, r->roof.copy_nt_gbps[1]);
         fprintf(f, "]");
     }
     fprintf(f, "},\n  \"qbatch_compare\": [");
@@ -182,14 +183,14 @@ void report_json(FILE *f, const bench_report *r)
         if (e->peer) snprintf(be, sizeof be, "peer:%s", e->peer->name);
         else snprintf(be, sizeof be, "%s", qb_backend_name((qb_backend)e->backend));
         fprintf(f, "%s\n    {\"operation\": ", i ? "," : "");
-        str(f, e->op->name), fprintf(f, ", \"accuracy\": "), str(f, acc_name(e->acc));
-        fprintf(f, ", \"backend\": "), str(f, be);
-        fprintf(f, ", \"max_abs_err\": "), num(f, e->max_abs);
-        fprintf(f, ", \"mean_abs_err\": "), num(f, e->mean_abs);
-        fprintf(f, ", \"max_angle_rad\": "), num(f, e->op->out_quat ? e->max_angle : NAN);
-        fprintf(f, ", \"max_norm_drift\": "), num(f, e->op->out_quat ? e->max_norm : NAN);
-        fprintf(f, ", \"max_ulp_vs_scalar\": %u, \"bound\": ", e->max_ulp), num(f, e->bound);
-        fprintf(f, ", \"worst_class\": "), str(f, e->worst_class);
+        bench_json_str(f, e->op->name), fprintf(f, ", \"accuracy\": "), bench_json_str(f, acc_name(e->acc));
+        fprintf(f, ", \"backend\": "), bench_json_str(f, be);
+        fprintf(f, ", \"max_abs_err\": "), bench_json_num(f, e->max_abs);
+        fprintf(f, ", \"mean_abs_err\": "), bench_json_num(f, e->mean_abs);
+        fprintf(f, ", \"max_angle_rad\": "), bench_json_num(f, e->op->out_quat ? e->max_angle : NAN);
+        fprintf(f, ", \"max_norm_drift\": "), bench_json_num(f, e->op->out_quat ? e->max_norm : NAN);
+        fprintf(f, ", \"max_ulp_vs_scalar\": %u, \"bound\": ", e->max_ulp), bench_json_num(f, e->bound);
+        fprintf(f, ", \"worst_class\": "), bench_json_str(f, e->worst_class);
         fprintf(f, ", \"pass\": %s, \"informational\": %s, \"elements\": %lld}", e->pass ? "true" : "false",
                 e->peer ? "true" : "false", e->elements);
     }

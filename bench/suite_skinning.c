@@ -604,27 +604,13 @@ static void crowd_frame(sk_run *s, const skin_bufs *B, const int16_t *par, float
 }
 
 /* the CSV and JSON forms of the results (the table is printed as the rows finish) */
-static void csv_field(FILE *f, const char *v)
-{
-    if (!strpbrk(v, ",\"\n")) {
-        fputs(v, f);
-        return;
-    }
-    fputc('"', f);
-    for (; *v; v++) {
-        if (*v == '"') fputc('"', f);
-        fputc(*v, f);
-    }
-    fputc('"', f);
-}
-
 static void write_results(const sk_run *s, FILE *f, bench_format fmt)
 {
     if (fmt == FMT_CSV) {
         fprintf(f, "row,backend,unit,median,min,threads\n");
         for (int i = 0; i < s->n; i++) {
             const sk_result *r = &s->res[i];
-            csv_field(f, r->row);
+            bench_csv_field(f, r->row);
             fprintf(f, ",%s,%s,%.6g,%.6g,%d\n", r->backend, r->unit, r->med, r->mn, r->threads);
         }
         return;
