@@ -171,6 +171,12 @@ static qb_status crowd_args(qb_context *ctx, const char *fn, const qb_clip *clip
 static qb_status sample_instances(qb_context *ctx, const qb_clip *clip, const float *times, size_t i0, size_t n,
                                   size_t stride, qb_sample_mode mode, const qb_pose_soa *out)
 {
+    if (n == 1 && stride == 1) {
+        /* a crowd of one: its joints fill the lanes, as qb_sample_clip's do (the same bits),
+         * where the crowd's form would use one lane of each block */
+        qb_sample_job j = make_job(ctx, clip, SIZE_MAX, times + i0, 0, mode, out, 0);
+        return ctx->exec->sample(ctx, &j, clip->tracks, 1, 0);
+    }
     qb_sample_job j = make_job(ctx, clip, 0, times, 1, mode, out, i0);
     return ctx->exec->sample(ctx, &j, n, clip->tracks, stride);
 }
