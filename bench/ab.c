@@ -123,6 +123,13 @@ static int resolve_side(ab_side *s, const char *spec, const char *which)
         s->kind = AB_ACCURACY;
         snprintf(s->setting[0], sizeof s->setting[0], "--accuracy");
         snprintf(s->setting[1], sizeof s->setting[1], "%s", v);
+    } else if (!is_dir && !strncmp(spec, "check:", 6)) {
+        const char *v = spec + 6;
+        if (strcmp(v, "on") && strcmp(v, "off"))
+            return ab_usage("%s '%s': unknown check setting '%s'; valid: check:on, check:off", which, spec, v);
+        s->kind = AB_CHECK;
+        snprintf(s->setting[0], sizeof s->setting[0], "--check-inputs");
+        snprintf(s->setting[1], sizeof s->setting[1], "%s", v);
     } else if (is_dir) {
         char path[4200];
         snprintf(path, sizeof path, "%s/bench/qbatch-bench", spec);
@@ -140,11 +147,11 @@ static int resolve_side(ab_side *s, const char *spec, const char *which)
         if (!realpath(path, s->binary)) snprintf(s->binary, sizeof s->binary, "%.4000s", path);
         return 0;
     } else if (strchr(spec, ':') && strncmp(spec, "/", 1) && strncmp(spec, ".", 1)) {
-        return ab_usage("%s '%s': unknown setting; settings are backend:NAME and accuracy:high|fast (or give a build "
-                        "directory or an installed prefix)", which, spec);
+        return ab_usage("%s '%s': unknown setting; settings are backend:NAME, accuracy:high|fast and check:on|off (or "
+                        "give a build directory or an installed prefix)", which, spec);
     } else {
         return ab_usage("%s '%s': %s; A and B are build directories (DIR/bench/qbatch-bench), installed prefixes "
-                        "(PREFIX/bin/qbatch-bench), backend:NAME or accuracy:high|fast", which, spec,
+                        "(PREFIX/bin/qbatch-bench), backend:NAME, accuracy:high|fast or check:on|off", which, spec,
                         stat(spec, &st) ? strerror(errno) : "not a directory");
     }
     /* a setting: this very program */
@@ -177,7 +184,7 @@ static void make_env(child_env *e, const ab_side *s)
         snprintf(e->ld, sizeof e->ld, "LD_LIBRARY_PATH=%s", old_ld);
     else e->ld[0] = 0;
     if (e->ld[0]) e->envp[n++] = e->ld;
-    if (s->kind == AB_BACKEND || s->kind == AB_ACCURACY) {
+    if (s->kind == AB_BACKEND || s->kind == AB_ACCURACY || s->kind == AB_CHECK) {
         snprintf(e->nobase, sizeof e->nobase, "QBATCH_BENCH_NO_BASELINE=1");
         e->envp[n++] = e->nobase;
     }
@@ -405,15 +412,17 @@ static int child_options(int argc, char **argv, const char **opt, int *n_opt)
 
 static int check_config(const bench_config *c, const ab_side *s)
 {
-    int settings = s[0].kind == AB_BACKEND || s[0].kind == AB_ACCURACY;
+    int settings = s[0].kind == AB_BACKEND || s[0].kind == AB_ACCURACY || s[0].kind == AB_CHECK;
     int builds_b = s[1].kind == AB_BUILD || s[1].kind == AB_PREFIX;
     if (settings ? s[1].kind != s[0].kind : !builds_b)
         return ab_usage("A '%s' and B '%s' are not alike: compare two builds (directories or prefixes), two "
-                        "backend: settings or two accuracy: settings", s[0].spec, s[1].spec);
+                        "backend:, two accuracy: or two check: settings", s[0].spec, s[1].spec);
     if (s[0].kind == AB_BACKEND && c->backends_given)
         return ab_usage("--backend and --ab backend:... both choose the backend; drop one");
     if (s[0].kind == AB_ACCURACY && c->accs_given)
         return ab_usage("--accuracy and --ab accuracy:... both choose the accuracy; drop one");
+    if (s[0].kind == AB_CHECK && c->check_given)
+        return ab_usage("--check-inputs and --ab check:... both choose the input checks; drop one");
     if (c->compare_only) return ab_usage("--compare does not apply: --ab compares times");
     if (c->plot_dir) return ab_usage("--plot does not apply: --ab reports ratios, not throughput curves");
     if (c->asset_path || c->instances) return ab_usage("--asset and --instances do not apply (the skinning suite's synthetic rows do)");

@@ -173,6 +173,7 @@ typedef struct {
     int n_sizes; size_t sizes[BENCH_MAX_SIZES];
     int n_threads; int threads[BENCH_MAX_THREADS];
     int accs_given; int acc_mask;   /* bit 0 HIGH, bit 1 FAST */
+    int check_inputs, check_given;  /* --check-inputs on|off: the contexts validate every input */
     /* --ab A B (ab.c) */
     const char *ab[2];
     int ab_pairs;           /* --ab-pairs (0: not given) */
@@ -295,7 +296,7 @@ int bench_asset_suite(const bench_config *c);
 #define AB_IDLE_SHARE 0.10      /* the idle check: every core under this busy share */
 #define AB_IDLE_WINDOW_S 0.2    /* over one window this long */
 
-typedef enum { AB_BUILD, AB_PREFIX, AB_BACKEND, AB_ACCURACY } ab_kind;
+typedef enum { AB_BUILD, AB_PREFIX, AB_BACKEND, AB_ACCURACY, AB_CHECK } ab_kind;
 
 typedef struct {
     const char *spec;           /* as given */

@@ -29,6 +29,9 @@ static const char *g_help =
     "  --n LIST           batch sizes (elements; suffixes k, M, G = 10^3, 10^6, 10^9)\n"
     "  --threads LIST     thread counts: 1, 2, ..., or all                      (default: 1,all)\n"
     "  --accuracy LIST    high, fast (operations without the choice always run)\n"
+    "  --check-inputs on|off\n"
+    "                     contexts that validate every input first (qb_options.check_inputs):\n"
+    "                     its cost, e.g. --ab check:off check:on              (default: off)\n"
     "  --compare          accuracy report only: every backend and peer on every input class;\n"
     "                     exit status 1 when a qbatch backend exceeds its documented bound\n"
     "  --no-compare       skip the compact accuracy report of a suite run\n"
@@ -157,6 +160,8 @@ static int add_peer_name(bench_config *c, const char *name)
     return found;
 }
 
+static int g_check_inputs; /* --check-inputs on: every row's context validates its inputs */
+
 static int parse_args(int argc, char **argv, bench_config *c)
 {
     memset(c, 0, sizeof *c);
@@ -207,13 +212,13 @@ static int parse_args(int argc, char **argv, bench_config *c)
         static const char *const valued[] = {"--suite", "--op", "--backend", "--n", "--threads", "--accuracy",
                                              "--min-time", "--repeat", "--seed", "--format", "--out", "--plot",
                                              "--asset", "--instances", "--align", "--benchmark_filter",
-                                             "--ab-pairs", "--ab-time", "--ab-wait"};
+                                             "--ab-pairs", "--ab-time", "--ab-wait", "--check-inputs"};
         int is_flag = 0, is_valued = 0;
         for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++) is_flag |= !strcmp(key, flags[k]);
         for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++) is_valued |= !strcmp(key, valued[k]);
         if (!is_flag && !is_valued)
             return usage_error("unknown option '%s'; valid options: --suite --op --backend --n --threads --accuracy "
-                               "--min-time --repeat --seed --align --format --out --plot --asset --instances --compare --no-compare --no-roof "
+                               "--check-inputs --min-time --repeat --seed --align --format --out --plot --asset --instances --compare --no-compare --no-roof "
                                "--list --no-progress --ab --ab-pairs --ab-time --ab-wait --help --version (and Google Benchmark's --benchmark_filter, "
                                "--benchmark_repetitions, --benchmark_min_time, --benchmark_format, --benchmark_out, "
                                "--benchmark_out_format)%s", key, "");
@@ -259,6 +264,11 @@ static int parse_args(int argc, char **argv, bench_config *c)
             }
             regfree(&re);
             c->filter = val;
+        } else if (!strcmp(key, "--check-inputs")) {
+            if (strcmp(val, "on") && strcmp(val, "off"))
+                return usage_error("bad --check-inputs '%s': on or off%s", val, "");
+            c->check_inputs = !strcmp(val, "on"), c->check_given = 1;
+            g_check_inputs = c->check_inputs;
         } else if (!strcmp(key, "--align")) {
             size_t v;
             if (parse_size(val, &v) || (v != 4 && v != 8 && v != 16 && v != 32 && v != 64))
@@ -471,6 +481,7 @@ static qb_context *get_ctx(int backend, int acc, int threads, char *err, size_t 
         if (g_ctx[i].backend == backend && g_ctx[i].acc == acc && g_ctx[i].threads == threads) return g_ctx[i].ctx;
     qb_options o = {0};
     o.backend = (qb_backend)backend, o.accuracy = (qb_accuracy)acc, o.threads = threads;
+    o.check_inputs = g_check_inputs;
     qb_context *c = NULL;
     qb_status st = qb_context_create(&o, &c);
     if (st != QB_OK) {
@@ -664,9 +675,10 @@ int main(int argc, char **argv)
     if (c->asset_path || !strcmp(c->suite, "isa")) {
         /* suites of fixed shapes that print a table: what does not apply is refused, not ignored */
         const char *suite = c->asset_path ? "--suite skinning --asset" : "--suite isa";
-        if (c->ops_given || c->n_sizes || c->accs_given || c->n_peers || c->plot_dir || c->compare_only) {
-            fprintf(stderr, "qbatch-bench: %s times fixed shapes: --op, --n, --accuracy, peers, --plot and --compare "
-                            "do not apply (pick rows with --benchmark_filter REGEX)\n", suite);
+        if (c->ops_given || c->n_sizes || c->accs_given || c->n_peers || c->plot_dir || c->compare_only ||
+            c->check_given) {
+            fprintf(stderr, "qbatch-bench: %s times fixed shapes: --op, --n, --accuracy, peers, --plot, --compare and "
+                            "--check-inputs do not apply (pick rows with --benchmark_filter REGEX)\n", suite);
             return EXIT_BENCH_USAGE;
         }
         if (c->format != FMT_TABLE || c->out_path) {

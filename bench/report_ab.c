@@ -7,7 +7,8 @@
 
 static const char *kind_name(ab_kind k)
 {
-    return k == AB_BUILD ? "build" : k == AB_PREFIX ? "prefix" : k == AB_BACKEND ? "backend" : "accuracy";
+    return k == AB_BUILD ? "build" : k == AB_PREFIX ? "prefix" : k == AB_BACKEND ? "backend" : k == AB_ACCURACY ? "accuracy"
+                                                                                        : "check";
 }
 
 /* "BINARY [--backend avx2]" */

@@ -771,7 +771,7 @@ int bench_skinning_suite(const bench_config *c)
         for (int b = 0; b < 4; b++) {
             for (int r = 0; r < ROWS; r++) med[r][b] = mn[r][b] = NAN;
             if (!use[b]) continue;
-            qb_options o = {.backend = bes[b], .threads = th};
+            qb_options o = {.backend = bes[b], .threads = th, .check_inputs = c->check_inputs};
             qb_context *ctx;
             if (qb_context_create(&o, &ctx) != QB_OK) continue;
             const char *bn = qb_backend_name(bes[b]);

@@ -70,7 +70,7 @@ const char *qb_check_element(qb_in_kind kind, const float *v, int k, float tol, 
  * (a few ulp of 1, ~5e-7), so a bad element is never missed; a flagged block is then judged
  * element by element by qb_check_element, so verdicts and messages are the exact ones.
  */
-enum { SCREEN_BLOCK = 256 };
+enum { SCREEN_BLOCK = 1024 };
 #define SCREEN_MARGIN 1e-5f
 
 static inline float sq(float v) { return v * v; }
@@ -142,12 +142,24 @@ static int screen_block(const qb_op_desc *d, const qb_streams *s, size_t i0, siz
     return bad;
 }
 
+/* the backend's vector screen where it has one for this layout, else screen_block */
+static int screen(const qb_context *ctx, const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m)
+{
+    const float tol = ctx->unit_tolerance;
+    if (ctx->table && ctx->table->screen) {
+        const float lo = sq(1.0f - tol) + SCREEN_MARGIN, hi = sq(1.0f + tol) - SCREEN_MARGIN;
+        int r = ctx->table->screen(d, s, i0, m, lo, hi, 2 * tol - SCREEN_MARGIN, SCREEN_MARGIN);
+        if (r >= 0) return r;
+    }
+    return screen_block(d, s, i0, m, tol);
+}
+
 qb_status qb_check_inputs(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
 {
     const qb_op_desc *d = &qb_op_descs[op];
     for (size_t b = 0; b < n; b += SCREEN_BLOCK) {
         size_t m = n - b < SCREEN_BLOCK ? n - b : SCREEN_BLOCK;
-        if (screen_block(d, s, b, m, ctx->unit_tolerance)) {
+        if (screen(ctx, d, s, b, m)) {
             qb_status st = qb_check_exact(ctx, op, s, b, n);
             if (st != QB_OK) return st;
             /* the flagged block held no bad element: on with the screen after it */

@@ -29,7 +29,7 @@ kernel_groups = {
   # interleaves independent chains
   'latency' : {
     'sources' : files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
-                      'simd/slerp.c', 'simd/table.c',
+                      'simd/screen.c', 'simd/slerp.c', 'simd/table.c',
                       'simd/anim/blend.c', 'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
                       'simd/anim/table.c'),
     'flags' : ['-fschedule-insns', '-fsched-pressure'],

@@ -68,9 +68,15 @@ typedef struct {
 /* A kernel processes elements [0, n) of the streams it is given. */
 typedef void (*qb_kernel)(const qb_streams *s, size_t n);
 
+/* The input checks' screen over elements [i0, i0 + m) of op d's inputs (src/check.c has the
+ * bounds): non-zero when some element may be bad, -1 when this form does not take the layout. */
+typedef int (*qb_screen_fn)(const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m, float lo, float hi,
+                            float lim, float margin);
+
 /* One backend's function table, filled at build time and picked once at start-up. */
 typedef struct {
     qb_kernel fn[QB_OP_COUNT][2]; /* [op][qb_accuracy] */
+    qb_screen_fn screen;          /* NULL: check.c's own */
 } qb_kernel_table;
 
 extern const qb_kernel_table qb_table_scalar;

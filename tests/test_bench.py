@@ -443,6 +443,23 @@ if ncpu >= 2:
 else:
     check("busy samples # SKIP one core only", True)
 
+# ---- --check-inputs: the rows' contexts validate their inputs first; their cost through --ab ----
+rc, so, se = run(FAST + ["--op", "rotate", "--backend", "scalar", "--n", "512", "--threads", "1", "--check-inputs", "on",
+                         "--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so))) if rc == 0 else []
+check("--check-inputs on: the rows run on checking contexts", rc == 0 and len(rows) == 1 and
+      float(rows[0]["ns_per_elem"]) > 0, so + se)
+rc, so, se = run(FAST + ["--op", "rotate", "--check-inputs", "maybe"])
+check("--check-inputs maybe: exit 2 naming the choices", rc == 2 and "on or off" in se, se)
+rc, so, se = run(["--ab", "check:off", "check:on", "--op", "rotate", "--backend", "scalar", "--n", "512", "--threads", "1",
+                  "--min-time", "0.005", "--repeat", "3", "--ab-pairs", "6", "--ab-wait", "0", "--format", "csv"])
+rows = list(csv.DictReader(io.StringIO(so))) if rc == 0 else []
+check("--ab check:off check:on: the row timed both ways, a ratio and a verdict", rc == 0 and len(rows) == 1 and
+      float(rows[0]["a_median"]) > 0 and float(rows[0]["b_median"]) > 0 and
+      rows[0]["verdict"] in ("faster", "slower", "no difference"), so + se[-400:])
+rc, so, se = run(["--suite", "isa", "--check-inputs", "on"])
+check("--suite isa --check-inputs: refused, it does not apply", rc == 2 and "--check-inputs" in se, se)
+
 # ---- --ab A B: two builds or two settings timed alternately, per-pair ratios ---------------------
 best = next((b for b in ("avx512", "avx2", "sse41") if b not in unavailable), None)
 AB = ["--op", "rotate", "--n", "4096", "--min-time", "0.01", "--repeat", "3", "--ab-wait", "0.2"]
@@ -545,6 +562,9 @@ bad_ab("a directory without qbatch-bench", ["--ab", BUILD, empty], "B '%s'" % em
 bad_ab("an unknown backend", ["--ab", "backend:avx1024", "backend:scalar"], "avx1024", "valid: scalar")
 bad_ab("an unknown setting", ["--ab", "speed:fast", "speed:slow"], "speed:fast", "unknown setting", "accuracy:high")
 bad_ab("an unknown accuracy", ["--ab", "accuracy:high", "accuracy:medium"], "medium", "accuracy:fast")
+bad_ab("an unknown check setting", ["--ab", "check:off", "check:maybe"], "check:maybe", "check:on")
+bad_ab("--check-inputs beside check: settings", ["--ab", "check:off", "check:on", "--check-inputs", "on"], "drop one")
+bad_ab("a check: setting against a backend: one", ["--ab", "check:on", "backend:scalar"], "not alike")
 bad_ab("a build against a setting", ["--ab", BUILD, "backend:scalar"], "not alike")
 bad_ab("one value", ["--ab", "backend:scalar"], "two values")
 bad_ab("--backend beside backend: settings", ["--ab", "backend:scalar", "backend:scalar", "--backend", "scalar"],

@@ -3,7 +3,7 @@
 
 #define BOTH(f) {f, f}
 
-const qb_kernel_table qb_table_scalar = {{
+const qb_kernel_table qb_table_scalar = {.fn = {
     [QB_OP_SLERP] = {qb_ref_slerp_high, qb_ref_slerp_fast},
     [QB_OP_NLERP] = BOTH(qb_ref_nlerp),
     [QB_OP_ROTATE] = BOTH(qb_ref_rotate),

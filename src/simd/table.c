@@ -7,10 +7,12 @@ K(slerp_high) K(slerp_fast) K(slerp_aos_high) K(slerp_aos_fast) K(nlerp) K(nlerp
 K(rotate) K(rotate_aos) K(quat_mul) K(quat_to_mat3) K(mat3_to_quat) K(axis_angle_to_quat)
 K(quat_normalize)
 #undef K
+int QB_FN(screen)(const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m, float lo, float hi, float lim,
+                  float margin);
 
 #define BOTH(f) {f, f}
 
-const qb_kernel_table QB_TABLE = {{
+const qb_kernel_table QB_TABLE = {.fn = {
     [QB_OP_SLERP] = {QB_FN(slerp_high), QB_FN(slerp_fast)},
     [QB_OP_NLERP] = BOTH(QB_FN(nlerp)),
     [QB_OP_ROTATE] = BOTH(QB_FN(rotate)),
@@ -22,4 +24,4 @@ const qb_kernel_table QB_TABLE = {{
     [QB_OP_SLERP_AOS] = {QB_FN(slerp_aos_high), QB_FN(slerp_aos_fast)},
     [QB_OP_NLERP_AOS] = BOTH(QB_FN(nlerp_aos)),
     [QB_OP_ROTATE_AOS] = BOTH(QB_FN(rotate_aos)),
-}};
+}, .screen = QB_FN(screen)};

@@ -24,7 +24,7 @@
  *   v_load_fields v_store_xyz (up to 4 consecutive floats a lane at a byte stride: fields of
  *   interleaved vertices, nothing else read or written)
  * To add an ISA: write vec_<isa>.h with these, add a branch below, a line to the ISA dict in
- * src/meson.build, a row in src/dispatch.c's backend table and a backend enum value (README,
+ * src/meson.build, a row in src/dispatch.c's backend table and a backend enum value (docs/hacking.md,
  * "Adding a CPU backend").
  */
 #ifndef QBATCH_VEC_H
