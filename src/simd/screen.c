@@ -3,8 +3,9 @@
  * per ISA: one branch-free pass over a block of SoA inputs that flags every element the exact
  * checks could refuse, and some they accept (the bounds, with check.c's margin, come in lo and
  * hi). A flagged block is then judged element by element by check.c, so verdicts and messages
- * stay the exact ones; only the speed of the common case, nothing bad, is this file's. AoS
- * inputs (one stream of stride 3 or 4) return -1: check.c screens them itself.
+ * stay the exact ones; only the speed of the common case, nothing bad, is this file's. SoA
+ * streams and the _aos operations' interleaved quaternions and points are read here; any
+ * other layout returns -1 and check.c screens it itself.
  */
 #include "vec.h"
 #include "../ops.h"
@@ -19,15 +20,18 @@ QB_INLINE vm within(vf x, vf lo, vf hi) { return v_mand(v_mnot(v_lt(x, lo)), v_m
 
 QB_INLINE vf ld(const float *p, size_t i, size_t r) { return r >= QB_W ? v_load(p + i) : v_load_n(p + i, r); }
 
-/* the verdict of one kind on lanes [i, i + QB_W) (fewer at the tail: the others pass) */
-QB_INLINE vm ok_lanes(qb_in_kind kind, const float *const *p, size_t i, size_t r, vf lo, vf hi, vf lim, vf margin)
+/* the verdict of one kind on lanes [i, i + QB_W) (fewer at the tail: the others pass); aos:
+ * quaternions and points interleaved in p[0] (strides 4 and 3), as the _aos operations take */
+QB_INLINE vm ok_lanes(qb_in_kind kind, const int aos, const float *const *p, size_t i, size_t r, vf lo, vf hi, vf lim,
+                      vf margin)
 {
     const vf zero = v_set1(0.0f), big = v_set1(3.40282347e38f);
     vf v[9];
     switch (kind) {
     case QB_IN_QUAT:
     case QB_IN_QUAT_ANY: {
-        QB_UNROLL for (int c = 0; c < 4; c++) v[c] = ld(p[c], i, r);
+        if (aos) v_load_aos4(p[0] + 4 * i, r < QB_W ? r : QB_W, &v[0], &v[1], &v[2], &v[3]);
+        else QB_UNROLL for (int c = 0; c < 4; c++) v[c] = ld(p[c], i, r);
         vf n2 = v_fma(v[0], v[0], v_fma(v[1], v[1], v_fma(v[2], v[2], v_mul(v[3], v[3]))));
         if (kind == QB_IN_QUAT) return within(n2, lo, hi);
         return v_mand(v_gt(n2, zero), v_mnot(v_gt(n2, big))); /* zero, overflow or not finite */
@@ -38,7 +42,8 @@ QB_INLINE vm ok_lanes(qb_in_kind kind, const float *const *p, size_t i, size_t r
         return v_mand(v_gt(n2, zero), v_mnot(v_gt(n2, big)));
     }
     case QB_IN_VEC3:
-        QB_UNROLL for (int c = 0; c < 3; c++) v[c] = ld(p[c], i, r);
+        if (aos) v_load_aos3(p[0] + 3 * i, r < QB_W ? r : QB_W, &v[0], &v[1], &v[2]);
+        else QB_UNROLL for (int c = 0; c < 3; c++) v[c] = ld(p[c], i, r);
         return v_mand(finite(v[0]), v_mand(finite(v[1]), finite(v[2])));
     case QB_IN_SCALAR:
         return finite(ld(p[0], i, r));
@@ -61,14 +66,15 @@ QB_INLINE vm ok_lanes(qb_in_kind kind, const float *const *p, size_t i, size_t r
 }
 
 /* the lanes of one group's m elements that may be bad */
-QB_INLINE vm screen_group(const qb_in_kind kind, const float *const *p, size_t m, vf lo, vf hi, vf lim, vf margin)
+QB_INLINE vm screen_group(const qb_in_kind kind, const int aos, const float *const *p, size_t m, vf lo, vf hi, vf lim,
+                          vf margin)
 {
     vm bad = v_lt(v_set1(1.0f), v_set1(0.0f));
     size_t i = 0;
-    for (; i + QB_W <= m; i += QB_W) bad = v_mor(bad, v_mnot(ok_lanes(kind, p, i, QB_W, lo, hi, lim, margin)));
+    for (; i + QB_W <= m; i += QB_W) bad = v_mor(bad, v_mnot(ok_lanes(kind, aos, p, i, QB_W, lo, hi, lim, margin)));
     if (i < m) { /* the tail: lanes past m were loaded as 0 and do not count */
         const vm live = v_lt(v_load(iota), v_set1((float)(m - i)));
-        bad = v_mor(bad, v_mand(live, v_mnot(ok_lanes(kind, p, i, m - i, lo, hi, lim, margin))));
+        bad = v_mor(bad, v_mand(live, v_mnot(ok_lanes(kind, aos, p, i, m - i, lo, hi, lim, margin))));
     }
     return bad;
 }
@@ -76,7 +82,7 @@ QB_INLINE vm screen_group(const qb_in_kind kind, const float *const *p, size_t m
 int QB_FN(screen)(const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m, float lo, float hi, float lim,
                   float margin)
 {
-    if (d->in_stride[0] != 1) return -1;
+    const int aos = d->in_stride[0] != 1;
     const vf vlo = v_set1(lo), vhi = v_set1(hi), vlim = v_set1(lim), vmargin = v_set1(margin);
     vm bad = v_lt(v_set1(1.0f), v_set1(0.0f));
     int first = 0;
@@ -84,14 +90,19 @@ int QB_FN(screen)(const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m,
         const qb_in_kind kind = d->groups[g];
         const int w = kind == QB_IN_SCALAR ? 1 : kind == QB_IN_MAT3 ? 9 : kind == QB_IN_QUAT || kind == QB_IN_QUAT_ANY ? 4 : 3;
         const float *p[9];
-        for (int c = 0; c < w; c++) p[c] = s->in[first + c] + i0;
-        switch (kind) { /* one loop a kind, the kind a constant in it */
+        const int interleaved = aos && kind != QB_IN_SCALAR;
+        if (interleaved && kind != QB_IN_QUAT && kind != QB_IN_QUAT_ANY && kind != QB_IN_VEC3) return -1;
+        for (int c = 0; c < (interleaved ? 1 : w); c++) p[c] = s->in[first + c] + i0 * (interleaved ? (size_t)w : 1);
+        switch (kind) { /* one loop a kind and layout, both constants in it */
 #define KIND(K) \
-    case K: bad = v_mor(bad, screen_group(K, p, m, vlo, vhi, vlim, vmargin)); break;
+    case K: \
+        bad = v_mor(bad, interleaved ? screen_group(K, 1, p, m, vlo, vhi, vlim, vmargin) \
+                                     : screen_group(K, 0, p, m, vlo, vhi, vlim, vmargin)); \
+        break;
             KIND(QB_IN_QUAT) KIND(QB_IN_QUAT_ANY) KIND(QB_IN_AXIS) KIND(QB_IN_VEC3) KIND(QB_IN_SCALAR) KIND(QB_IN_MAT3)
 #undef KIND
         }
-        first += w;
+        first += interleaved ? 1 : w;
     }
     return v_any(bad);
 }
