@@ -94,9 +94,27 @@ static int peer_built(const char *name)
     return 0;
 }
 
+/* the two-valued settings of this build: SPEC prefix, the child's option, its two values */
+typedef struct {
+    const char *prefix, *option, *what, *values[2];
+    ab_kind kind;
+} ab_setting;
+static const ab_setting settings[] = {
+    {"accuracy:", "--accuracy", "accuracy", {"high", "fast"}, AB_ACCURACY},
+    {"check:", "--check-inputs", "check setting", {"on", "off"}, AB_CHECK},
+};
+
+static const ab_setting *setting_of(const char *spec)
+{
+    for (size_t k = 0; k < sizeof settings / sizeof settings[0]; k++)
+        if (!strncmp(spec, settings[k].prefix, strlen(settings[k].prefix))) return &settings[k];
+    return NULL;
+}
+
 /* one side: 0, or an exit status with the message printed */
 static int resolve_side(ab_side *s, const char *spec, const char *which)
 {
+    const ab_setting *set;
     memset(s, 0, sizeof *s);
     s->spec = spec;
     struct stat st;
@@ -116,19 +134,13 @@ static int resolve_side(ab_side *s, const char *spec, const char *which)
             snprintf(s->setting[1], sizeof s->setting[1], "%s", name);
         }
         snprintf(s->setting[0], sizeof s->setting[0], "--backend");
-    } else if (!is_dir && !strncmp(spec, "accuracy:", 9)) {
-        const char *v = spec + 9;
-        if (strcmp(v, "high") && strcmp(v, "fast"))
-            return ab_usage("%s '%s': unknown accuracy '%s'; valid: accuracy:high, accuracy:fast", which, spec, v);
-        s->kind = AB_ACCURACY;
-        snprintf(s->setting[0], sizeof s->setting[0], "--accuracy");
-        snprintf(s->setting[1], sizeof s->setting[1], "%s", v);
-    } else if (!is_dir && !strncmp(spec, "check:", 6)) {
-        const char *v = spec + 6;
-        if (strcmp(v, "on") && strcmp(v, "off"))
-            return ab_usage("%s '%s': unknown check setting '%s'; valid: check:on, check:off", which, spec, v);
-        s->kind = AB_CHECK;
-        snprintf(s->setting[0], sizeof s->setting[0], "--check-inputs");
+    } else if (!is_dir && (set = setting_of(spec))) {
+        const char *v = spec + strlen(set->prefix);
+        if (strcmp(v, set->values[0]) && strcmp(v, set->values[1]))
+            return ab_usage("%s '%s': unknown %s '%s'; valid: %s%s, %s%s", which, spec, set->what, v, set->prefix,
+                            set->values[0], set->prefix, set->values[1]);
+        s->kind = set->kind;
+        snprintf(s->setting[0], sizeof s->setting[0], "%s", set->option);
         snprintf(s->setting[1], sizeof s->setting[1], "%s", v);
     } else if (is_dir) {
         char path[4200];
@@ -636,28 +648,16 @@ int ab_main(const bench_config *c, int argc, char **argv)
         ab_note(&run, "the children took samples again because another core was busy during them: A %d, B %d; and "
                       "kept busy samples after their retries: A %d, B %d (timer.c)", redone[0], redone[1], kept[0], kept[1]);
     run.wall_s = timer_now() - t0;
-    /* the report: a regular file is replaced only by a complete, synced one (tools/outfile.h) */
-    FILE *out = stdout;
     qb_outfile of;
-    char err[4400];
-    if (c->out_path) {
-        if (qb_outfile_open(&of, c->out_path, err, sizeof err)) {
-            fprintf(stderr, "qbatch-bench: %s\n", err);
-            free(run.rows);
-            return EXIT_BENCH_OUTPUT;
-        }
-        out = of.f;
+    FILE *out = bench_out_open(c->out_path, &of);
+    if (!out) {
+        free(run.rows);
+        return EXIT_BENCH_OUTPUT;
     }
     if (c->format == FMT_JSON) report_ab_json(out, &run);
     else if (c->format == FMT_CSV) report_ab_csv(out, &run);
     else report_ab_table(out, &run);
     free(run.rows);
-    if (c->out_path) {
-        if (qb_outfile_commit(&of, err, sizeof err)) {
-            fprintf(stderr, "qbatch-bench: %s\n", err);
-            return EXIT_BENCH_OUTPUT;
-        }
-        fprintf(stderr, "qbatch-bench: report written to %s\n", c->out_path);
-    }
+    if (bench_out_close(c->out_path, &of)) return EXIT_BENCH_OUTPUT;
     return failed ? EXIT_BENCH_FAILED : EXIT_BENCH_OK;
 }

@@ -22,6 +22,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "outfile.h"
 #include "support/qbt.h"
 
 #define BENCH_MAX_SIZES 32
@@ -204,6 +205,8 @@ int suite_known(const char *name);
 void suite_sizes(const bench_report *r, bench_sizes *s);
 int suite_rows(bench_report *r); /* fills r->rows; returns -1 on allocation failure */
 int suite_ops(const bench_report *r, bench_opsel *ops); /* the (op, accuracy) pairs selected */
+/* backend b runs here and --backend (when given) names it: the suites of fixed shapes */
+int suite_backend_picked(const bench_config *c, qb_backend b);
 const char *level_name(bench_level l);
 bench_level level_of(const bench_machine *m, size_t bytes);
 
@@ -275,6 +278,11 @@ void timer_init_opencl_unpinned(void);
 
 /* suite_skinning.c: --suite skinning (its own rows and report) */
 int bench_skinning_suite(const bench_config *c);
+/* The report's output (main.c): standard output without a path, else the path through a
+ * temporary file beside it (tools/outfile.h); NULL with the message printed. Closing commits
+ * it: 0, or EXIT_BENCH_OUTPUT with the message printed (nothing of it left behind). */
+FILE *bench_out_open(const char *path, qb_outfile *of);
+int bench_out_close(const char *path, qb_outfile *of);
 /* the report writers' escaping, shared by every report: report_json.c, report_csv.c */
 void bench_json_str(FILE *f, const char *s);
 void bench_json_num(FILE *f, double v);

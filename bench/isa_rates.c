@@ -143,21 +143,12 @@ RATE_MEM_FN(z_store, AVX512_ATTR, FINI_V, Z_STORE)
 
 typedef double (*rate_fn)(long iters, int runs);
 
-/* the widths --backend asks for (sse41, avx2, avx512; all when not given) */
-static int width_wanted(const bench_config *c, int w)
-{
-    static const qb_backend wb[3] = {QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
-    if (!c->backends_given) return 1;
-    for (int k = 0; k < c->n_backends; k++)
-        if (c->backends[k] == (int)wb[w]) return 1;
-    return 0;
-}
-
 int bench_isa_suite(const bench_config *c)
 {
     enum { NI = 8 };
     static const char *const names[NI] = {"fma", "mul", "add", "shuffle", "sqrt", "div", "load", "store"};
     static const char *const wname[3] = {"sse41", "avx2", "avx512"};
+    static const qb_backend wb[3] = {QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
     static const rate_fn fns[3][NI] = {{NULL, s_mul, s_add, s_shuf, s_sqrt, s_div, s_load, s_store},
                                        {y_fma, y_mul, y_add, y_shuf, y_sqrt, y_div, y_load, y_store},
                                        {z_fma, z_mul, z_add, z_shuf, z_sqrt, z_div, z_load, z_store}};
@@ -169,12 +160,12 @@ int bench_isa_suite(const bench_config *c)
     regex_t re_, *re = NULL;
     if (c->filter && regcomp(&re_, c->filter, REG_EXTENDED | REG_NOSUB) == 0) re = &re_;
     int any_w = 0, any_row = 0;
-    for (int w = 0; w < 3; w++) any_w |= width_wanted(c, w) && have[w];
+    for (int w = 0; w < 3; w++) any_w |= suite_backend_picked(c, wb[w]) && have[w];
     for (int i = 0; i < NI; i++)
         for (int w = 0; w < 3; w++) {
             char nm[32];
             snprintf(nm, sizeof nm, "%s/%s", names[i], wname[w]);
-            any_row |= width_wanted(c, w) && (!re || !regexec(re, names[i], 0, NULL, 0) || !regexec(re, nm, 0, NULL, 0));
+            any_row |= suite_backend_picked(c, wb[w]) && (!re || !regexec(re, names[i], 0, NULL, 0) || !regexec(re, nm, 0, NULL, 0));
         }
     if (!any_w || !any_row) {
         fprintf(stderr, "qbatch-bench: %s matches no row of --suite isa (rows: INSTR or INSTR/WIDTH, INSTR one of "
@@ -196,7 +187,7 @@ int bench_isa_suite(const bench_config *c)
         for (int w = 0; w < 3; w++) {
             char nm[32];
             snprintf(nm, sizeof nm, "%s/%s", names[i], wname[w]);
-            if (!have[w] || !fns[w][i] || !width_wanted(c, w)) continue;
+            if (!have[w] || !fns[w][i] || !suite_backend_picked(c, wb[w])) continue;
             if (re && regexec(re, names[i], 0, NULL, 0) && regexec(re, nm, 0, NULL, 0)) continue;
             /* --min-time over the runs: iterations from a short probe's rate */
             const double probe = fns[w][i](2000, 1), per = 12e-9 * (probe > 1e-3 ? probe : 1e-3);

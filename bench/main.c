@@ -652,6 +652,30 @@ static int run_rows(bench_report *r)
     return failures;
 }
 
+/* a regular file is replaced only by a complete, synced one (tools/outfile.h) */
+FILE *bench_out_open(const char *path, qb_outfile *of)
+{
+    char err[4400];
+    if (!path) return stdout;
+    if (qb_outfile_open(of, path, err, sizeof err)) {
+        fprintf(stderr, "qbatch-bench: %s\n", err);
+        return NULL;
+    }
+    return of->f;
+}
+
+int bench_out_close(const char *path, qb_outfile *of)
+{
+    char err[4400];
+    if (!path) return 0;
+    if (qb_outfile_commit(of, err, sizeof err)) {
+        fprintf(stderr, "qbatch-bench: %s\n", err);
+        return EXIT_BENCH_OUTPUT;
+    }
+    fprintf(stderr, "qbatch-bench: report written to %s\n", path);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static bench_report r;
@@ -827,27 +851,13 @@ int main(int argc, char **argv)
     r.wall_s = timer_now() - t0;
     report_note(&r, "time: roof %.1f s, timed rows %.1f s (inputs generated included), accuracy comparison %.1f s",
                 t_roof, t_rows, t_cmp);
-    /* the report: a regular file is replaced only by a complete, synced one (tools/outfile.h) */
-    FILE *out = stdout;
     qb_outfile of;
-    char err[4400];
-    if (c->out_path) {
-        if (qb_outfile_open(&of, c->out_path, err, sizeof err)) {
-            fprintf(stderr, "qbatch-bench: %s\n", err);
-            return EXIT_BENCH_OUTPUT;
-        }
-        out = of.f;
-    }
+    FILE *out = bench_out_open(c->out_path, &of);
+    if (!out) return EXIT_BENCH_OUTPUT;
     if (c->format == FMT_JSON) report_json(out, &r);
     else if (c->format == FMT_CSV) report_csv(out, &r);
     else report_table(out, &r);
-    if (c->out_path) {
-        if (qb_outfile_commit(&of, err, sizeof err)) {
-            fprintf(stderr, "qbatch-bench: %s\n", err);
-            return EXIT_BENCH_OUTPUT;
-        }
-        fprintf(stderr, "qbatch-bench: report written to %s\n", c->out_path);
-    }
+    if (bench_out_close(c->out_path, &of)) return EXIT_BENCH_OUTPUT;
     if (c->plot_dir && r.n_rows && plot_write(&r, c->plot_dir, stderr)) return EXIT_BENCH_OUTPUT;
     for (int i = 0; i < g_nctx; i++) qb_context_destroy(g_ctx[i].ctx);
     free(r.rows);

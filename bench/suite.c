@@ -264,3 +264,12 @@ int suite_rows(bench_report *r)
     if (c->filter) filter_rows(r, c->filter);
     return 0;
 }
+
+int suite_backend_picked(const bench_config *c, qb_backend b)
+{
+    if (!qb_backend_available(b)) return 0;
+    if (!c->backends_given) return 1;
+    for (int k = 0; k < c->n_backends; k++)
+        if (c->backends[k] == (int)b) return 1;
+    return 0;
+}

@@ -342,16 +342,6 @@ static double lbs_synthetic(size_t V, int K, size_t P, qb_backend be, const floa
 /* the row is selected: --benchmark_filter's regex matches its name */
 static int want(const regex_t *re, const char *name) { return !re || regexec(re, name, 0, NULL, 0) == 0; }
 
-/* the backend is available and --backend (if given) names it */
-static int pick(const bench_config *c, qb_backend b)
-{
-    if (!qb_backend_available(b)) return 0;
-    if (!c->backends_given) return 1;
-    for (int k = 0; k < c->n_backends; k++)
-        if (c->backends[k] == (int)b) return 1;
-    return 0;
-}
-
 int bench_asset_suite(const bench_config *c)
 {
     const char *path = c->asset_path;
@@ -397,7 +387,7 @@ int bench_asset_suite(const bench_config *c)
                 char name[160];
                 snprintf(name, sizeof name, "pipeline/%s/instances:%zu/threads:%d", qb_backend_name(bes[b]),
                          counts[ci], thr[ti]);
-                selected += pick(c, bes[b]) && want(re, name) && !(bes[b] == QB_BACKEND_OPENCL && thr[ti] != 1);
+                selected += suite_backend_picked(c, bes[b]) && want(re, name) && !(bes[b] == QB_BACKEND_OPENCL && thr[ti] != 1);
             }
     for (size_t k = 0; k < a->mesh_count; k++) {
         char name[160];
@@ -431,14 +421,14 @@ int bench_asset_suite(const bench_config *c)
             for (size_t b = 0; b < sizeof bes / sizeof bes[0]; b++) {
                 snprintf(name, sizeof name, "pipeline/%s/instances:%zu/threads:%d", qb_backend_name(bes[b]),
                          counts[ci], thr[ti]);
-                any |= want(re, name) && pick(c, bes[b]);
+                any |= want(re, name) && suite_backend_picked(c, bes[b]);
             }
             if (!any) continue;
             worker *ref = reference(&s, counts[ci], thr[ti]);
             int lib;
             size_t nw = workers_of(counts[ci], thr[ti], &lib);
             for (size_t b = 0; b < sizeof bes / sizeof bes[0]; b++) {
-                if (!pick(c, bes[b])) continue;
+                if (!suite_backend_picked(c, bes[b])) continue;
                 /* OpenCL: the device's own parallelism, one host thread */
                 if (bes[b] == QB_BACKEND_OPENCL && thr[ti] != 1) continue;
                 snprintf(name, sizeof name, "pipeline/%s/instances:%zu/threads:%d", qb_backend_name(bes[b]),
@@ -461,7 +451,7 @@ int bench_asset_suite(const bench_config *c)
      * --backend names), one thread */
     qb_backend best = QB_BACKEND_SCALAR;
     for (size_t b = 0; b + 1 < sizeof bes / sizeof bes[0]; b++)
-        if (pick(c, bes[b])) best = bes[b];
+        if (suite_backend_picked(c, bes[b])) best = bes[b];
     int layouts = 0;
     for (size_t k = 0; k < a->mesh_count; k++) {
         char name[160];

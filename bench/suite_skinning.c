@@ -18,7 +18,6 @@
 
 #include "bench.h"
 #include "qbatch/qbatch_anim.h"
-#include "../tools/outfile.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -68,7 +67,6 @@ typedef struct {
 } sk_result;
 
 typedef struct {
-    const bench_config *cfg;
     int reps;
     double min_time; /* seconds of timed calls a row, over all samples */
     regex_t re;
@@ -108,9 +106,9 @@ static void say(const sk_run *s, const char *fmt, ...)
  * of five warm calls (one slow warm call cannot spoil the row), so that the samples fill
  * min_time together; at least one call a sample, at most `cap` (the rows whose calls change
  * state, e.g. sampling's playback time, stay in a sensible range). */
-static void timeit(const sk_run *s, bench_fn f, void *arg, long cap, double units, double *med, double *mn)
+static void timeit_reps(const sk_run *s, int reps, bench_fn f, void *arg, long cap, double units, double *med,
+                        double *mn)
 {
-    const int reps = s->reps;
     double *v = malloc(sizeof(double) * (size_t)(reps > 5 ? reps : 5));
     if (!v) {
         *med = *mn = NAN;
@@ -133,6 +131,11 @@ static void timeit(const sk_run *s, bench_fn f, void *arg, long cap, double unit
     qsort(v, (size_t)reps, sizeof *v, cmp);
     *med = v[reps / 2], *mn = v[0];
     free(v);
+}
+
+static void timeit(const sk_run *s, bench_fn f, void *arg, long cap, double units, double *med, double *mn)
+{
+    timeit_reps(s, s->reps, f, arg, cap, units, med, mn);
 }
 
 /* ---- sampling ---- */
@@ -391,9 +394,8 @@ static void skin_dram(sk_run *s, const float *mat, const float *dq, size_t PJ)
         a.d.out_positions = (qb_attr3_out){out, out + NV, out + 2 * NV, 4};
         a.d.out_normals = (qb_attr3_out){out + 3 * NV, out + 4 * NV, out + 5 * NV, 4};
         double med, mn;
-        sk_run s5 = *s; /* a few samples: each call moves 288 MB */
-        s5.reps = s->reps < 5 ? s->reps : 5;
-        timeit(&s5, run_skin, &a, 1, (double)NV, &med, &mn);
+        /* a few samples: each call moves 288 MB */
+        timeit_reps(s, s->reps < 5 ? s->reps : 5, run_skin, &a, 1, (double)NV, &med, &mn);
         record(s, dram_rows[dqs], "ns/vertex", qb_backend_name(be), th, med, mn);
         double gbps = 72.0 / med;
         say(s, "  %s  %6.2f ns a vertex (min %.2f)  %6.1f GB/s  %3.0f %% of the roof, %3.0f %% of the fourteen streams\n",
@@ -631,49 +633,33 @@ static void write_results(const sk_run *s, FILE *f, bench_format fmt)
     fprintf(f, "\n  ]\n}\n");
 }
 
-static int pick_backend(const bench_config *c, qb_backend b)
-{
-    if (!qb_backend_available(b)) return 0;
-    if (!c->backends_given) return 1;
-    for (int k = 0; k < c->n_backends; k++)
-        if (c->backends[k] == (int)b) return 1;
-    return 0;
-}
-
 int bench_skinning_suite(const bench_config *c)
 {
     static sk_run run; /* its results are large for a stack */
     sk_run *s = &run;
     memset(s, 0, sizeof *s);
-    s->cfg = c;
     s->reps = c->repeat_given ? c->repeat : 31;
     s->min_time = c->min_time;
     if (c->filter) s->has_re = regcomp(&s->re, c->filter, REG_EXTENDED | REG_NOSUB) == 0;
     const bench_format fmt = c->format; /* --format, or --out's extension */
-    s->txt = fmt == FMT_TABLE ? (c->out_path ? NULL : stdout) : NULL;
     /* the output is opened before the first timed row: a bad path costs nothing */
     qb_outfile of;
-    char err[512];
-    if (c->out_path && qb_outfile_open(&of, c->out_path, err, sizeof err)) {
-        fprintf(stderr, "qbatch-bench: %s\n", err);
-        return EXIT_BENCH_OUTPUT;
-    }
-    FILE *txt_file = NULL;
-    if (c->out_path && fmt == FMT_TABLE) s->txt = txt_file = of.f;
+    FILE *out = bench_out_open(c->out_path, &of);
+    if (!out) return EXIT_BENCH_OUTPUT;
+    if (fmt == FMT_TABLE) s->txt = out;
     const qb_backend bes[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2, QB_BACKEND_AVX512};
     int use[4], any = 0;
     s->best = QB_BACKEND_SCALAR;
     for (int b = 0; b < 4; b++) {
-        use[b] = pick_backend(c, bes[b]);
+        use[b] = suite_backend_picked(c, bes[b]);
         any |= use[b];
         if (use[b]) s->best = bes[b];
     }
-    const int use_cl = pick_backend(c, QB_BACKEND_OPENCL);
+    const int use_cl = suite_backend_picked(c, QB_BACKEND_OPENCL);
     if (!c->backends_given) s->best = qb_backend_best();
     int nth = c->n_threads ? c->n_threads : 1;
     const int *ths = c->n_threads ? c->threads : (const int[]){1};
     const int reps = s->reps;
-    (void)txt_file;
 
     /* clips: 64 and 128 tracks, 30 keys each over 1 s, rotations, translations, scales */
     enum { KEYS = 30 };
@@ -862,10 +848,6 @@ int bench_skinning_suite(const bench_config *c)
     if (use_cl) skin_opencl(s, rows, &bufs, mat, dq, PJ, par);
     skin_dram(s, mat, dq, PJ);
     if (s->has_re) regfree(&s->re);
-    if (fmt != FMT_TABLE) write_results(s, c->out_path ? of.f : stdout, fmt);
-    if (c->out_path && qb_outfile_commit(&of, err, sizeof err)) {
-        fprintf(stderr, "qbatch-bench: %s\n", err);
-        return EXIT_BENCH_OUTPUT;
-    }
-    return 0;
+    if (fmt != FMT_TABLE) write_results(s, out, fmt);
+    return bench_out_close(c->out_path, &of);
 }
