@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <regex.h>
+#include <sched.h>
 #include <stdarg.h>
 #include <time.h>
 
@@ -73,6 +74,8 @@ typedef struct {
     int has_re;
     FILE *txt;       /* the human-readable report (NULL with --format csv or json) */
     qb_backend best; /* the all-cores sections' backend: the best CPU backend selected */
+    int watch;       /* one-thread rows: samples during which another core was busy are redone */
+    int redone, kept;
     int n;
     sk_result res[SK_MAX_RESULTS];
 } sk_run;
@@ -104,10 +107,12 @@ static void say(const sk_run *s, const char *fmt, ...)
 
 /* Median and minimum per unit of `reps` samples of f. The calls a sample come from the median
  * of five warm calls (one slow warm call cannot spoil the row), so that the samples fill
- * min_time together; at least one call a sample, at most `cap` (the rows whose calls change
- * state, e.g. sampling's playback time, stay in a sensible range). */
-static void timeit_reps(const sk_run *s, int reps, bench_fn f, void *arg, long cap, double units, double *med,
-                        double *mn)
+ * min_time together, with timer.c's floor (TIMER_CALLS_FLOOR calls, unless they would last
+ * over TIMER_FLOOR_SAMPLE_S) and at most `cap` (the rows whose calls change state, e.g.
+ * sampling's playback time, stay in a sensible range). On one-thread rows (s->watch), a sample
+ * during which another core was over TIMER_BUSY_SHARE busy is taken again, as timer.c does:
+ * up to 3 tries a sample and half of the row's samples, counted in s->redone and s->kept. */
+static void timeit_reps(sk_run *s, int reps, bench_fn f, void *arg, long cap, double units, double *med, double *mn)
 {
     double *v = malloc(sizeof(double) * (size_t)(reps > 5 ? reps : 5));
     if (!v) {
@@ -121,19 +126,38 @@ static void timeit_reps(const sk_run *s, int reps, bench_fn f, void *arg, long c
         v[k] = now() - t0;
     }
     qsort(v, 5, sizeof *v, cmp);
-    double calls = s->min_time / reps / (v[2] > 1e-9 ? v[2] : 1e-9);
-    long inner = calls < 1 ? 1 : calls > (double)cap ? cap : (long)calls;
-    for (int r = 0; r < reps; r++) {
-        double t0 = now();
-        for (long i = 0; i < inner; i++) f(arg);
-        v[r] = (now() - t0) / (double)inner / units * 1e9;
+    const double one = v[2] > 1e-9 ? v[2] : 1e-9, calls = s->min_time / reps / one;
+    const long floor = TIMER_CALLS_FLOOR * one > TIMER_FLOOR_SAMPLE_S ? 1 : TIMER_CALLS_FLOOR;
+    long inner = calls < (double)floor ? floor : calls > (double)cap ? cap : (long)calls;
+    if (inner > cap) inner = cap;
+    static unsigned char watch[CPUSTAT_MAX];
+    cpustat before, after;
+    int watched = s->watch && cpustat_read(&before) == 0, redone = 0;
+    if (watched) {
+        const int cpu = sched_getcpu();
+        memcpy(watch, before.present, sizeof watch);
+        if (cpu >= 0 && cpu < CPUSTAT_MAX) watch[cpu] = 0;
     }
+    for (int r = 0; r < reps; r++)
+        for (int tries = 0;; tries++) {
+            const int have = watched && cpustat_read(&before) == 0;
+            double t0 = now();
+            for (long i = 0; i < inner; i++) f(arg);
+            v[r] = (now() - t0) / (double)inner / units * 1e9;
+            if (!have || cpustat_read(&after) || cpustat_busiest(&before, &after, watch, NULL) <= TIMER_BUSY_SHARE)
+                break;
+            if (tries == 2 || redone >= reps / 2) { /* kept busy: retries ran out */
+                s->kept++;
+                break;
+            }
+            redone++, s->redone++;
+        }
     qsort(v, (size_t)reps, sizeof *v, cmp);
     *med = v[reps / 2], *mn = v[0];
     free(v);
 }
 
-static void timeit(const sk_run *s, bench_fn f, void *arg, long cap, double units, double *med, double *mn)
+static void timeit(sk_run *s, bench_fn f, void *arg, long cap, double units, double *med, double *mn)
 {
     timeit_reps(s, s->reps, f, arg, cap, units, med, mn);
 }
@@ -760,6 +784,7 @@ int bench_skinning_suite(const bench_config *c)
             qb_options o = {.backend = bes[b], .threads = th, .check_inputs = c->check_inputs};
             qb_context *ctx;
             if (qb_context_create(&o, &ctx) != QB_OK) continue;
+            s->watch = qb_context_threads(ctx) == 1;
             const char *bn = qb_backend_name(bes[b]);
             const int cth = qb_context_threads(ctx);
 #define ROW(r) (want(s, rows[r], bn))
@@ -844,9 +869,13 @@ int bench_skinning_suite(const bench_config *c)
             say(s, " %6s %8s\n", ozz[r], floor_[r]);
         }
     }
+    s->watch = 0; /* all cores, or the device's threads: nothing left to watch */
     crowd_frame(s, &bufs, par, rot, times);
     if (use_cl) skin_opencl(s, rows, &bufs, mat, dq, PJ, par);
     skin_dram(s, mat, dq, PJ);
+    if (s->redone + s->kept)
+        say(s, "\nnote: %d samples taken again because another core was over %.0f %% busy during them; %d kept "
+               "busy after their retries (/proc/stat)\n", s->redone, 100 * TIMER_BUSY_SHARE, s->kept);
     if (s->has_re) regfree(&s->re);
     if (fmt != FMT_TABLE) write_results(s, out, fmt);
     return bench_out_close(c->out_path, &of);

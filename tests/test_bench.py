@@ -440,8 +440,24 @@ if ncpu >= 2:
     check("another core busy: samples taken again (at most half of them), the rest kept and counted",
           rc == 0 and b and 1 <= b["qb_samples_redone"] <= 3 and b["qb_samples_redone"] + b["qb_busy_samples_kept"] >= 3,
           "%r %s" % ({k: v for k, v in b.items() if "samples" in k}, se[-300:]))
+    # the skinning suite's one-thread rows do the same (pinned to the first core here, the loop
+    # on the last), and say how many samples they took again
+    hog = busy_core(cpus[-1])
+    try:
+        p = subprocess.run([BENCH] + SKF + ["--benchmark_filter", "^blend 64 joints x 2 layers$", "--backend", "scalar",
+                                            "--min-time", "0.2", "--repeat", "5"], capture_output=True, text=True,
+                           timeout=120, preexec_fn=lambda: os.sched_setaffinity(0, {cpus[0]}))
+    finally:
+        hog.kill()
+        hog.wait()
+    m = re.search(r"note: (\d+) samples taken again because another core was over 10 % busy during them; (\d+) kept",
+                  p.stdout)
+    check("skinning suite, another core busy: samples taken again (at most half), the rest kept, a note says so",
+          p.returncode == 0 and m and 1 <= int(m.group(1)) <= 2 and int(m.group(1)) + int(m.group(2)) >= 3,
+          p.stdout[-600:] + p.stderr[-300:])
 else:
     check("busy samples # SKIP one core only", True)
+    check("skinning suite busy samples # SKIP one core only", True)
 
 # ---- --check-inputs: the rows' contexts validate their inputs first; their cost through --ab ----
 rc, so, se = run(FAST + ["--op", "rotate", "--backend", "scalar", "--n", "512", "--threads", "1", "--check-inputs", "on",
