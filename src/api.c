@@ -3,6 +3,7 @@
  * context's executor (src/backend.h). Every operation goes through run().
  */
 #include "check.h"
+#include "euler_seq.h"
 
 static qb_status run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
 {
@@ -91,4 +92,68 @@ qb_status qb_quat_normalize(qb_context *ctx, qb_const_quat_soa q, qb_quat_soa ou
 {
     qb_streams s = {{IN_Q(q)}, {OUT_Q(out)}};
     return run(ctx, QB_OP_QUAT_NORMALIZE, &s, n);
+}
+
+qb_status qb_quat_conjugate(qb_context *ctx, qb_const_quat_soa q, qb_quat_soa out, size_t n)
+{
+    qb_streams s = {{IN_Q(q)}, {OUT_Q(out)}};
+    return run(ctx, QB_OP_QUAT_CONJUGATE, &s, n);
+}
+
+qb_status qb_quat_log(qb_context *ctx, qb_const_quat_soa q, qb_vec3_soa rotvec, size_t n)
+{
+    qb_streams s = {{IN_Q(q)}, {rotvec.x, rotvec.y, rotvec.z}};
+    return run(ctx, QB_OP_QUAT_LOG, &s, n);
+}
+
+qb_status qb_quat_exp(qb_context *ctx, qb_const_vec3_soa rotvec, qb_quat_soa out, size_t n)
+{
+    qb_streams s = {{rotvec.x, rotvec.y, rotvec.z}, {OUT_Q(out)}};
+    return run(ctx, QB_OP_QUAT_EXP, &s, n);
+}
+
+qb_status qb_quat_interp_lie(qb_context *ctx, qb_const_quat_soa q0, qb_const_quat_soa q1,
+                             const float *t, qb_quat_soa out, size_t n)
+{
+    qb_streams s = {{IN_Q(q0), IN_Q(q1), t}, {OUT_Q(out)}};
+    return run(ctx, QB_OP_QUAT_INTERP_LIE, &s, n);
+}
+
+/* the sequence's plan, or the failure that names seq */
+static qb_status euler_plan(qb_context *ctx, const char *fn, const char *seq, qb_euler_plan *p)
+{
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_%s: ctx is NULL", fn);
+    if (!seq) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_%s: seq is NULL", fn);
+    if (!qb_euler_plan_of(seq, p))
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                       "qb_%s: seq \"%.16s\" is not an Euler sequence: three of x, y, z "
+                       "(extrinsic) or of X, Y, Z (intrinsic), no axis twice in a row",
+                       fn, seq);
+    return QB_OK;
+}
+
+qb_status qb_quat_from_euler(qb_context *ctx, const char *seq, qb_const_vec3_soa angles,
+                             qb_quat_soa out, size_t n)
+{
+    qb_euler_plan p;
+    qb_status st = euler_plan(ctx, "quat_from_euler", seq, &p);
+    if (st != QB_OK) return st;
+    const float *a[3] = {angles.x, angles.y, angles.z};
+    float *o[3] = {out.x, out.y, out.z};
+    qb_streams s = {{a[p.angle[0]], a[p.angle[1]], a[p.angle[2]]},
+                    {o[p.slot[0]], o[p.slot[1]], o[p.slot[2]], out.w}};
+    return run(ctx, p.from, &s, n);
+}
+
+qb_status qb_quat_to_euler(qb_context *ctx, const char *seq, qb_const_quat_soa q,
+                           qb_vec3_soa angles, size_t n)
+{
+    qb_euler_plan p;
+    qb_status st = euler_plan(ctx, "quat_to_euler", seq, &p);
+    if (st != QB_OK) return st;
+    const float *c[3] = {q.x, q.y, q.z};
+    float *a[3] = {angles.x, angles.y, angles.z};
+    qb_streams s = {{c[p.slot[0]], c[p.slot[1]], c[p.slot[2]], q.w},
+                    {a[p.angle[0]], a[p.angle[1]], a[p.angle[2]]}};
+    return run(ctx, p.to, &s, n);
 }

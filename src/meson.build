@@ -1,10 +1,10 @@
 # libqbatch: the API layers, the C reference, one build of src/simd/ per ISA, and OpenCL.
 
-core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'exec_cpu.c',
+core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'euler_seq.c', 'exec_cpu.c',
                  'ops.c', 'parallel.c',
                  'anim/affine.c', 'anim/blend.c', 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
                  'anim/skin.c', 'anim/spline.c')
-ref_src = files('ref/convert.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c',
+ref_src = files('ref/convert.c', 'ref/euler.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c', 'ref/rotvec.c',
                 'ref/slerp.c', 'ref/table.c',
                 'ref/anim_table.c', 'ref/blend.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
 
@@ -28,8 +28,8 @@ kernel_groups = {
   # long FMA chains: gcc's pre-allocation scheduler (-fschedule-insns, register-pressure aware)
   # interleaves independent chains
   'latency' : {
-    'sources' : files('simd/convert.c', 'simd/nlerp.c', 'simd/quat_mul.c', 'simd/rotate.c',
-                      'simd/screen.c', 'simd/slerp.c', 'simd/table.c',
+    'sources' : files('simd/convert.c', 'simd/euler.c', 'simd/nlerp.c', 'simd/quat_mul.c',
+                      'simd/rotate.c', 'simd/rotvec.c', 'simd/screen.c', 'simd/slerp.c', 'simd/table.c',
                       'simd/anim/blend.c', 'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
                       'simd/anim/table.c'),
     'flags' : ['-fschedule-insns', '-fsched-pressure'],
@@ -89,8 +89,9 @@ if have_opencl
   python3 = find_program('python3')
   cl_kernel_files = files('poly.h', '../kernels/common.cl', 'simd/vec_common.h', 'simd/trig.h',
                           'simd/slerp.h', 'simd/nlerp.h', 'simd/rotate.h', 'simd/quat_mul.h',
-                          'simd/convert.h', '../kernels/slerp.cl', '../kernels/rotate.cl',
-                          '../kernels/convert.cl')
+                          'simd/convert.h', 'simd/rotvec.h', 'simd/euler.h', '../kernels/slerp.cl',
+                          '../kernels/rotate.cl', '../kernels/convert.cl', '../kernels/rotvec.cl',
+                          '../kernels/euler.cl')
   cl_kernels_c = custom_target('qbatch_cl_kernels', input : cl_kernel_files,
     output : 'qbatch_cl_kernels.c',
     command : [python3, files('opencl/embed_kernels.py'), '@OUTPUT@', '@INPUT@'])

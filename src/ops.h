@@ -27,6 +27,16 @@ typedef enum {
     QB_OP_SLERP_AOS,
     QB_OP_NLERP_AOS,
     QB_OP_ROTATE_AOS,
+    QB_OP_QUAT_CONJUGATE,
+    QB_OP_QUAT_LOG,
+    QB_OP_QUAT_EXP,
+    QB_OP_QUAT_INTERP_LIE,
+    /* Euler angles in the canonical frame of src/simd/euler.h, one op per kernel instance:
+     * + 2 for proper sequences, + 1 for e = -1 (and to_euler + 4 for intrinsic angles) */
+    QB_OP_FROM_EULER,
+    QB_OP_FROM_EULER_LAST = QB_OP_FROM_EULER + 3,
+    QB_OP_TO_EULER,
+    QB_OP_TO_EULER_LAST = QB_OP_TO_EULER + 7,
     QB_OP_COUNT
 } qb_op;
 

@@ -205,6 +205,43 @@ QB_API qb_status qb_axis_angle_to_quat(qb_context *ctx, qb_const_vec3_soa axis, 
 QB_API qb_status qb_quat_normalize(qb_context *ctx, qb_const_quat_soa q, qb_quat_soa out, size_t n);
 
 /* ------------------------------------------------------------------------------------------ */
+/* Inverse, rotation vectors, Euler angles                                                      */
+
+/* out = q̄ = (-x, -y, -z, w): the inverse of a unit quaternion. Exact. */
+QB_API qb_status qb_quat_conjugate(qb_context *ctx, qb_const_quat_soa q, qb_quat_soa out, size_t n);
+/*
+ * The rotation vector (axis * angle, angle in [0, pi]) of q, and back: the logarithm and
+ * exponential maps of SO(3) (docs/maths.md). log reads q and -q alike and is accurate at 0 and
+ * near pi; its angle comes from the ratio of |(x, y, z)| to |w|, so any non-zero length of q
+ * gives the rotation of q / |q|. exp takes any rotation vector with |rotvec| < 25000; its
+ * output has w = cos(|rotvec| / 2), so vectors longer than pi map to w < 0. Bounds:
+ * docs/accuracy.md.
+ */
+QB_API qb_status qb_quat_log(qb_context *ctx, qb_const_quat_soa q, qb_vec3_soa rotvec, size_t n);
+QB_API qb_status qb_quat_exp(qb_context *ctx, qb_const_vec3_soa rotvec, qb_quat_soa out, size_t n);
+/*
+ * Interpolation in the Lie group, out = exp(t log(q1 q0^-1)) q0 (R = (R1 R0^-1)^t R0), along
+ * the shorter arc; t outside [0, 1] extrapolates. The same curve as qb_slerp, computed through
+ * log and exp; accuracy and speed side by side: docs/accuracy.md, docs/speed.md.
+ */
+QB_API qb_status qb_quat_interp_lie(qb_context *ctx, qb_const_quat_soa q0, qb_const_quat_soa q1,
+                                    const float *t, qb_quat_soa out, size_t n);
+/*
+ * Euler angles (radians), as scipy's Rotation.from_euler / as_euler: seq is three of "xyz"
+ * (extrinsic: rotations about the fixed axes, in that order) or three of "XYZ" (intrinsic:
+ * about the moving axes), no axis twice in a row: the 6 Tait-Bryan orders ("ZYX", "xyz", ...)
+ * and the 6 proper ones ("ZXZ", "xzx", ...) of each kind. angles.x, .y, .z hold the first,
+ * second and third angle of the sequence. to_euler gives the first and third angle in
+ * [-pi, pi] and the second in [0, pi] (proper) or [-pi/2, pi/2] (Tait-Bryan); at gimbal lock
+ * (the second angle within 1e-7 of its end) the third angle is 0, as scipy does (without its
+ * warning). A bad seq is QB_ERR_INVALID_ARGUMENT naming it. from_euler takes |angle| < 25000.
+ */
+QB_API qb_status qb_quat_from_euler(qb_context *ctx, const char *seq, qb_const_vec3_soa angles,
+                                    qb_quat_soa out, size_t n);
+QB_API qb_status qb_quat_to_euler(qb_context *ctx, const char *seq, qb_const_quat_soa q,
+                                  qb_vec3_soa angles, size_t n);
+
+/* ------------------------------------------------------------------------------------------ */
 /* OpenCL devices and timings (no OpenCL headers needed; cl_mem interop: qbatch_opencl.h)       */
 
 typedef struct {

@@ -67,6 +67,23 @@ void qb_ref_quat_to_mat3(const qb_streams *s, size_t n);
 void qb_ref_mat3_to_quat(const qb_streams *s, size_t n);
 void qb_ref_axis_angle_to_quat(const qb_streams *s, size_t n);
 void qb_ref_quat_normalize(const qb_streams *s, size_t n);
+void qb_ref_quat_conjugate(const qb_streams *s, size_t n);
+void qb_ref_quat_log(const qb_streams *s, size_t n);
+void qb_ref_quat_exp(const qb_streams *s, size_t n);
+void qb_ref_quat_interp_lie(const qb_streams *s, size_t n);
+/* the Euler instances, in the order of the QB_OP_FROM_EULER and QB_OP_TO_EULER ops */
+void qb_ref_from_euler_tb_p(const qb_streams *s, size_t n);
+void qb_ref_from_euler_tb_n(const qb_streams *s, size_t n);
+void qb_ref_from_euler_pr_p(const qb_streams *s, size_t n);
+void qb_ref_from_euler_pr_n(const qb_streams *s, size_t n);
+void qb_ref_to_euler_tb_p(const qb_streams *s, size_t n);
+void qb_ref_to_euler_tb_n(const qb_streams *s, size_t n);
+void qb_ref_to_euler_pr_p(const qb_streams *s, size_t n);
+void qb_ref_to_euler_pr_n(const qb_streams *s, size_t n);
+void qb_ref_to_euler_tb_pi(const qb_streams *s, size_t n);
+void qb_ref_to_euler_tb_ni(const qb_streams *s, size_t n);
+void qb_ref_to_euler_pr_pi(const qb_streams *s, size_t n);
+void qb_ref_to_euler_pr_ni(const qb_streams *s, size_t n);
 
 /* the animation table's reference kernels (anim_table.c) */
 void qb_ref_anim_sample(const qb_sample_job *j, size_t n);

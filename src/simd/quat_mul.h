@@ -9,15 +9,17 @@
 
 #include "vec.h"
 
-
-QB_INLINE void quat_mul_body(const vf *in, vf *out)
+/* out = a b, a and b four vectors each (out may not alias them) */
+QB_INLINE void quat_mul_ab(const vf *a, const vf *b, vf *out)
 {
-    vf ax = in[0], ay = in[1], az = in[2], aw = in[3];
-    vf bx = in[4], by = in[5], bz = in[6], bw = in[7];
+    vf ax = a[0], ay = a[1], az = a[2], aw = a[3];
+    vf bx = b[0], by = b[1], bz = b[2], bw = b[3];
     out[0] = v_fma(aw, bx, v_fma(bw, ax, v_fms(ay, bz, v_mul(az, by))));
     out[1] = v_fma(aw, by, v_fma(bw, ay, v_fms(az, bx, v_mul(ax, bz))));
     out[2] = v_fma(aw, bz, v_fma(bw, az, v_fms(ax, by, v_mul(ay, bx))));
     out[3] = v_fnma(ax, bx, v_fnma(ay, by, v_fnma(az, bz, v_mul(aw, bw))));
 }
+
+QB_INLINE void quat_mul_body(const vf *in, vf *out) { quat_mul_ab(in, in + 4, out); }
 
 #endif /* QBATCH_SIMD_QUAT_MUL_H */
