@@ -119,24 +119,11 @@ qb_status qb_quat_interp_lie(qb_context *ctx, qb_const_quat_soa q0, qb_const_qua
     return run(ctx, QB_OP_QUAT_INTERP_LIE, &s, n);
 }
 
-/* the sequence's plan, or the failure that names seq */
-static qb_status euler_plan(qb_context *ctx, const char *fn, const char *seq, qb_euler_plan *p)
-{
-    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_%s: ctx is NULL", fn);
-    if (!seq) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_%s: seq is NULL", fn);
-    if (!qb_euler_plan_of(seq, p))
-        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
-                       "qb_%s: seq \"%.16s\" is not an Euler sequence: three of x, y, z "
-                       "(extrinsic) or of X, Y, Z (intrinsic), no axis twice in a row",
-                       fn, seq);
-    return QB_OK;
-}
-
 qb_status qb_quat_from_euler(qb_context *ctx, const char *seq, qb_const_vec3_soa angles,
                              qb_quat_soa out, size_t n)
 {
     qb_euler_plan p;
-    qb_status st = euler_plan(ctx, "quat_from_euler", seq, &p);
+    qb_status st = qb_euler_plan_checked(ctx, "quat_from_euler", seq, &p);
     if (st != QB_OK) return st;
     const float *a[3] = {angles.x, angles.y, angles.z};
     float *o[3] = {out.x, out.y, out.z};
@@ -149,7 +136,7 @@ qb_status qb_quat_to_euler(qb_context *ctx, const char *seq, qb_const_quat_soa q
                            qb_vec3_soa angles, size_t n)
 {
     qb_euler_plan p;
-    qb_status st = euler_plan(ctx, "quat_to_euler", seq, &p);
+    qb_status st = qb_euler_plan_checked(ctx, "quat_to_euler", seq, &p);
     if (st != QB_OK) return st;
     const float *c[3] = {q.x, q.y, q.z};
     float *a[3] = {angles.x, angles.y, angles.z};

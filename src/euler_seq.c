@@ -6,6 +6,8 @@
  */
 #include "euler_seq.h"
 
+#include "error.h"
+
 static int axis_of(char c, int upper)
 {
     const char *axes = upper ? "XYZ" : "xyz";
@@ -28,4 +30,15 @@ int qb_euler_plan_of(const char *seq, qb_euler_plan *p)
     p->slot[0] = i, p->slot[1] = j, p->slot[2] = k;
     for (int n = 0; n < 3; n++) p->angle[n] = intrinsic ? 2 - n : n;
     return 1;
+}
+
+qb_status qb_euler_plan_checked(qb_context *ctx, const char *fn, const char *seq, qb_euler_plan *p)
+{
+    if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_%s: ctx is NULL", fn);
+    if (!qb_euler_plan_of(seq, p))
+        return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
+                       "qb_%s: seq %s%.16s%s is not an Euler sequence: three of x, y, z (extrinsic) "
+                       "or of X, Y, Z (intrinsic), no axis twice in a row", fn, seq ? "\"" : "",
+                       seq ? seq : "NULL", seq ? "\"" : "");
+    return QB_OK;
 }

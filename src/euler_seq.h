@@ -12,5 +12,7 @@ typedef struct {
 
 /* Fills p from seq and returns 1, or returns 0 when seq is not a sequence (or NULL). */
 int qb_euler_plan_of(const char *seq, qb_euler_plan *p);
+/* The same for public function qb_<fn>: QB_OK, or QB_ERR_INVALID_ARGUMENT naming seq (or ctx). */
+qb_status qb_euler_plan_checked(qb_context *ctx, const char *fn, const char *seq, qb_euler_plan *p);
 
 #endif /* QBATCH_EULER_SEQ_H */

@@ -1,6 +1,6 @@
 # libqbatch: the API layers, the C reference, one build of src/simd/ per ISA, and OpenCL.
 
-core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'euler_seq.c', 'exec_cpu.c',
+core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'euler_seq.c', 'exec_cpu.c', 'strided.c', 'api_strided.c',
                  'ops.c', 'parallel.c',
                  'anim/affine.c', 'anim/blend.c', 'anim/checks.c', 'anim/clip.c', 'anim/l2m.c', 'anim/palette.c', 'anim/sample.c',
                  'anim/skin.c', 'anim/spline.c')

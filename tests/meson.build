@@ -18,6 +18,10 @@ foreach be : qbt_cpu_backends
   test('properties-' + be, test_properties, env : test_env + {'QBATCH_BACKEND' : be})
 endforeach
 
+# the strided interleaved forms against the SoA calls, on every backend (OpenCL: the staged path)
+test_strided = executable('test_strided', 'test_strided.c', dependencies : [qbt_test_dep, m_dep])
+test('strided', test_strided, env : test_env, timeout : 300)
+
 # docs/accuracy.md's sweeps (run by hand: accuracy_sweep OP BACKEND N [fast])
 executable('accuracy_sweep', 'accuracy_sweep.c', dependencies : [qbt_dep])
 # the AoS entry points against converting to SoA and back (README's speed section)

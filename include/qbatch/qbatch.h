@@ -242,6 +242,50 @@ QB_API qb_status qb_quat_to_euler(qb_context *ctx, const char *seq, qb_const_qua
                                   qb_vec3_soa angles, size_t n);
 
 /* ------------------------------------------------------------------------------------------ */
+/* Strided interleaved arrays                                                                   */
+
+/*
+ * Every core operation over arrays of structs: an array is a view, element i's floats
+ * (x, y, z[, w], or a matrix's nine, row-major; one for t or an angle) consecutive at
+ * (const char *)data + i * stride. stride is in bytes, a multiple of 4 and at least the
+ * element's floats (0: packed), so padded layouts (vec4 points, a quaternion inside a
+ * {position, rotation, time} record) are read and written in place of a copy. Results are
+ * bit-identical to the SoA calls'. An output may share bytes with an input only within its
+ * own element (another field of the same struct, or the very same field: in place); other
+ * overlaps, and overlapping outputs, are QB_ERR_INVALID_ARGUMENT. With check_inputs, and on
+ * OPENCL, the inputs are staged through packed copies (one allocation of the call's size).
+ */
+typedef struct {
+    const float *data;
+    size_t stride;
+} qb_strided;
+typedef struct {
+    float *data;
+    size_t stride;
+} qb_strided_out;
+
+QB_API qb_status qb_slerp_strided(qb_context *ctx, qb_strided q0, qb_strided q1, qb_strided t,
+                                  qb_strided_out out, size_t n);
+QB_API qb_status qb_nlerp_strided(qb_context *ctx, qb_strided q0, qb_strided q1, qb_strided t,
+                                  qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_interp_lie_strided(qb_context *ctx, qb_strided q0, qb_strided q1, qb_strided t,
+                                            qb_strided_out out, size_t n);
+QB_API qb_status qb_rotate_strided(qb_context *ctx, qb_strided q, qb_strided p, qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_mul_strided(qb_context *ctx, qb_strided a, qb_strided b, qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_to_mat3_strided(qb_context *ctx, qb_strided q, qb_strided_out m, size_t n);
+QB_API qb_status qb_mat3_to_quat_strided(qb_context *ctx, qb_strided m, qb_strided_out out, size_t n);
+QB_API qb_status qb_axis_angle_to_quat_strided(qb_context *ctx, qb_strided axis, qb_strided angle,
+                                               qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_normalize_strided(qb_context *ctx, qb_strided q, qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_conjugate_strided(qb_context *ctx, qb_strided q, qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_log_strided(qb_context *ctx, qb_strided q, qb_strided_out rotvec, size_t n);
+QB_API qb_status qb_quat_exp_strided(qb_context *ctx, qb_strided rotvec, qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_from_euler_strided(qb_context *ctx, const char *seq, qb_strided angles,
+                                            qb_strided_out out, size_t n);
+QB_API qb_status qb_quat_to_euler_strided(qb_context *ctx, const char *seq, qb_strided q,
+                                          qb_strided_out angles, size_t n);
+
+/* ------------------------------------------------------------------------------------------ */
 /* OpenCL devices and timings (no OpenCL headers needed; cl_mem interop: qbatch_opencl.h)       */
 
 typedef struct {
