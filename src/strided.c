@@ -77,34 +77,55 @@ static qb_status check_views(qb_context *ctx, const char *fn, const qb_strided_c
     return QB_OK;
 }
 
-/* stream k's first float and byte stride */
-static const float *in_base(const qb_strided_call *c, int k, size_t *stride)
+/* One view's fields to or from their SoA streams, element by element (a record's floats are
+ * adjacent, so one pass over the records): stream[c] is component c's stream. */
+#define COPY_VIEW(C, rec, dir)                                                                 \
+    for (size_t i = 0; i < m; i++, rec += st)                                                  \
+        for (int c = 0; c < C; c++)                                                            \
+            dir;
+static void gather_view(const char *rec, size_t st, int comps, float *const *str, size_t m)
 {
-    const qb_sview *v = &c->in[c->in_map[k] >> 4];
-    *stride = stride_of(v);
-    return v->data + (c->in_map[k] & 15);
+    const float *f;
+#define IN_OP (f = (const float *)(const void *)rec, str[c][i] = f[c])
+    switch (comps) {
+    case 1: COPY_VIEW(1, rec, IN_OP) break;
+    case 3: COPY_VIEW(3, rec, IN_OP) break;
+    case 4: COPY_VIEW(4, rec, IN_OP) break;
+    default: COPY_VIEW(comps, rec, IN_OP) break;
+    }
+#undef IN_OP
 }
-static float *out_base(const qb_strided_call *c, int k, size_t *stride)
+static void scatter_view(char *rec, size_t st, int comps, float *const *str, size_t m)
 {
-    const qb_sview *v = &c->out[c->out_map[k] >> 4];
-    *stride = stride_of(v);
-    return (float *)(uintptr_t)v->data + (c->out_map[k] & 15);
+    float *f;
+#define OUT_OP (f = (float *)(void *)rec, f[c] = str[c][i])
+    switch (comps) {
+    case 3: COPY_VIEW(3, rec, OUT_OP) break;
+    case 4: COPY_VIEW(4, rec, OUT_OP) break;
+    default: COPY_VIEW(comps, rec, OUT_OP) break;
+    }
+#undef OUT_OP
 }
 
+/* elements [b, b + m) of every input view into the op's SoA streams dst */
 static void gather(const qb_strided_call *c, const qb_op_desc *d, size_t b, size_t m, float *const *dst)
 {
-    for (int k = 0; k < d->n_in; k++) {
-        size_t st;
-        const char *p = (const char *)in_base(c, k, &st) + b * st;
-        for (size_t i = 0; i < m; i++) memcpy(&dst[k][i], p + i * st, sizeof(float));
+    for (int v = 0; v < c->n_in; v++) {
+        float *str[16] = {0};
+        for (int k = 0; k < d->n_in; k++)
+            if (c->in_map[k] >> 4 == v) str[c->in_map[k] & 15] = dst[k];
+        size_t st = stride_of(&c->in[v]);
+        gather_view((const char *)c->in[v].data + b * st, st, c->in[v].comps, str, m);
     }
 }
 static void scatter(const qb_strided_call *c, const qb_op_desc *d, size_t b, size_t m, float *const *src)
 {
-    for (int k = 0; k < d->n_out; k++) {
-        size_t st;
-        char *p = (char *)out_base(c, k, &st) + b * st;
-        for (size_t i = 0; i < m; i++) memcpy(p + i * st, &src[k][i], sizeof(float));
+    for (int v = 0; v < c->n_out; v++) {
+        float *str[16] = {0};
+        for (int k = 0; k < d->n_out; k++)
+            if (c->out_map[k] >> 4 == v) str[c->out_map[k] & 15] = src[k];
+        size_t st = stride_of(&c->out[v]);
+        scatter_view((char *)(uintptr_t)c->out[v].data + b * st, st, c->out[v].comps, str, m);
     }
 }
 

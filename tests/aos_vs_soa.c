@@ -2,7 +2,8 @@
  * The AoS entry points against what a user would otherwise do: convert the interleaved
  * arrays to SoA (a plain loop, which gcc vectorises), call the SoA function, convert back.
  * Prints ns per element, best of 25 runs, for slerp and rotate at n = 16384 (L2) and
- * n = 1,000,000, on the backend QBATCH_BACKEND selects (default: the best). Not a test.
+ * n = 1,000,000, on the backend QBATCH_BACKEND selects (default: the best); and the strided
+ * forms on the same packed arrays (slerp) and on padded vec4 points (rotate). Not a test.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,6 +30,7 @@ int main(void)
     for (int si = 0; si < 2; si++) {
         size_t n = sizes[si];
         float *q0 = buf(4 * n), *q1 = buf(4 * n), *t = buf(n), *out = buf(4 * n), *p = buf(3 * n), *po = buf(3 * n);
+        float *p4 = buf(4 * n), *po4 = buf(4 * n);
         float *s[16];
         for (int k = 0; k < 16; k++) s[k] = buf(n);
         srand(1);
@@ -40,9 +42,10 @@ int main(void)
                 for (int j = 0; j < 4; j++) q[4 * i + j] /= sqrtf(m);
             }
             t[i] = (float)rand() / (float)RAND_MAX;
-            for (int j = 0; j < 3; j++) p[3 * i + j] = (float)rand() / (float)RAND_MAX;
+            for (int j = 0; j < 3; j++) p[3 * i + j] = p4[4 * i + j] = (float)rand() / (float)RAND_MAX;
+            p4[4 * i + 3] = 1.0f;
         }
-        double best[4] = {1e9, 1e9, 1e9, 1e9};
+        double best[6] = {1e9, 1e9, 1e9, 1e9, 1e9, 1e9};
         for (int r = 0; r < 25; r++) {
             double t0 = now();
             qb_slerp_aos(c, q0, q1, t, out, n);
@@ -64,15 +67,21 @@ int main(void)
                       (qb_vec3_soa){s[8], s[9], s[10]}, n);
             for (size_t i = 0; i < n; i++)
                 for (int j = 0; j < 3; j++) po[3 * i + j] = s[8 + j][i];
-            double t4 = now(), d[4] = {t1 - t0, t2 - t1, t3 - t2, t4 - t3};
-            for (int k = 0; k < 4; k++)
+            double t4 = now();
+            qb_slerp_strided(c, (qb_strided){q0, 0}, (qb_strided){q1, 0}, (qb_strided){t, 0}, (qb_strided_out){out, 0}, n);
+            double t5 = now();
+            qb_rotate_strided(c, (qb_strided){q0, 0}, (qb_strided){p4, 16}, (qb_strided_out){po4, 16}, n);
+            double t6 = now(), d[6] = {t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5};
+            for (int k = 0; k < 6; k++)
                 if (d[k] < best[k]) best[k] = d[k];
         }
         printf("n = %7zu  slerp_aos %.3f ns/elem, convert + slerp + convert %.3f | rotate_aos %.3f, "
                "convert + rotate + convert %.3f\n", n, best[0] / n * 1e9, best[1] / n * 1e9,
                best[2] / n * 1e9, best[3] / n * 1e9);
+        printf("            slerp_strided %.3f | rotate_strided (vec4 points) %.3f\n", best[4] / n * 1e9,
+               best[5] / n * 1e9);
         qb_aligned_free(q0), qb_aligned_free(q1), qb_aligned_free(t), qb_aligned_free(out);
-        qb_aligned_free(p), qb_aligned_free(po);
+        qb_aligned_free(p), qb_aligned_free(po), qb_aligned_free(p4), qb_aligned_free(po4);
         for (int k = 0; k < 16; k++) qb_aligned_free(s[k]);
     }
     qb_context_destroy(c);
