@@ -27,7 +27,7 @@
 
 #define BENCH_MAX_SIZES 32
 #define BENCH_MAX_THREADS 8
-#define BENCH_MAX_OPS 16
+#define BENCH_MAX_OPS 64
 #define BENCH_MAX_PEERS 8
 
 /* exit statuses */

@@ -318,11 +318,15 @@ static int parse_args(int argc, char **argv, bench_config *c)
                     for (int k = 0; k < qbt_op_count; k++) {
                         const qbt_op *op = &qbt_ops[k];
                         if (strcmp(v, "all") && strcmp(v, op->name)) continue;
+                        int dup = 0; /* an operation named twice (or by "all" again) runs once */
+                        for (int j = 0; j < c->n_ops; j++) dup |= c->ops[j].op == op;
+                        if (dup) continue;
+                        if (c->n_ops + 2 > BENCH_MAX_OPS * 2)
+                            return usage_error("too many operations in --op '%s'%s", val, "");
                         if (op->uses_accuracy) {
                             c->ops[c->n_ops++] = (bench_opsel){op, QB_ACCURACY_HIGH};
                             c->ops[c->n_ops++] = (bench_opsel){op, QB_ACCURACY_FAST};
                         } else c->ops[c->n_ops++] = (bench_opsel){op, -1};
-                        if (c->n_ops > BENCH_MAX_OPS * 2 - 2) break;
                     }
                     if (strcmp(v, "all") && !qbt_find_op(v)) {
                         fprintf(stderr, "qbatch-bench: unknown operation '%s'; valid operations: %s, all\n", v, ops_list());

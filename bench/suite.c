@@ -117,7 +117,7 @@ int suite_ops(const bench_report *r, bench_opsel *ops)
     if (c->ops_given) {
         for (int i = 0; i < c->n_ops; i++) ops[n++] = c->ops[i];
     } else if (!strcmp(c->suite, "full")) {
-        for (int i = 0; i < qbt_op_count; i++) {
+        for (int i = 0; i < qbt_op_count && n + 2 <= BENCH_MAX_OPS * 2; i++) {
             if (qbt_ops[i].uses_accuracy) {
                 ops[n++] = (bench_opsel){&qbt_ops[i], QB_ACCURACY_HIGH};
                 ops[n++] = (bench_opsel){&qbt_ops[i], QB_ACCURACY_FAST};
