@@ -10,7 +10,7 @@ render_src = files('render.c', 'outfile.c')
 if build_tools
   # qbatch-traj: TUM RGB-D camera trajectories resampled with slerp (tools/qbatch-traj.c), read
   # and written by tum.c (tools/tum.h, shared with the Python binding)
-  qbatch_traj = executable('qbatch-traj', 'qbatch-traj.c', 'tum.c', 'outfile.c',
+  qbatch_traj = executable('qbatch-traj', 'qbatch-traj.c', 'cli.c', 'tum.c', 'outfile.c',
     dependencies : [qbatch_dep, m_dep], install : true)
 endif
 
@@ -18,6 +18,6 @@ endif
 # skin, render; built with assimp (the assets feature) and libpng
 have_qbatch_anim = build_tools and have_assets and png_dep.found()
 if have_qbatch_anim
-  qbatch_anim = executable('qbatch-anim', 'qbatch-anim.c', render_src,
+  qbatch_anim = executable('qbatch-anim', 'qbatch-anim.c', 'cli.c', render_src,
     dependencies : [qbatch_dep, png_dep, m_dep], install : true)
 endif

@@ -23,6 +23,7 @@
 #include "qbatch/qbatch.h"
 #include "qbatch/qbatch_anim.h"
 #include "qbatch/qbatch_asset.h"
+#include "cli.h"
 #include "outfile.h"
 #include "render.h"
 
@@ -106,95 +107,8 @@ static void *xalloc(size_t bytes)
     return p;
 }
 
-/* ---- options ---- */
-typedef struct {
-    const char *cmd, *file, *out, *clip, *backend;
-    double *times;
-    size_t time_count;
-    double fps, time;
-    int have_time;
-    qb_interp interp;
-    int dqs;
-    float yaw, pitch;
-} options;
-
-static double *parse_times(const char *s, size_t *n)
-{
-    size_t cap = 1;
-    for (const char *p = s; *p; p++) cap += *p == ',';
-    double *t = xalloc(cap * sizeof *t);
-    *n = 0;
-    const char *p = s;
-    for (;;) {
-        char *e;
-        double v = strtod(p, &e);
-        if (e == p || !isfinite(v) || (*e && *e != ','))
-            die("qbatch-anim: --times %s: expected seconds separated by commas", s);
-        t[(*n)++] = v;
-        if (!*e) break;
-        p = e + 1;
-    }
-    return t;
-}
-
-static double parse_num(const char *opt, const char *v)
-{
-    char *e;
-    double x = strtod(v, &e);
-    if (e == v || *e || !isfinite(x)) die("qbatch-anim: %s %s: not a number", opt, v);
-    return x;
-}
-
-static options parse_args(int argc, char **argv)
-{
-    options o = {.backend = "auto", .interp = QB_INTERP_SLERP, .yaw = 30, .pitch = 15};
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-#define ARG() (i + 1 < argc ? argv[++i] : (die("qbatch-anim: %s needs a value (see --help)", a), (char *)0))
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(usage_text, stdout);
-            exit(0);
-        } else if (!strcmp(a, "--version")) {
-            printf("qbatch-anim %s\n", qb_version_string());
-            exit(0);
-        } else if (!strcmp(a, "--clip")) o.clip = ARG();
-        else if (!strcmp(a, "--times")) o.times = parse_times(ARG(), &o.time_count);
-        else if (!strcmp(a, "--fps")) {
-            o.fps = parse_num(a, ARG());
-            if (!(o.fps > 0) || o.fps > 1e6) die("qbatch-anim: --fps %g: expected 0 < F <= 1e6", o.fps);
-        } else if (!strcmp(a, "--time")) o.time = parse_num(a, ARG()), o.have_time = 1;
-        else if (!strcmp(a, "--interp")) {
-            const char *v = ARG();
-            if (!strcmp(v, "slerp")) o.interp = QB_INTERP_SLERP;
-            else if (!strcmp(v, "nlerp")) o.interp = QB_INTERP_NLERP;
-            else if (!strcmp(v, "spline")) o.interp = QB_INTERP_SPLINE;
-            else die("qbatch-anim: --interp %s: expected slerp, nlerp or spline", v);
-        } else if (!strcmp(a, "--method")) {
-            const char *v = ARG();
-            if (!strcmp(v, "lbs")) o.dqs = 0;
-            else if (!strcmp(v, "dqs")) o.dqs = 1;
-            else die("qbatch-anim: --method %s: expected lbs or dqs", v);
-        } else if (!strcmp(a, "--backend")) o.backend = ARG();
-        else if (!strcmp(a, "--view")) {
-            const char *v = ARG();
-            if (sscanf(v, "%f,%f", &o.yaw, &o.pitch) != 2 || !isfinite(o.yaw) || !isfinite(o.pitch))
-                die("qbatch-anim: --view %s: expected YAW,PITCH in degrees", v);
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) o.out = ARG();
-        else if (!strcmp(a, "--progress")) g_progress = 1;
-        else if (!strcmp(a, "--no-progress")) g_progress = 0;
-        else if (a[0] == '-' && a[1]) die("qbatch-anim: unknown option %s (see --help)", a);
-        else if (!o.cmd) o.cmd = a;
-        else if (!o.file) o.file = a;
-        else die("qbatch-anim: more than one input file (%s, %s)", o.file, a);
-#undef ARG
-    }
-    if (!o.cmd) die("qbatch-anim: no command (info, sample, skin or render; see --help)");
-    if (strcmp(o.cmd, "info") && strcmp(o.cmd, "sample") && strcmp(o.cmd, "skin") &&
-        strcmp(o.cmd, "render"))
-        die("qbatch-anim: unknown command %s (info, sample, skin or render; see --help)", o.cmd);
-    if (!o.file) die("qbatch-anim: %s: no input file (see --help)", o.cmd);
-    return o;
-}
+/* ---- options (tools/cli.h) ---- */
+typedef qb_anim_args options;
 
 /* ---- the asset and its pipeline ---- */
 typedef struct {
@@ -699,13 +613,21 @@ static int cmd_render(const options *o)
 
 int main(int argc, char **argv)
 {
-    options o = parse_args(argc, argv);
+    options o;
+    char err[512];
+    switch (qb_anim_parse_args(argc, argv, &o, err, sizeof err)) {
+    case QB_CLI_HELP: fputs(usage_text, stdout); return 0;
+    case QB_CLI_VERSION: printf("qbatch-anim %s\n", qb_version_string()); return 0;
+    case QB_CLI_ERROR: die("qbatch-anim: %s", err);
+    default: break;
+    }
+    if (o.progress >= 0) g_progress = o.progress;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     int rc = !strcmp(o.cmd, "info")     ? cmd_info(&o)
              : !strcmp(o.cmd, "sample") ? cmd_sample(&o)
              : !strcmp(o.cmd, "skin")   ? cmd_skin(&o)
                                         : cmd_render(&o);
-    free(o.times);
+    qb_anim_args_free(&o);
     return rc;
 }

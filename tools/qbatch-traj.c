@@ -29,6 +29,7 @@
 
 #include "qbatch/qbatch.h"
 #include "outfile.h"
+#include "cli.h"
 #include "tum.h"
 
 #define EXIT_DATA 2
@@ -177,47 +178,19 @@ static void read_tum(const char *path, file_buf *b, int poses, qb_tum *out)
 
 int main(int argc, char **argv)
 {
-    const char *in = NULL, *at = NULL, *outp = NULL, *backend = "auto";
-    double rate = 0;
-    int clamp = 0, force_progress = -1;
-    qb_interp interp = QB_INTERP_SLERP;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-#define ARG() (i + 1 < argc ? argv[++i] : (die("%s needs a value (see --help)", a), (char *)0))
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(usage_text, stdout);
-            return 0;
-        } else if (!strcmp(a, "--version")) {
-            printf("qbatch-traj %s\n", qb_version_string());
-            return 0;
-        } else if (!strcmp(a, "--at")) at = ARG();
-        else if (!strcmp(a, "--rate")) {
-            char *e;
-            const char *v = ARG();
-            rate = strtod(v, &e);
-            if (*e || !(rate > 0) || !isfinite(rate)) die("--rate %s: not a positive number of poses per second", v);
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) outp = ARG();
-        else if (!strcmp(a, "--interp")) {
-            const char *v = ARG();
-            if (!strcmp(v, "slerp")) interp = QB_INTERP_SLERP;
-            else if (!strcmp(v, "nlerp")) interp = QB_INTERP_NLERP;
-            else if (!strcmp(v, "spline")) interp = QB_INTERP_SPLINE;
-            else die("--interp %s: expected slerp, nlerp or spline", v);
-        } else if (!strcmp(a, "--clamp")) clamp = 1;
-        else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) g_quiet = 1;
-        else if (!strcmp(a, "--backend")) backend = ARG();
-        else if (!strcmp(a, "--progress")) force_progress = 1;
-        else if (!strcmp(a, "--no-progress")) force_progress = 0;
-        else if (a[0] == '-' && a[1]) die("unknown option %s (see --help)", a);
-        else if (!in) in = a;
-        else die("more than one input file (%s, %s)", in, a);
-#undef ARG
+    qb_traj_args args;
+    char err[512];
+    switch (qb_traj_parse_args(argc, argv, &args, err, sizeof err)) {
+    case QB_CLI_HELP: fputs(usage_text, stdout); return 0;
+    case QB_CLI_VERSION: printf("qbatch-traj %s\n", qb_version_string()); return 0;
+    case QB_CLI_ERROR: die("%s", err);
+    default: break;
     }
-    if (!in) die("no input file (see --help)");
-    if (!outp) die("no output file: give -o FILE (or -o - for standard output)");
-    if (!at == !(rate > 0)) die("give exactly one of --at FILE and --rate HZ");
-    int be = qb_backend_from_name(backend);
-    if (be < 0 || be == QB_BACKEND_OPENCL) die("--backend %s: expected auto, scalar, sse41, avx2 or avx512", backend);
+    const char *in = args.in, *at = args.at, *outp = args.out;
+    double rate = args.rate;
+    int clamp = args.clamp, force_progress = args.progress, be = qb_backend_from_name(args.backend);
+    qb_interp interp = args.interp;
+    g_quiet = args.quiet;
 
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
@@ -309,7 +282,7 @@ int main(int argc, char **argv)
 
     qb_options o = {.backend = (qb_backend)be, .threads = 1};
     qb_context *ctx;
-    if (qb_context_create(&o, &ctx) != QB_OK) die("backend %s: %s", backend, qb_last_error_global());
+    if (qb_context_create(&o, &ctx) != QB_OK) die("backend %s: %s", args.backend, qb_last_error_global());
     float *out = qb_tum_alloc(nq * 4 * sizeof(float) + 16);
     if (!out) die("out of memory");
     qb_quat_soa oq = {out, out + nq, out + 2 * nq, out + 3 * nq};
