@@ -1,4 +1,5 @@
-# ---- libFuzzer harnesses (tests/fuzz/): the TUM reader and the public API -------------------
+# ---- libFuzzer harnesses (tests/fuzz/): the TUM reader, the public API, the tools' command
+# lines (tools/cli.c) and the asset layer ------------------------------------------------------
 # Built only where the compiler is clang and links -fsanitize=fuzzer (the clang build of
 # ./setup.sh test); the other builds skip this directory silently. The harnesses themselves
 # always run under ASan and UBSan; for the library's code under them too, and its coverage,
@@ -7,7 +8,7 @@
 # Each test fuzzes for a bounded time from the seed corpus (tests/fuzz/corpus/<harness>/, read
 # only: new inputs go to a scratch directory in the build tree, the first corpus directory
 # given) and fails on any crash, sanitizer report or broken invariant (libFuzzer exits
-# non-zero). Both together take about 50 s.
+# non-zero). Together they take about a minute.
 fuzz_flag = '-fsanitize=fuzzer'
 if cc.get_id() == 'clang' and cc.links('''
     #include <stddef.h>
@@ -22,8 +23,23 @@ if cc.get_id() == 'clang' and cc.links('''
     c_args : fuzz_args, link_args : fuzz_args, dependencies : [m_dep])
   fuzz_api = executable('fuzz_api', 'fuzz_api.c',
     c_args : fuzz_args, link_args : fuzz_args, dependencies : [qbatch_dep, m_dep])
+  fuzz_cli = executable('fuzz_cli', 'fuzz_cli.c', '../../tools/cli.c',
+    include_directories : include_directories('../..'),
+    c_args : fuzz_args, link_args : fuzz_args, dependencies : [qbatch_dep, m_dep])
   fuzz_sh = find_program('sh')
-  foreach h : [['fuzz_tum', fuzz_tum, '20'], ['fuzz_api', fuzz_api, '25']]
+  if have_assets
+    # the asset layer through assimp: the seed corpus replayed (regression mode), since a
+    # bounded exploration would stop on assimp's own crashes (tests/fuzz/run.sh explores)
+    fuzz_asset = executable('fuzz_asset', 'fuzz_asset.c',
+      c_args : fuzz_args, link_args : fuzz_args, dependencies : [qbatch_dep, m_dep])
+    test('fuzz-asset', fuzz_sh,
+      args : ['-c', 'exec "$1" -runs=0 "$2"/*', 'sh', fuzz_asset.full_path(),
+              meson.current_source_dir() / 'corpus' / 'fuzz_asset'],
+      env : {'UBSAN_OPTIONS' : 'halt_on_error=1:abort_on_error=1:print_stacktrace=1',
+             'ASAN_OPTIONS' : 'detect_leaks=1'},
+      depends : fuzz_asset, timeout : 120, suite : 'fuzz')
+  endif
+  foreach h : [['fuzz_tum', fuzz_tum, '20'], ['fuzz_api', fuzz_api, '25'], ['fuzz_cli', fuzz_cli, '10']]
     scratch = meson.current_build_dir() / h[0] + '-scratch'
     # mkdir the scratch dir, then libFuzzer: -max_total_time bounds it, -seed makes it
     # repeatable, -print_final_stats for the log; crash files land in the scratch dir
