@@ -14,20 +14,32 @@ elements; nothing is written to ``out``), MemoryError, or qbatch.Error.
     >>> qbatch.slerp(q0, q1, 0.5)                        # 90 degrees about z
     array([0.        , 0.        , 0.70710677, 0.70710677], dtype=float32)
 
+Euler angles follow scipy's Rotation.from_euler / as_euler exactly (the 24 sequences, 'xyz'
+extrinsic or 'XYZ' intrinsic, its angle ranges, third angle 0 at gimbal lock), in radians
+unless degrees=True:
+
+    >>> q = qbatch.euler_to_quat("ZYX", [0.3, -0.2, 1.0])  # Rotation.from_euler(...).as_quat()
+    >>> qbatch.quat_to_euler("ZYX", q)                      # Rotation.from_quat(q).as_euler("ZYX")
+    array([ 0.3       , -0.20000008,  0.99999994], dtype=float32)
+
 Accuracy (float32, against exact arithmetic on the same inputs): slerp 'high' <= 3e-7 per
 component for t in [-1, 2], 'fast' <= 1e-6 for t in [0, 1]; nlerp, quat_mul, normalize and the
-conversions <= 3e-7; rotate <= 5e-7 |p|.
+conversions <= 3e-7; rotate <= 5e-7 |p|. The rotation vectors, interp_lie and the Euler
+angles against scipy: docs/python.md ("Rotation vectors, Lie-group interpolation, Euler
+angles").
 """
 import numpy as _np
 
 from ._qbatch import (  # noqa: F401  (the public names)
     Context, Error, UnavailableError, __version__, backends, slerp, nlerp, rotate, quat_mul,
-    quat_to_matrix, matrix_to_quat, axis_angle_to_quat, normalize, read_tum, write_tum)
+    quat_to_matrix, matrix_to_quat, axis_angle_to_quat, normalize, conjugate, quat_to_rotvec,
+    rotvec_to_quat, interp_lie, euler_to_quat, quat_to_euler, read_tum, write_tum)
 from . import _qbatch
 
 __all__ = ["Context", "Error", "UnavailableError", "ALL_BACKENDS", "backends", "slerp", "nlerp",
            "rotate", "quat_mul", "quat_to_matrix", "matrix_to_quat", "axis_angle_to_quat",
-           "normalize", "Slerp", "read_tum", "write_tum"]
+           "normalize", "conjugate", "quat_to_rotvec", "rotvec_to_quat", "interp_lie",
+           "euler_to_quat", "quat_to_euler", "Slerp", "read_tum", "write_tum"]
 
 #: Every backend name qbatch knows; backends() lists those this machine can run.
 ALL_BACKENDS = ("scalar", "sse41", "avx2", "avx512", "opencl")

@@ -6,7 +6,8 @@
  * converted once), results are float32, and the library runs with the GIL released.
  *
  * slerp, nlerp and rotate call the library's AoS entry points directly; the operations that
- * only have SoA forms (quat_mul, the conversions, normalize) run over L1-sized chunks
+ * only have SoA forms (quat_mul, the conversions, normalize, conjugate, the rotation vectors,
+ * interp_lie, the Euler angles) run over L1-sized chunks
  * transposed into SoA scratch, so one call is still one pass over the data.
  */
 #define PY_SSIZE_T_CLEAN
@@ -411,8 +412,9 @@ static PyArrayObject *make_result(PyObject *out, int bnd, const npy_intp *bshape
 /* ---------------------------------------------------------------------------------------- */
 /* Element-wise operations                                                                    */
 
+/* arg: the operation's extra argument (the Euler sequence), NULL for the others */
 typedef qb_status (*aos_fn)(qb_context *c, const float *const *in, float *out, size_t n, size_t base,
-                            char *err, size_t errlen);
+                            const void *arg, char *err, size_t errlen);
 
 typedef struct {
     const char *name;
@@ -442,21 +444,24 @@ static qb_status fail_msg(qb_status st, qb_context *c, size_t base, char *err, s
     return st;
 }
 
-static qb_status run_slerp(qb_context *c, const float *const *in, float *out, size_t n, size_t base, char *err,
-                           size_t len)
+static qb_status run_slerp(qb_context *c, const float *const *in, float *out, size_t n, size_t base,
+                           const void *arg, char *err, size_t len)
 {
+    (void)arg;
     qb_status st = qb_slerp_aos(c, in[0], in[1], in[2], out, n);
     return st == QB_OK ? st : fail_msg(st, c, base, err, len);
 }
-static qb_status run_nlerp(qb_context *c, const float *const *in, float *out, size_t n, size_t base, char *err,
-                           size_t len)
+static qb_status run_nlerp(qb_context *c, const float *const *in, float *out, size_t n, size_t base,
+                           const void *arg, char *err, size_t len)
 {
+    (void)arg;
     qb_status st = qb_nlerp_aos(c, in[0], in[1], in[2], out, n);
     return st == QB_OK ? st : fail_msg(st, c, base, err, len);
 }
-static qb_status run_rotate(qb_context *c, const float *const *in, float *out, size_t n, size_t base, char *err,
-                            size_t len)
+static qb_status run_rotate(qb_context *c, const float *const *in, float *out, size_t n, size_t base,
+                            const void *arg, char *err, size_t len)
 {
+    (void)arg;
     qb_status st = qb_rotate_aos(c, in[0], in[1], out, n);
     return st == QB_OK ? st : fail_msg(st, c, base, err, len);
 }
@@ -464,33 +469,72 @@ static qb_status run_rotate(qb_context *c, const float *const *in, float *out, s
 /* The SoA-only operations, over chunks: AoS inputs transposed into SoA scratch, the SoA call,
  * its outputs transposed back. CHUNK elements of up to 9 + 9 streams stay in L1/L2. */
 enum { CHUNK = 512 };
-typedef qb_status (*soa_fn)(qb_context *c, float **in, float **out, size_t n);
+typedef qb_status (*soa_fn)(qb_context *c, float **in, float **out, size_t n, const void *arg);
 
-static qb_status soa_quat_mul(qb_context *c, float **i, float **o, size_t n)
+static qb_status soa_quat_mul(qb_context *c, float **i, float **o, size_t n, const void *arg)
 {
+    (void)arg;
     return qb_quat_mul(c, (qb_const_quat_soa){i[0], i[1], i[2], i[3]}, (qb_const_quat_soa){i[4], i[5], i[6], i[7]},
                        (qb_quat_soa){o[0], o[1], o[2], o[3]}, n);
 }
-static qb_status soa_to_mat3(qb_context *c, float **i, float **o, size_t n)
+static qb_status soa_to_mat3(qb_context *c, float **i, float **o, size_t n, const void *arg)
 {
+    (void)arg;
     qb_mat3_soa m;
     for (int k = 0; k < 9; k++) m.m[k] = o[k];
     return qb_quat_to_mat3(c, (qb_const_quat_soa){i[0], i[1], i[2], i[3]}, m, n);
 }
-static qb_status soa_mat3_to_quat(qb_context *c, float **i, float **o, size_t n)
+static qb_status soa_mat3_to_quat(qb_context *c, float **i, float **o, size_t n, const void *arg)
 {
+    (void)arg;
     qb_const_mat3_soa m;
     for (int k = 0; k < 9; k++) m.m[k] = i[k];
     return qb_mat3_to_quat(c, m, (qb_quat_soa){o[0], o[1], o[2], o[3]}, n);
 }
-static qb_status soa_axis_angle(qb_context *c, float **i, float **o, size_t n)
+static qb_status soa_axis_angle(qb_context *c, float **i, float **o, size_t n, const void *arg)
 {
+    (void)arg;
     return qb_axis_angle_to_quat(c, (qb_const_vec3_soa){i[0], i[1], i[2]}, i[3], (qb_quat_soa){o[0], o[1], o[2], o[3]},
                                  n);
 }
-static qb_status soa_normalize(qb_context *c, float **i, float **o, size_t n)
+static qb_status soa_normalize(qb_context *c, float **i, float **o, size_t n, const void *arg)
 {
+    (void)arg;
     return qb_quat_normalize(c, (qb_const_quat_soa){i[0], i[1], i[2], i[3]}, (qb_quat_soa){o[0], o[1], o[2], o[3]}, n);
+}
+
+static qb_status soa_conjugate(qb_context *c, float **i, float **o, size_t n, const void *arg)
+{
+    (void)arg;
+    return qb_quat_conjugate(c, (qb_const_quat_soa){i[0], i[1], i[2], i[3]}, (qb_quat_soa){o[0], o[1], o[2], o[3]}, n);
+}
+static qb_status soa_log(qb_context *c, float **i, float **o, size_t n, const void *arg)
+{
+    (void)arg;
+    return qb_quat_log(c, (qb_const_quat_soa){i[0], i[1], i[2], i[3]}, (qb_vec3_soa){o[0], o[1], o[2]}, n);
+}
+static qb_status soa_exp(qb_context *c, float **i, float **o, size_t n, const void *arg)
+{
+    (void)arg;
+    return qb_quat_exp(c, (qb_const_vec3_soa){i[0], i[1], i[2]}, (qb_quat_soa){o[0], o[1], o[2], o[3]}, n);
+}
+static qb_status soa_interp_lie(qb_context *c, float **i, float **o, size_t n, const void *arg)
+{
+    (void)arg;
+    return qb_quat_interp_lie(c, (qb_const_quat_soa){i[0], i[1], i[2], i[3]},
+                              (qb_const_quat_soa){i[4], i[5], i[6], i[7]}, i[8],
+                              (qb_quat_soa){o[0], o[1], o[2], o[3]}, n);
+}
+/* arg: the Euler sequence (a NUL-terminated string, checked by the library) */
+static qb_status soa_from_euler(qb_context *c, float **i, float **o, size_t n, const void *arg)
+{
+    return qb_quat_from_euler(c, (const char *)arg, (qb_const_vec3_soa){i[0], i[1], i[2]},
+                              (qb_quat_soa){o[0], o[1], o[2], o[3]}, n);
+}
+static qb_status soa_to_euler(qb_context *c, float **i, float **o, size_t n, const void *arg)
+{
+    return qb_quat_to_euler(c, (const char *)arg, (qb_const_quat_soa){i[0], i[1], i[2], i[3]},
+                            (qb_vec3_soa){o[0], o[1], o[2]}, n);
 }
 
 typedef struct {
@@ -500,7 +544,7 @@ typedef struct {
 } soa_spec;
 
 static qb_status run_chunked(const soa_spec *sp, qb_context *c, const float *const *in, float *out, size_t n,
-                             size_t base, char *err, size_t len)
+                             size_t base, const void *arg, char *err, size_t len)
 {
     int streams_in = 0;
     for (int j = 0; j < sp->n_in; j++) streams_in += sp->in_w[j];
@@ -526,7 +570,7 @@ static qb_status run_chunked(const soa_spec *sp, qb_context *c, const float *con
                 for (int k = 0; k < w; k++) si[s0 + k][e] = src[e * (size_t)w + (size_t)k];
             s0 += w;
         }
-        st = sp->fn(c, si, so, m);
+        st = sp->fn(c, si, so, m, arg);
         if (st != QB_OK) {
             fail_msg(st, c, base + b, err, len);
             break;
@@ -545,18 +589,30 @@ static const soa_spec soa_tomat = {soa_to_mat3, 1, {4}, 9};
 static const soa_spec soa_toquat = {soa_mat3_to_quat, 1, {9}, 4};
 static const soa_spec soa_aa = {soa_axis_angle, 2, {3, 1}, 4};
 static const soa_spec soa_norm = {soa_normalize, 1, {4}, 4};
+static const soa_spec soa_conj = {soa_conjugate, 1, {4}, 4};
+static const soa_spec soa_qlog = {soa_log, 1, {4}, 3};
+static const soa_spec soa_qexp = {soa_exp, 1, {3}, 4};
+static const soa_spec soa_lie = {soa_interp_lie, 3, {4, 4, 1}, 4};
+static const soa_spec soa_from_eul = {soa_from_euler, 1, {3}, 4};
+static const soa_spec soa_to_eul = {soa_to_euler, 1, {4}, 3};
 
 #define CHUNKED(fname, spec)                                                                          \
     static qb_status fname(qb_context *c, const float *const *in, float *out, size_t n, size_t base, \
-                           char *err, size_t len)                                                     \
+                           const void *arg, char *err, size_t len)                                    \
     {                                                                                                 \
-        return run_chunked(&spec, c, in, out, n, base, err, len);                                     \
+        return run_chunked(&spec, c, in, out, n, base, arg, err, len);                                \
     }
 CHUNKED(run_quat_mul, soa_mul)
 CHUNKED(run_to_matrix, soa_tomat)
 CHUNKED(run_to_quat, soa_toquat)
 CHUNKED(run_axis_angle, soa_aa)
 CHUNKED(run_normalize, soa_norm)
+CHUNKED(run_conjugate, soa_conj)
+CHUNKED(run_to_rotvec, soa_qlog)
+CHUNKED(run_from_rotvec, soa_qexp)
+CHUNKED(run_interp_lie, soa_lie)
+CHUNKED(run_from_euler, soa_from_eul)
+CHUNKED(run_to_euler, soa_to_eul)
 
 static const op_spec op_slerp = {"slerp", 3, {"q0", "q1", "t"}, {1, 1, 0}, {{4}, {4}, {0}}, 1, {4}, 1, 0, run_slerp};
 static const op_spec op_nlerp = {"nlerp", 3, {"q0", "q1", "t"}, {1, 1, 0}, {{4}, {4}, {0}}, 1, {4}, 0, 0, run_nlerp};
@@ -567,9 +623,17 @@ static const op_spec op_to_quat = {"matrix_to_quat", 1, {"m"}, {2}, {{3, 3}}, 1,
 static const op_spec op_axis_angle = {"axis_angle_to_quat", 2, {"axis", "angle"}, {1, 0}, {{3}, {0}}, 1, {4}, 0, 1,
                                       run_axis_angle};
 static const op_spec op_normalize = {"normalize", 1, {"q"}, {1}, {{4}}, 1, {4}, 0, 1, run_normalize};
+static const op_spec op_conjugate = {"conjugate", 1, {"q"}, {1}, {{4}}, 1, {4}, 0, 1, run_conjugate};
+static const op_spec op_to_rotvec = {"quat_to_rotvec", 1, {"q"}, {1}, {{4}}, 1, {3}, 0, 1, run_to_rotvec};
+static const op_spec op_from_rotvec = {"rotvec_to_quat", 1, {"rotvec"}, {1}, {{3}}, 1, {4}, 0, 1, run_from_rotvec};
+static const op_spec op_interp_lie = {"interp_lie", 3, {"q0", "q1", "t"}, {1, 1, 0}, {{4}, {4}, {0}}, 1, {4}, 0, 1,
+                                      run_interp_lie};
+static const op_spec op_from_euler = {"euler_to_quat", 1, {"angles"}, {1}, {{3}}, 1, {4}, 0, 1, run_from_euler};
+static const op_spec op_to_euler = {"quat_to_euler", 1, {"q"}, {1}, {{4}}, 1, {3}, 0, 1, run_to_euler};
 
 /* The whole of one call: operands, broadcasting, the result, the library call without the GIL. */
-static PyObject *call_op(const op_spec *sp, PyObject *const *args, PyObject *acc, PyObject *ctxo, PyObject *out)
+static PyObject *call_op(const op_spec *sp, PyObject *const *args, PyObject *acc, PyObject *ctxo, PyObject *out,
+                         const void *arg)
 {
     int a = -1;
     if (parse_accuracy(acc, &a)) return NULL;
@@ -614,7 +678,7 @@ static PyObject *call_op(const op_spec *sp, PyObject *const *args, PyObject *acc
     char err[1024] = "";
     qb_status st;
     Py_BEGIN_ALLOW_THREADS
-    st = sp->run(c, in, o, n, 0, err, sizeof err);
+    st = sp->run(c, in, o, n, 0, arg, err, sizeof err);
     Py_END_ALLOW_THREADS
     operands_release(ops, sp->n_in);
     if (st != QB_OK) {
@@ -641,7 +705,7 @@ static PyObject *py_slerp(PyObject *m, PyObject *args, PyObject *kw)
     PyObject *in[3], *acc = NULL, *ctx = NULL, *out = NULL;
     if (!PyArg_ParseTupleAndKeywords(args, kw, "OOO|$OOO:slerp", kwlist, &in[0], &in[1], &in[2], &acc, &ctx, &out))
         return NULL;
-    return call_op(&op_slerp, in, acc, ctx, out);
+    return call_op(&op_slerp, in, acc, ctx, out, NULL);
 }
 
 static PyObject *py_nlerp(PyObject *m, PyObject *args, PyObject *kw)
@@ -651,7 +715,7 @@ static PyObject *py_nlerp(PyObject *m, PyObject *args, PyObject *kw)
     PyObject *in[3], *acc = NULL, *ctx = NULL, *out = NULL;
     if (!PyArg_ParseTupleAndKeywords(args, kw, "OOO|$OOO:nlerp", kwlist, &in[0], &in[1], &in[2], &acc, &ctx, &out))
         return NULL;
-    return call_op(&op_nlerp, in, acc, ctx, out);
+    return call_op(&op_nlerp, in, acc, ctx, out, NULL);
 }
 
 #define BINARY(pyname, spec, a0, a1)                                                                       \
@@ -662,7 +726,7 @@ static PyObject *py_nlerp(PyObject *m, PyObject *args, PyObject *kw)
         PyObject *in[2], *ctx = NULL, *out = NULL;                                                         \
         if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|$OO:" #pyname, kwlist, &in[0], &in[1], &ctx, &out)) \
             return NULL;                                                                                   \
-        return call_op(&spec, in, NULL, ctx, out);                                                         \
+        return call_op(&spec, in, NULL, ctx, out, NULL);                                                   \
     }
 #define UNARY(pyname, spec, a0)                                                                \
     static PyObject *py_##pyname(PyObject *m, PyObject *args, PyObject *kw)                   \
@@ -672,7 +736,7 @@ static PyObject *py_nlerp(PyObject *m, PyObject *args, PyObject *kw)
         PyObject *in[1], *ctx = NULL, *out = NULL;                                             \
         if (!PyArg_ParseTupleAndKeywords(args, kw, "O|$OO:" #pyname, kwlist, &in[0], &ctx, &out)) \
             return NULL;                                                                       \
-        return call_op(&spec, in, NULL, ctx, out);                                             \
+        return call_op(&spec, in, NULL, ctx, out, NULL);                                       \
     }
 BINARY(rotate, op_rotate, "q", "points")
 BINARY(quat_mul, op_quat_mul, "a", "b")
@@ -680,6 +744,95 @@ BINARY(axis_angle_to_quat, op_axis_angle, "axis", "angle")
 UNARY(quat_to_matrix, op_to_matrix, "q")
 UNARY(matrix_to_quat, op_to_quat, "m")
 UNARY(normalize, op_normalize, "q")
+UNARY(conjugate, op_conjugate, "q")
+UNARY(quat_to_rotvec, op_to_rotvec, "q")
+UNARY(rotvec_to_quat, op_from_rotvec, "rotvec")
+
+static PyObject *py_interp_lie(PyObject *m, PyObject *args, PyObject *kw)
+{
+    (void)m;
+    static char *kwlist[] = {"q0", "q1", "t", "ctx", "out", NULL};
+    PyObject *in[3], *ctx = NULL, *out = NULL;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OOO|$OO:interp_lie", kwlist, &in[0], &in[1], &in[2], &ctx, &out))
+        return NULL;
+    return call_op(&op_interp_lie, in, NULL, ctx, out, NULL);
+}
+
+/* The Euler sequence of an euler call, checked by the library itself (so a bad one raises
+ * ValueError with the library's message, whatever the batch size, before the arrays are
+ * looked at). 0, or -1 with the exception set. */
+static int check_seq(ContextObject *co, int to, const char *seq)
+{
+    qb_context *c = context_for(co, -1);
+    if (!c) return -1;
+    qb_status st = to ? qb_quat_to_euler(c, seq, (qb_const_quat_soa){0}, (qb_vec3_soa){0}, 0)
+                      : qb_quat_from_euler(c, seq, (qb_const_vec3_soa){0}, (qb_quat_soa){0}, 0);
+    if (st != QB_OK) return raise_status(st, qb_context_last_error(c)), -1;
+    return 0;
+}
+
+/* o in radians: a new float64 array o * k (numbers only; anything else is passed on for
+ * to_operand to refuse with its message) */
+static PyObject *scaled(PyObject *o, double k)
+{
+    if (PyArray_Check(o)) {
+        char kind = PyArray_DESCR((PyArrayObject *)o)->kind;
+        if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') return Py_INCREF(o), o;
+    }
+    PyArrayObject *a = (PyArrayObject *)PyArray_FROM_OTF(o, NPY_FLOAT64,
+                                                         NPY_ARRAY_CARRAY | NPY_ARRAY_ENSURECOPY | NPY_ARRAY_FORCECAST);
+    if (!a) {
+        if (!PyErr_ExceptionMatches(PyExc_TypeError) && !PyErr_ExceptionMatches(PyExc_ValueError)) return NULL;
+        PyErr_Clear();
+        return Py_INCREF(o), o;
+    }
+    double *d = PyArray_DATA(a);
+    for (npy_intp i = 0, n = PyArray_SIZE(a); i < n; i++) d[i] *= k;
+    return (PyObject *)a;
+}
+
+static const double DEG_PER_RAD = 57.295779513082320876798154814105170332405472466564; /* 180 / pi */
+
+static PyObject *py_euler_to_quat(PyObject *m, PyObject *args, PyObject *kw)
+{
+    (void)m;
+    static char *kwlist[] = {"seq", "angles", "degrees", "ctx", "out", NULL};
+    const char *seq;
+    PyObject *angles, *ctx = NULL, *out = NULL;
+    int degrees = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "sO|p$OO:euler_to_quat", kwlist, &seq, &angles, &degrees, &ctx, &out))
+        return NULL;
+    ContextObject *co = get_context(ctx);
+    if (!co || check_seq(co, 0, seq)) return NULL;
+    PyObject *in = degrees ? scaled(angles, 1 / DEG_PER_RAD) : (Py_INCREF(angles), angles);
+    if (!in) return NULL;
+    PyObject *r = call_op(&op_from_euler, &in, NULL, (PyObject *)co, out, seq);
+    Py_DECREF(in);
+    return r;
+}
+
+static PyObject *py_quat_to_euler(PyObject *m, PyObject *args, PyObject *kw)
+{
+    (void)m;
+    static char *kwlist[] = {"seq", "q", "degrees", "ctx", "out", NULL};
+    const char *seq;
+    PyObject *q, *ctx = NULL, *out = NULL;
+    int degrees = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "sO|p$OO:quat_to_euler", kwlist, &seq, &q, &degrees, &ctx, &out))
+        return NULL;
+    ContextObject *co = get_context(ctx);
+    if (!co || check_seq(co, 1, seq)) return NULL;
+    PyObject *r = call_op(&op_to_euler, &q, NULL, (PyObject *)co, out, seq);
+    if (r && degrees) {
+        /* in place, in the result's own dtype (a float64 out= is scaled in double) */
+        PyObject *k = PyFloat_FromDouble(DEG_PER_RAD);
+        PyObject *s = k ? PyNumber_InPlaceMultiply(r, k) : NULL;
+        Py_XDECREF(k);
+        Py_DECREF(r);
+        r = s;
+    }
+    return r;
+}
 
 /* ---------------------------------------------------------------------------------------- */
 /* Keyframe slerp (qbatch.Slerp's call)                                                       */
@@ -1069,6 +1222,54 @@ PyDoc_STRVAR(doc_normalize,
     "normalize(q, *, ctx=None, out=None) -> (..., 4) float32\n"
     "\n"
     "q / |q|; a zero quaternion is refused.");
+PyDoc_STRVAR(doc_conjugate,
+    "conjugate(q, *, ctx=None, out=None) -> (..., 4) float32\n"
+    "\n"
+    "(-x, -y, -z, w): the inverse of a unit quaternion (scipy's Rotation.inv()), exact. With\n"
+    "check_inputs, q must be finite and non-zero (of any length).");
+PyDoc_STRVAR(doc_quat_to_rotvec,
+    "quat_to_rotvec(q, *, ctx=None, out=None) -> (..., 3) float32\n"
+    "\n"
+    "Rotation vectors (unit axis times angle, radians) of unit quaternions: the logarithm map of\n"
+    "SO(3), scipy's as_rotvec. The angle is in [0, pi]: q and -q give the same vector, except at\n"
+    "an exact half turn, where q is negated when w's sign bit is set ((0, 0, 1, -0.0) gives\n"
+    "(0, 0, -pi), scipy (0, 0, pi): the same rotation). Accurate at angle 0 (relative to the\n"
+    "angle) and near pi. The angle comes from the ratio of |(x, y, z)| to |w|, so without\n"
+    "check_inputs any non-zero length of q gives the rotation of q / |q|.");
+PyDoc_STRVAR(doc_rotvec_to_quat,
+    "rotvec_to_quat(rotvec, *, ctx=None, out=None) -> (..., 4) float32\n"
+    "\n"
+    "Unit quaternions of rotation vectors (axis times angle, radians): the exponential map,\n"
+    "(sin(a/2) axis, cos(a/2)) with a = |rotvec|, as scipy's from_rotvec. No sign is chosen:\n"
+    "w = cos(|rotvec| / 2), so vectors longer than pi give w < 0 (the same rotation as -q).\n"
+    "Exact at rotvec = 0; |rotvec| must stay below 25000.");
+PyDoc_STRVAR(doc_interp_lie,
+    "interp_lie(q0, q1, t, *, ctx=None, out=None) -> (..., 4) float32\n"
+    "\n"
+    "Interpolation in the Lie group: exp(t log(q1 q0^-1)) q0, i.e. R = (R1 R0^-1)^t R0, along\n"
+    "the shorter arc (q1 and -q1 give the same result); t outside [0, 1] extrapolates. The same\n"
+    "curve as slerp (and scipy's Slerp between two keys), computed through quat_to_rotvec and\n"
+    "rotvec_to_quat. Shapes: q0 (..., 4), q1 (..., 4), t (...), broadcast together.");
+PyDoc_STRVAR(doc_euler_to_quat,
+    "euler_to_quat(seq, angles, degrees=False, *, ctx=None, out=None) -> (..., 4) float32\n"
+    "\n"
+    "Quaternions of Euler angles, as scipy's Rotation.from_euler(seq, angles, degrees).as_quat():\n"
+    "seq is three of 'xyz' (extrinsic: rotations about the fixed axes, in that order) or three\n"
+    "of 'XYZ' (intrinsic: about the rotating axes), no axis twice in a row: 6 Tait-Bryan (e.g.\n"
+    "'xyz', 'ZYX') and 6 proper (e.g. 'zxz', 'ZXZ') sequences of each kind, 24 in all; a bad\n"
+    "seq raises ValueError. angles (..., 3): the first, second and third angle of the sequence,\n"
+    "in radians (degrees=True: in degrees), |angle| < 25000 rad. 'xyz' with angles (a, b, c) is\n"
+    "R = Rz(c) Ry(b) Rx(a); 'XYZ' is R = Rx(a) Ry(b) Rz(c). The quaternion is the product of the\n"
+    "three elementary ones (sin(angle/2) axis, cos(angle/2)), with scipy's sign.");
+PyDoc_STRVAR(doc_quat_to_euler,
+    "quat_to_euler(seq, q, degrees=False, *, ctx=None, out=None) -> (..., 3) float32\n"
+    "\n"
+    "Euler angles of unit quaternions, as scipy's Rotation.from_quat(q).as_euler(seq, degrees)\n"
+    "(seq as for euler_to_quat): radians, or degrees with degrees=True. The first and third\n"
+    "angles are in [-pi, pi], the second in [-pi/2, pi/2] (Tait-Bryan, e.g. 'xyz') or [0, pi]\n"
+    "(proper, e.g. 'zxz'). At gimbal lock (the second angle within 1e-7 of an end of its range)\n"
+    "the third angle is 0 and the first carries the whole rotation about the locked axis, as\n"
+    "scipy does (without its warning). q and -q give the same angles.");
 PyDoc_STRVAR(doc_backends,
     "backends() -> list of str\n"
     "\n"
@@ -1102,6 +1303,12 @@ static PyMethodDef methods[] = {
     {"matrix_to_quat", (PyCFunction)(void (*)(void))py_matrix_to_quat, METH_VARARGS | METH_KEYWORDS, doc_matrix_to_quat},
     {"axis_angle_to_quat", (PyCFunction)(void (*)(void))py_axis_angle_to_quat, METH_VARARGS | METH_KEYWORDS, doc_axis_angle_to_quat},
     {"normalize", (PyCFunction)(void (*)(void))py_normalize, METH_VARARGS | METH_KEYWORDS, doc_normalize},
+    {"conjugate", (PyCFunction)(void (*)(void))py_conjugate, METH_VARARGS | METH_KEYWORDS, doc_conjugate},
+    {"quat_to_rotvec", (PyCFunction)(void (*)(void))py_quat_to_rotvec, METH_VARARGS | METH_KEYWORDS, doc_quat_to_rotvec},
+    {"rotvec_to_quat", (PyCFunction)(void (*)(void))py_rotvec_to_quat, METH_VARARGS | METH_KEYWORDS, doc_rotvec_to_quat},
+    {"interp_lie", (PyCFunction)(void (*)(void))py_interp_lie, METH_VARARGS | METH_KEYWORDS, doc_interp_lie},
+    {"euler_to_quat", (PyCFunction)(void (*)(void))py_euler_to_quat, METH_VARARGS | METH_KEYWORDS, doc_euler_to_quat},
+    {"quat_to_euler", (PyCFunction)(void (*)(void))py_quat_to_euler, METH_VARARGS | METH_KEYWORDS, doc_quat_to_euler},
     {"_sample_keys", (PyCFunction)(void (*)(void))py_sample_keys, METH_VARARGS | METH_KEYWORDS, NULL},
     {"read_tum", py_read_tum, METH_VARARGS, doc_read_tum},
     {"write_tum", (PyCFunction)(void (*)(void))py_write_tum, METH_VARARGS | METH_KEYWORDS, doc_write_tum},

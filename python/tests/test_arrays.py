@@ -5,6 +5,7 @@ place, float32 results, and the GIL released during a call.
 
 Results are bit-identical for a backend whatever the element's position (qbatch.h), so an
 input in any layout must give exactly the bits of its C-contiguous float32 copy."""
+import functools
 import re
 import threading
 import tracemalloc
@@ -41,6 +42,14 @@ def _angles(rng, shape):
     return rng.uniform(-4, 4, shape).astype(np.float32)
 
 
+def _rotvecs(rng, shape):
+    return (rng.standard_normal(tuple(shape) + (3,)) * 2).astype(np.float32)
+
+
+def _euler(rng, shape):
+    return rng.uniform(-4, 4, tuple(shape) + (3,)).astype(np.float32)
+
+
 # name: (function, [(argument name, generator, item shape)], result item shape)
 OPS = {
     "slerp": (qbatch.slerp, [("q0", _quats, (4,)), ("q1", _quats, (4,)), ("t", _ts, ())], (4,)),
@@ -51,6 +60,13 @@ OPS = {
     "matrix_to_quat": (qbatch.matrix_to_quat, [("m", _mats, (3, 3))], (4,)),
     "axis_angle_to_quat": (qbatch.axis_angle_to_quat, [("axis", _axes, (3,)), ("angle", _angles, ())], (4,)),
     "normalize": (qbatch.normalize, [("q", _quats, (4,))], (4,)),
+    "conjugate": (qbatch.conjugate, [("q", _quats, (4,))], (4,)),
+    "quat_to_rotvec": (qbatch.quat_to_rotvec, [("q", _quats, (4,))], (3,)),
+    "rotvec_to_quat": (qbatch.rotvec_to_quat, [("rotvec", _rotvecs, (3,))], (4,)),
+    "interp_lie": (qbatch.interp_lie, [("q0", _quats, (4,)), ("q1", _quats, (4,)), ("t", _ts, ())], (4,)),
+    # the Euler conversions with their sequence bound (one intrinsic, one extrinsic)
+    "euler_to_quat": (functools.partial(qbatch.euler_to_quat, "ZXY"), [("angles", _euler, (3,))], (4,)),
+    "quat_to_euler": (functools.partial(qbatch.quat_to_euler, "zyz"), [("q", _quats, (4,))], (3,)),
 }
 OP_NAMES = list(OPS)
 N = 1000
@@ -127,6 +143,12 @@ INT_INPUTS = {
     "matrix_to_quat": ([[[1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, -1, 0], [1, 0, 0], [0, 0, 1]]],),
     "axis_angle_to_quat": ([[0, 0, 2], [1, 0, 0]], [3, -1]),
     "normalize": ([[0, 0, 0, 2], [1, -1, 1, -1]],),
+    "conjugate": ([[0, 0, 0, 1], [1, 0, 0, 0]],),
+    "quat_to_rotvec": ([[0, 0, 0, 1], [0, 1, 0, 0]],),
+    "rotvec_to_quat": ([[0, 0, 2], [1, 0, 0]],),
+    "interp_lie": ([[0, 0, 0, 1], [1, 0, 0, 0]], [[0, 0, 1, 0], [0, 1, 0, 0]], [0, 1]),
+    "euler_to_quat": ([[0, 1, 2], [-1, 3, 0]],),
+    "quat_to_euler": ([[0, 0, 0, 1], [0, 1, 0, 0]],),
 }
 
 
@@ -236,6 +258,8 @@ BROADCASTS = {
     "quat_mul (A,1) with (B,)": ("quat_mul", [(6, 1), (50,)]),
     "axis_angle axis single": ("axis_angle_to_quat", [(), (50,)]),
     "axis_angle angle scalar": ("axis_angle_to_quat", [(50,), ()]),
+    "interp_lie t scalar": ("interp_lie", [(50,), (50,), ()]),
+    "interp_lie q0 single, (A,1) with (B,)": ("interp_lie", [(), (6, 1), (50,)]),
 }
 
 
@@ -399,6 +423,12 @@ NONUNIT = {
     "matrix_to_quat": (0, lambda a, i: a.__setitem__(i, a[i] * 1.01)),  # not orthonormal
     "axis_angle_to_quat": (0, lambda a, i: a.__setitem__(i, 0)),        # a zero axis
     "normalize": (0, lambda a, i: a.__setitem__(i, 0)),                 # a zero quaternion
+    "conjugate": (0, lambda a, i: a.__setitem__(i, 0)),                 # a zero quaternion
+    "quat_to_rotvec": (0, lambda a, i: a.__setitem__(i, a[i] * 1.01)),
+    "rotvec_to_quat": (0, lambda a, i: a.__setitem__(i, np.inf)),       # any finite one is fine
+    "interp_lie": (0, lambda a, i: a.__setitem__(i, a[i] * 0.99)),
+    "euler_to_quat": (0, lambda a, i: a.__setitem__(i, np.nan)),        # any finite one is fine
+    "quat_to_euler": (0, lambda a, i: a.__setitem__(i, a[i] * 1.01)),
 }
 
 
