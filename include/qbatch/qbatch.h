@@ -213,8 +213,11 @@ QB_API qb_status qb_quat_conjugate(qb_context *ctx, qb_const_quat_soa q, qb_quat
  * The rotation vector (axis * angle, angle in [0, pi]) of q, and back: the logarithm and
  * exponential maps of SO(3) (docs/maths.md). log reads q and -q alike and is accurate at 0 and
  * near pi; its angle comes from the ratio of |(x, y, z)| to |w|, so any non-zero length of q
- * gives the rotation of q / |q|. exp takes any rotation vector with |rotvec| < 25000; its
- * output has w = cos(|rotvec| / 2), so vectors longer than pi map to w < 0. Bounds:
+ * gives the rotation of q / |q|; w = -0 counts as w >= 0 (scipy's choice at a half turn). exp's
+ * output has w = cos(|rotvec| / 2), so vectors longer than pi map to w < 0; the SIMD and OpenCL
+ * kernels form |rotvec| in float, so their error grows with it as that rounding does (about
+ * 2e-7 + 8e-8 |rotvec|; the scalar backend works in double), and past |rotvec| = 25000 the
+ * argument reduction loses accuracy too (such vectors are accepted, not refused). Bounds:
  * docs/accuracy.md.
  */
 QB_API qb_status qb_quat_log(qb_context *ctx, qb_const_quat_soa q, qb_vec3_soa rotvec, size_t n);
@@ -234,7 +237,8 @@ QB_API qb_status qb_quat_interp_lie(qb_context *ctx, qb_const_quat_soa q0, qb_co
  * second and third angle of the sequence. to_euler gives the first and third angle in
  * [-pi, pi] and the second in [0, pi] (proper) or [-pi/2, pi/2] (Tait-Bryan); at gimbal lock
  * (the second angle within 1e-7 of its end) the third angle is 0, as scipy does (without its
- * warning). A bad seq is QB_ERR_INVALID_ARGUMENT naming it. from_euler takes |angle| < 25000.
+ * warning). A bad seq is QB_ERR_INVALID_ARGUMENT naming it. from_euler's bound holds for
+ * |angle| < 25000; larger angles are accepted with the argument reduction's accuracy lost.
  */
 QB_API qb_status qb_quat_from_euler(qb_context *ctx, const char *seq, qb_const_vec3_soa angles,
                                     qb_quat_soa out, size_t n);

@@ -1,7 +1,7 @@
 /*
  * SIMD rotation vectors: the conjugate, the logarithm and exponential maps between unit
  * quaternions and rotation vectors (axis times angle), and the Lie-group interpolation built
- * from them (docs/maths.md, "Rotation vectors and Euler angles").
+ * from them (docs/maths.md, items 9 and 12).
  *
  * The maths only, written against the vector layer (src/simd/vec.h): src/simd/rotvec.c builds
  * the CPU kernels from it once per ISA, and the OpenCL program embeds the same text.
@@ -75,8 +75,9 @@ QB_INLINE void quat_conjugate_body(const vf *in, vf *out)
  */
 QB_INLINE void quat_log_body(const vf *in, vf *out)
 {
-    vf sg = v_and(in[3], v_signmask());
-    vf w = v_xor(in[3], sg);
+    /* the flip where w < 0, not where its sign bit is set: w = -0 keeps (x, y, z) as scipy does */
+    vf sg = v_sel(v_lt(in[3], v_set1(0.0f)), v_signmask(), v_set1(0.0f));
+    vf w = v_abs(in[3]);
     vf s = v_sqrt(v_fma(in[0], in[0], v_fma(in[1], in[1], v_mul(in[2], in[2]))));
     vf m, c, e, r;
     v_atan2_pos(s, w, &m, &c, &e, &r);
