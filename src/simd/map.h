@@ -228,24 +228,28 @@ QB_INLINE size_t qb_head_peel(const qb_streams *s, int nin, int nout, size_t n)
     QB_SOA_LOOP(name, NIN, NOUT, name##_pairs3)
 
 /*
- * Two bodies behind one kernel: runs of pairs for which interior(s, i) holds (every lane of
- * the two vectors at i) take the short two-phase body (NCI coefficients, coefi, applyi), the
- * other runs the general three-phase one. The general body must give an interior lane the
- * short body's result (it selects lane by lane), so the split changes the speed only, never
- * a result; the single vectors and the masked tail take the general body.
+ * Three bodies behind one kernel: kind(s, i) sorts each pair of vectors at i into 1 (every
+ * lane takes the short two-phase body A: NCA coefficients, coefa, applya), 2 (the two-phase
+ * body B: NCB, coefb, applyb) or 0 (the general three-phase one), and runs of one kind take
+ * their body. The general body, and B, must give a lane the result the narrower bodies give it
+ * (they select lane by lane), so the split changes the speed only, never a result; the single
+ * vectors and the masked tail take the general body.
  */
-#define QB_SOA_KERNEL_SPLIT(name, NIN, NOUT, interior, NCI, coefi, applyi, NS, NC, p1, p2, apply) \
-    QB_SOA_PHASES(name##_in, NIN, NOUT, NCI, coefi, applyi)                                     \
+#define QB_SOA_KERNEL_SPLIT(name, NIN, NOUT, kind, NCA, coefa, applya, NCB, coefb, applyb, NS, NC, p1, p2, \
+                            apply)                                                             \
+    QB_SOA_PHASES(name##_a, NIN, NOUT, NCA, coefa, applya)                                     \
+    QB_SOA_PHASES(name##_b, NIN, NOUT, NCB, coefb, applyb)                                     \
     QB_SOA_PIPE3(name, NIN, NOUT, NS, NC, p1, p2, apply)                                         \
     QB_INLINE void name##_split(const qb_streams *s, size_t i, size_t m, int nt)               \
     {                                                                                          \
         const size_t pw = 2 * QB_W;                                                            \
-        (void)name##_in_one; /* single vectors take the general body */                       \
+        (void)name##_a_one, (void)name##_b_one; /* single vectors take the general body */    \
         for (size_t j = 0; j < m;) {                                                           \
-            int in = interior(s, i + pw * j);                                                  \
+            int k0 = kind(s, i + pw * j);                                                      \
             size_t k = j + 1;                                                                  \
-            while (k < m && interior(s, i + pw * k) == in) k++;                                \
-            if (in) name##_in_pairs(s, i + pw * j, k - j, nt);                                 \
+            while (k < m && kind(s, i + pw * k) == k0) k++;                                    \
+            if (k0 == 1) name##_a_pairs(s, i + pw * j, k - j, nt);                             \
+            else if (k0 == 2) name##_b_pairs(s, i + pw * j, k - j, nt);                        \
             else name##_pairs3(s, i + pw * j, k - j, nt);                                      \
             j = k;                                                                             \
         }                                                                                      \

@@ -190,11 +190,18 @@ QB_INLINE vm slerp_interior(vf t)
 {
     return v_mand(v_mnot(v_lt(t, v_set1(0.0f))), v_mnot(v_gt(t, v_set1(1.0f))));
 }
+/* t in [-1, 2]: the interior form's weights reach t outside [0, 1] (slerp_beyond_coef) */
+QB_INLINE vm slerp_within(vf t)
+{
+    return v_mand(v_mnot(v_lt(t, v_set1(-1.0f))), v_mnot(v_gt(t, v_set1(2.0f))));
+}
 
-QB_INLINE void slerp_interior_coef(const vf *in, vf *c)
+/* the interior weights at u in [0, 1], unsigned and renormalised (w0 of q0, w1 of q1'), and
+ * the absolute dot d and the sign sg that takes q1 to q1' */
+QB_INLINE void slerp_mid_weights(const vf *in, vf u, vf *w0, vf *w1, vf *dd, vf *sgn)
 {
     const vf *q0 = in, *q1 = in + 4;
-    vf t = in[8], one = v_set1(1.0f);
+    vf one = v_set1(1.0f);
     vf d = v_dot4(q0, q1);
     vf sg = v_and(d, v_signmask());
     d = v_xor(d, sg);
@@ -203,17 +210,39 @@ QB_INLINE void slerp_interior_coef(const vf *in, vf *c)
     vf h = v_fma(d, v_set1(0.5f), v_set1(0.5f));
     vf x = v_sqrt(h), y = v_div(one, x);
     vf xm1 = v_sub(x, one);
-    vf s1 = v_add(t, t), s0 = v_sub(v_set1(2.0f), s1);
-    vf r1 = v_mul(t, y), r0 = v_sub(y, r1); /* s1 / (2 cos A), s0 / (2 cos A) */
+    vf s1 = v_add(u, u), s0 = v_sub(v_set1(2.0f), s1);
+    vf r1 = v_mul(u, y), r0 = v_sub(y, r1); /* s1 / (2 cos A), s0 / (2 cos A) */
     vf a0 = v_mul(eberly_over_s(s0, xm1), r0), a1 = v_mul(eberly_over_s(s1, xm1), r1);
     /* |a0 q0 + a1 q1'|^2 = a0^2 + a1^2 + 2 a0 a1 d = 1 + e for unit inputs, e a few ulp:
      * both scaled by 1 / sqrt(1 + e) ~ (3 - (1 + e)) / 2 */
     vf n2 = v_fma(a0, a0, v_fma(a1, a1, v_mul(v_add(a0, a0), v_mul(a1, d))));
     vf rn = v_fnma(v_set1(0.5f), n2, v_set1(1.5f));
-    /* the keyframes themselves at t = 0 and 1: coefficients (1, 0) and (0, +-1) exactly */
-    vm t0 = v_eq(t, v_set1(0.0f)), t1 = v_eq(t, one);
-    c[0] = v_sel(t0, one, v_mul(a0, rn));
-    c[1] = v_xor(v_sel(t1, one, v_mul(a1, rn)), sg);
+    /* the keyframes themselves at u = 0 and 1: weights (1, 0) and (0, 1) exactly */
+    *w0 = v_sel(v_eq(u, v_set1(0.0f)), one, v_mul(a0, rn));
+    *w1 = v_sel(v_eq(u, one), one, v_mul(a1, rn));
+    *dd = d, *sgn = sg;
+}
+QB_INLINE void slerp_interior_coef(const vf *in, vf *c)
+{
+    vf d, sg;
+    slerp_mid_weights(in, in[8], &c[0], &c[1], &d, &sg);
+    c[1] = v_xor(c[1], sg);
+}
+/*
+ * t in (1, 2] and [-1, 0) from the interior weights at u = t - 1 or -t (both exact): with
+ * w0 = sin((1 - u) theta) / sin theta, w1 = sin(u theta) / sin theta and d = cos theta,
+ * sin((1 + u) theta) / sin theta = w0 + 2 d w1 (angle addition), so t > 1 takes
+ * (-w1, w0 + 2 d w1) and t < 0 (w0 + 2 d w1, -w1): no cancellation (w0, w1, d >= 0), and for
+ * unit inputs the result's length is the interior one's.
+ */
+QB_INLINE void slerp_beyond_coef(const vf *in, vf *c)
+{
+    vf t = in[8], one = v_set1(1.0f), w0, w1, d, sg;
+    vm hi = v_gt(t, one);
+    slerp_mid_weights(in, v_sel(hi, v_sub(t, one), v_xor(t, v_signmask())), &w0, &w1, &d, &sg);
+    vf big = v_fma(v_add(d, d), w1, w0), neg = v_xor(w1, v_signmask());
+    c[0] = v_sel(hi, neg, big);
+    c[1] = v_xor(v_sel(hi, big, neg), sg);
 }
 
 QB_INLINE void slerp_interior_apply(const vf *in, const vf *c, vf *out)
@@ -221,36 +250,77 @@ QB_INLINE void slerp_interior_apply(const vf *in, const vf *c, vf *out)
     QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_fma(c[0], in[j], v_mul(c[1], in[4 + j]));
 }
 
+/* the beyond form's result renormalised once more: the inputs' own departures from unit
+ * length grow with the weights past the keys; 1 / sqrt(n) ~ (3 - n) / 2 for n = 1 + a few ulp */
+QB_INLINE vf slerp_beyond_rn(const vf *h) { return v_fnma(v_set1(0.5f), v_dot4(h, h), v_set1(1.5f)); }
+
+/* t in [-1, 2] lane by lane: the interior coefficients, or the beyond ones with c[2] != 0
+ * asking apply for the renormalisation; a vector takes only the forms its lanes need */
+QB_INLINE void slerp_within_coef(const vf *in, vf *c)
+{
+    vm mid = slerp_interior(in[8]);
+    if (v_all(mid)) {
+        slerp_interior_coef(in, c);
+        c[2] = v_set1(0.0f);
+        return;
+    }
+    slerp_beyond_coef(in, c);
+    if (v_any(mid)) {
+        vf ci[2];
+        slerp_interior_coef(in, ci);
+        c[0] = v_sel(mid, ci[0], c[0]), c[1] = v_sel(mid, ci[1], c[1]);
+    }
+    c[2] = v_sel(mid, v_set1(0.0f), v_set1(1.0f));
+}
+QB_INLINE void slerp_within_apply(const vf *in, const vf *c, vf *out)
+{
+    slerp_interior_apply(in, c, out);
+    vm beyond = v_gt(c[2], v_set1(0.0f));
+    if (v_any(beyond)) {
+        vf rn = v_sel(beyond, slerp_beyond_rn(out), v_set1(1.0f));
+        QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_mul(out[j], rn);
+    }
+}
+
 /*
  * HIGH's three phases, with the state S and coefficients c of the extrapolating path above
- * (5 and 3 vectors). Lane by lane, t in [0, 1] takes the interior form (computed whole in
- * phase three, from the inputs) and any other t the extrapolating path, so an element's
- * result depends on that element alone; a vector whose lanes are all interior skips the path.
+ * (5 and 3 vectors). Lane by lane, t in [0, 1] takes the interior form, t in [-1, 2] beyond it
+ * the interior weights carried past the keys (both computed whole in phase three), and
+ * any other t the extrapolating path, so an element's result depends on that element alone; a
+ * vector takes only the forms its lanes need.
  */
 QB_INLINE void slerp_high_p1(const vf *in, vf *S)
 {
-    if (!v_all(slerp_interior(in[8]))) slerp_high_angle(in, S);
+    if (!v_all(slerp_within(in[8]))) slerp_high_angle(in, S);
     else QB_UNROLL for (int k = 0; k < 5; k++) S[k] = v_set1(0.0f); /* unused: defined for the copies */
 }
 QB_INLINE void slerp_high_p2(const vf *in, const vf *S, vf *c)
 {
-    if (!v_all(slerp_interior(in[8]))) slerp_high_trig(in, S, c);
+    if (!v_all(slerp_within(in[8]))) slerp_high_trig(in, S, c);
     else QB_UNROLL for (int k = 0; k < 3; k++) c[k] = v_set1(0.0f);
 }
 QB_INLINE void slerp_high_p3(const vf *in, const vf *c, vf *out)
 {
-    vf ci[2];
-    vm mid = slerp_interior(in[8]);
-    if (!v_any(mid)) { /* extrapolation alone (every t outside [0, 1]) */
+    vf ci[2], h[4];
+    vm mid = slerp_interior(in[8]), wide = slerp_within(in[8]);
+    if (!v_any(wide)) { /* extrapolation alone (every t outside [-1, 2]) */
         slerp_high_apply(in, c, out);
         return;
     }
-    slerp_interior_coef(in, ci);
-    slerp_interior_apply(in, ci, out);
-    if (!v_all(mid)) {
-        vf h[4];
-        slerp_high_apply(in, c, h);
+    if (v_any(mid)) {
+        slerp_interior_coef(in, ci);
+        slerp_interior_apply(in, ci, out);
+    } else QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_set1(0.0f); /* every lane replaced below */
+    if (!v_all(mid) && v_any(v_mand(wide, v_mnot(mid)))) {
+        slerp_beyond_coef(in, ci);
+        slerp_interior_apply(in, ci, h);
+        vf rn = slerp_beyond_rn(h);
+        QB_UNROLL for (int j = 0; j < 4; j++) h[j] = v_mul(h[j], rn);
         QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_sel(mid, out[j], h[j]);
+    }
+    if (!v_all(wide)) {
+        slerp_high_apply(in, c, h);
+        QB_UNROLL for (int j = 0; j < 4; j++) out[j] = v_sel(wide, out[j], h[j]);
     }
 }
 QB_INLINE void slerp_high_body(const vf *in, vf *out)
