@@ -463,6 +463,16 @@ qb_status qbt_run(qb_context *ctx, qbt_buffers *b)
 
 /* ---- errors -------------------------------------------------------------------------------- */
 
+/* the angle between the rotations of quaternions a and b, either sign: 4 atan2(|a - b|, |a + b|)
+ * on the nearer sign (for unit ones |a -+ b| = 2 sin, 2 cos of a quarter of that angle) */
+static ld rotation_anglel(const ld *a, const ld *b)
+{
+    ld dm = 0, dp = 0;
+    for (int i = 0; i < 4; i++) dm += (a[i] - b[i]) * (a[i] - b[i]), dp += (a[i] + b[i]) * (a[i] + b[i]);
+    dm = sqrtl(dm), dp = sqrtl(dp);
+    return 4 * atan2l(dm < dp ? dm : dp, dm < dp ? dp : dm);
+}
+
 static qbt_err error_vs(const qbt_op *op, const float *in, const float *out, const ld *ref)
 {
     qbt_err e = {0, 0, 0};
@@ -483,17 +493,10 @@ static qbt_err error_vs(const qbt_op *op, const float *in, const float *out, con
         if (!(a <= e.abs_err)) e.abs_err = isnan(a) ? INFINITY : a;
     }
     if (op->out_quat) {
-        ld n = 0, dm = 0, dp = 0;
-        for (int i = 0; i < 4; i++) {
-            n += (ld)out[i] * out[i];
-            dm += (out[i] - ref[i]) * (out[i] - ref[i]);
-            dp += (out[i] + ref[i]) * (out[i] + ref[i]);
-        }
+        ld n = 0, o[4];
+        for (int i = 0; i < 4; i++) n += (ld)out[i] * out[i], o[i] = out[i];
         e.norm_err = (double)fabsl(sqrtl(n) - 1);
-        /* angle between the rotations: 4 atan2(|q - r|, |q + r|), on the nearer sign */
-        ld a = 4 * atan2l(sqrtl(dm), sqrtl(dp));
-        if (a > 2 * M_PI) a = 4 * M_PI - a;
-        e.angle_err = (double)a;
+        e.angle_err = (double)rotation_anglel(o, ref);
         if (isnan(e.norm_err)) e.norm_err = INFINITY, e.angle_err = INFINITY;
     }
     return e;
