@@ -66,6 +66,16 @@ static double p_norm(const qbt_buffers *b, size_t i)
     return s > 1e-30 ? s : 1e-30;
 }
 
+/* max(1, |in[0..2]|): quat_exp's rotation vector, from_euler's angles (qbt.h, scale_by_r; one
+ * weight an element here, that of w) */
+static double r_scale(const qbt_buffers *b, size_t i)
+{
+    float v[QBT_MAX_STREAMS * 4];
+    qbt_gather_in(b, i, v);
+    double s = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+    return s > 1 ? s : 1;
+}
+
 /* slerp/nlerp: within 1e-6 of dot = 0 either arc is a correct answer (qbatch.h) */
 static int either_arc(const qbt_buffers *b, size_t i)
 {
@@ -88,6 +98,7 @@ float *data_weights(const qbt_buffers *b)
         float v = 1;
         if (op->has_t && either_arc(b, (size_t)i)) v = 0;
         else if (op->scale_by_p) v = (float)(1 / p_norm(b, (size_t)i));
+        else if (op->scale_by_r) v = (float)(1 / r_scale(b, (size_t)i));
         w[i] = v;
     }
     return w;

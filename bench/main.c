@@ -88,7 +88,8 @@ static const char *ops_list(void)
 {
     if (!g_ops_list[0])
         for (int i = 0; i < qbt_op_count; i++) {
-            if (i) strncat(g_ops_list, ", ", sizeof g_ops_list - strlen(g_ops_list) - 1);
+            if (qbt_ops[i].test_only) continue;
+            if (g_ops_list[0]) strncat(g_ops_list, ", ", sizeof g_ops_list - strlen(g_ops_list) - 1);
             strncat(g_ops_list, qbt_ops[i].name, sizeof g_ops_list - strlen(g_ops_list) - 1);
         }
     return g_ops_list;
@@ -317,14 +318,14 @@ static int parse_args(int argc, char **argv, bench_config *c)
                     c->ops_given = 1;
                     for (int k = 0; k < qbt_op_count; k++) {
                         const qbt_op *op = &qbt_ops[k];
-                        if (strcmp(v, "all") && strcmp(v, op->name)) continue;
+                        if (op->test_only || (strcmp(v, "all") && strcmp(v, op->name))) continue;
                         if (op->uses_accuracy) {
                             c->ops[c->n_ops++] = (bench_opsel){op, QB_ACCURACY_HIGH};
                             c->ops[c->n_ops++] = (bench_opsel){op, QB_ACCURACY_FAST};
                         } else c->ops[c->n_ops++] = (bench_opsel){op, -1};
                         if (c->n_ops > BENCH_MAX_OPS * 2 - 2) break;
                     }
-                    if (strcmp(v, "all") && !qbt_find_op(v)) {
+                    if (strcmp(v, "all") && (!qbt_find_op(v) || qbt_find_op(v)->test_only)) {
                         fprintf(stderr, "qbatch-bench: unknown operation '%s'; valid operations: %s, all\n", v, ops_list());
                         return EXIT_BENCH_USAGE;
                     }
@@ -428,7 +429,10 @@ static void list_all(void)
 {
     printf("operations (bytes moved per element):\n");
     for (int i = 0; i < qbt_op_count; i++)
-        printf("  %-20s %3zu B%s\n", qbt_ops[i].name, qbt_ops[i].bytes, qbt_ops[i].uses_accuracy ? "  (high, fast)" : "");
+        if (!qbt_ops[i].test_only)
+            printf("  %-20s %3zu B%s%s%s\n", qbt_ops[i].name, qbt_ops[i].bytes,
+                   qbt_ops[i].uses_accuracy ? "  (high, fast)" : "", qbt_ops[i].seq ? "  seq " : "",
+                   qbt_ops[i].seq ? qbt_ops[i].seq : "");
     printf("backends:\n");
     for (int b = QB_BACKEND_SCALAR; b < QB_BACKEND_COUNT; b++) {
         const char *why = backend_unavailable_reason((qb_backend)b);

@@ -118,6 +118,7 @@ int suite_ops(const bench_report *r, bench_opsel *ops)
         for (int i = 0; i < c->n_ops; i++) ops[n++] = c->ops[i];
     } else if (!strcmp(c->suite, "full")) {
         for (int i = 0; i < qbt_op_count; i++) {
+            if (qbt_ops[i].test_only) continue; /* the tests' extra Euler sequences */
             if (qbt_ops[i].uses_accuracy) {
                 ops[n++] = (bench_opsel){&qbt_ops[i], QB_ACCURACY_HIGH};
                 ops[n++] = (bench_opsel){&qbt_ops[i], QB_ACCURACY_FAST};

@@ -230,10 +230,12 @@ static void test_stress(void **state)
             for (int s = 0; s < 4; s++)
                 add_core(t, &qbt_ops[i], a, sizes[s], (int)((seed + (uint64_t)s) % 2 ? (seed + (uint64_t)s) % 4 : 0), -1,
                          seed), seed++;
-    /* exact in place: out == q0 (slerp, nlerp and the AoS slerp), out == a (quat_mul), out == q
-     * (quat_normalize), out == p (rotate: input streams 4..6) */
+    /* exact in place: out == q0 (slerp, nlerp, the AoS slerp, interp_lie), out == a (quat_mul),
+     * out == q (quat_normalize, quat_conjugate; quat_log and to_euler into q's first three
+     * streams), out == p (rotate: input streams 4..6) */
     static const struct { const char *op; int first; } inplace[] = {
-        {"slerp", 0}, {"nlerp", 0}, {"slerp_aos", 0}, {"quat_mul", 0}, {"quat_normalize", 0}, {"rotate", 4}};
+        {"slerp", 0}, {"nlerp", 0}, {"slerp_aos", 0}, {"quat_mul", 0}, {"quat_normalize", 0}, {"rotate", 4},
+        {"quat_conjugate", 0}, {"quat_log", 0}, {"quat_interp_lie", 0}, {"quat_to_euler_zxz", 0}};
     for (size_t i = 0; i < sizeof inplace / sizeof inplace[0]; i++) {
         const qbt_op *op = qbt_find_op(inplace[i].op);
         assert_non_null(op);

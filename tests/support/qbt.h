@@ -37,7 +37,32 @@ typedef struct {
     int n_classes;
     const char *classes[QBT_MAX_CLASSES];
     size_t bytes;               /* bytes moved per element (bandwidth accounting) */
+    /* (the fields below are zero for the rows that do not need them) */
+    int test_only;              /* a row qbatch-bench leaves out (its suites, --op, --list): the
+                                 * Euler rows beyond one from_euler and one to_euler sequence */
+    int scale_by_r;             /* with a = |in[0..2]| (quat_exp's rotation vector, from_euler's
+                                 * angles): the bound is relative to a for the output's x, y, z
+                                 * (about a/2 for small a; the error grows with a for large ones)
+                                 * and to max(1, a) for its w */
+    int err_mode;               /* how abs_err is measured: QBT_ERR_* */
+    const char *seq;            /* the Euler rows' sequence, as passed to the API */
 } qbt_op;
+
+/* qbt_op.err_mode */
+enum {
+    QBT_ERR_COMPONENTS = 0, /* max component error against the oracle (sign_free, scale_by_*) */
+    QBT_ERR_LOG,            /* quat_log: as COMPONENTS, divided by min(1, |r|) (relative for
+                             * small rotation vectors); at w = +-0 (a half turn) r and -r are
+                             * the same answer */
+    QBT_ERR_TO_EULER        /* quat_to_euler: the max of (1) the middle angle's error, (2) the
+                             * first and third angles' errors modulo 2 pi, each times sin of the
+                             * middle angle's distance from gimbal lock (their condition number's
+                             * inverse: near the lock only their sum or difference is defined),
+                             * (3) the rotation angle between R(out angles) and R(q); out of
+                             * range angles are +inf. At gimbal lock (the oracle's middle angle
+                             * within 1e-7 of its end) the third angle must be exactly 0 (scipy's
+                             * convention) and the first is compared unweighted. */
+};
 
 extern const qbt_op qbt_ops[];
 extern const int qbt_op_count;
@@ -74,11 +99,14 @@ void qbt_gather_out(const qbt_buffers *b, size_t i, float *v);
 qb_status qbt_run(qb_context *ctx, qbt_buffers *b);
 
 /* Error of element i against the oracle: the max absolute component error (scaled for
- * rotate), and |norm - 1| of quaternion outputs. */
+ * rotate, exp and from_euler; other measures per err_mode), and |norm - 1| of quaternion
+ * outputs. */
 typedef struct {
-    double abs_err;     /* max over components of |out - oracle| (divided by |p| for rotate) */
+    double abs_err;     /* max over components of |out - oracle| (divided by |p| for rotate), or
+                         * err_mode's measure: what the bound applies to */
     double norm_err;    /* | |out| - 1 | (quaternion outputs), else 0 */
-    double angle_err;   /* rotation angle between out and oracle (quaternion outputs), rad */
+    double angle_err;   /* rotation angle between out and oracle (quaternion outputs; to_euler:
+                         * between R(out angles) and R(q)), rad */
 } qbt_err;
 qbt_err qbt_element_error(const qbt_op *op, const float *in, const float *out);
 
