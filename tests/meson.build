@@ -26,6 +26,12 @@ executable('aos_vs_soa', 'aos_vs_soa.c', dependencies : [qbatch_dep, m_dep])
 test_guard = executable('test_guard', 'test_guard.c', dependencies : [qbt_test_dep])
 test('guard', test_guard, env : test_env, timeout : 300)
 
+# Euler angles and rotation vectors through the API on every backend: all 24 sequences against
+# rotation matrices, round trips, scipy's answers (tests/euler_scipy.h, from euler_scipy.py),
+# identities and in-place calls (tests/test_euler.c); again on OpenCL's discrete-device path
+test_euler = executable('test_euler', 'test_euler.c', dependencies : [qbt_test_dep, m_dep])
+test('euler', test_euler, env : test_env, timeout : 300)
+
 # concurrency: 16 threads on one context per backend (OpenCL included), mixed calls for
 # QBT_STRESS_SECONDS (default 1 s) a backend, every output bit-identical to a single-threaded run
 # (tests/test_stress.c); setup.sh runs it again under ThreadSanitizer
@@ -72,6 +78,8 @@ if have_opencl and opencl_dep.found()
     cl_leak_deps = [cl_leak_shim]
     test('opencl-leaks', test_opencl, env : cl_leak_env, depends : cl_leak_deps, timeout : 300)
   endif
+  test('euler-opencl-copy-path', test_euler, args : ['*opencl'],
+    env : cl_test_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 300)
   # checkasm's OpenCL rows again, on the discrete-device path (staged copies, not zero-copy)
   test('opencl-copy-path', checkasm, args : ['--only=/opencl/'], depends : cl_leak_deps,
     env : cl_leak_env + {'QBATCH_OPENCL_FORCE_COPY' : '1'}, timeout : 900)

@@ -281,6 +281,189 @@ static void test_input_checks(void **st)
     }
 }
 
+/* Euler sequences: anything but three of "xyz" or of "XYZ" with no axis twice in a row is
+ * refused by name, whatever n (a wrong seq is a programming error, not data) */
+static void test_euler_seq(void **st)
+{
+    (void)st;
+    qb_context *c = ctx_with(QB_BACKEND_AUTO, 0);
+    soa4 q, o;
+    fill_unit(&q, 0.2f);
+    memset(&o, 0x55, sizeof o);
+    const soa4 o0 = o;
+    float ax[N], ay[N], az[N];
+    for (int i = 0; i < N; i++) ax[i] = ay[i] = az[i] = 0.1f * (float)i;
+    qb_const_vec3_soa a = {ax, ay, az};
+    qb_vec3_soa oa = {o.x, o.y, o.z};
+    static const char *const bad[] = {"xxy", "xyy", "XXY", "xyzz", "xy", "x", "xYz", "Xyz", "abc", "", "xyw", "XYZX"};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        char want[64];
+        snprintf(want, sizeof want, "seq \"%s\" is not an Euler sequence", bad[k]);
+        for (size_t n = 0; n <= N; n += N) {
+            assert_int_equal(qb_quat_from_euler(c, bad[k], a, oq(&o), n), QB_ERR_INVALID_ARGUMENT);
+            assert_non_null(strstr(qb_context_last_error(c), "qb_quat_from_euler"));
+            assert_non_null(strstr(qb_context_last_error(c), want));
+            assert_int_equal(qb_quat_to_euler(c, bad[k], cq(&q), oa, n), QB_ERR_INVALID_ARGUMENT);
+            assert_non_null(strstr(qb_context_last_error(c), "qb_quat_to_euler"));
+            assert_non_null(strstr(qb_context_last_error(c), want));
+        }
+    }
+    assert_memory_equal(&o, &o0, sizeof o);
+    assert_int_equal(qb_quat_from_euler(c, NULL, a, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(c), "qb_quat_from_euler: seq is NULL"));
+    assert_int_equal(qb_quat_to_euler(c, NULL, cq(&q), oa, 0), QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(c), "qb_quat_to_euler: seq is NULL"));
+    assert_int_equal(qb_quat_to_euler(NULL, "xyz", cq(&q), oa, N), QB_ERR_INVALID_ARGUMENT);
+    assert_int_equal(qb_quat_from_euler(NULL, "xyz", a, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    assert_memory_equal(&o, &o0, sizeof o);
+    /* all 24 good ones, and n == 0 with NULL arrays */
+    static const char *const good[] = {"xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",
+                                       "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ"};
+    for (size_t k = 0; k < sizeof good / sizeof good[0]; k++) {
+        assert_int_equal(qb_quat_from_euler(c, good[k], a, oq(&o), N), QB_OK);
+        assert_int_equal(qb_quat_to_euler(c, good[k], cq(&q), oa, N), QB_OK);
+        assert_int_equal(qb_quat_from_euler(c, good[k], (qb_const_vec3_soa){0}, (qb_quat_soa){0}, 0), QB_OK);
+        assert_int_equal(qb_quat_to_euler(c, good[k], (qb_const_quat_soa){0}, (qb_vec3_soa){0}, 0), QB_OK);
+    }
+    qb_context_destroy(c);
+}
+
+/* NULL arrays of the rotation-vector and Euler calls, named (the Euler calls name whole arrays:
+ * their streams are permuted by the sequence) */
+static void test_rotvec_null_arguments(void **st)
+{
+    (void)st;
+    qb_context *c = ctx_with(QB_BACKEND_AUTO, 0);
+    soa4 a, b, o;
+    float t[N], vx[N], vy[N], vz[N];
+    for (int i = 0; i < N; i++) t[i] = 0.5f, vx[i] = vy[i] = vz[i] = 0.25f;
+    fill_unit(&a, 0), fill_unit(&b, 1);
+    qb_const_quat_soa qa = cq(&a), qn = cq(&a);
+    qn.y = NULL;
+    qb_quat_soa on = oq(&o);
+    on.w = NULL;
+    qb_const_vec3_soa v = {vx, vy, vz}, vn = {vx, vy, NULL};
+    qb_vec3_soa ov = {vx, vy, vz}, ovn = {vx, NULL, vz};
+#define REFUSED(call, msg)                                                   \
+    do {                                                                     \
+        assert_int_equal((call), QB_ERR_INVALID_ARGUMENT);                   \
+        assert_non_null(strstr(qb_context_last_error(c), msg " is NULL"));   \
+    } while (0)
+    REFUSED(qb_quat_conjugate(c, qn, oq(&o), N), "qb_quat_conjugate: q.y");
+    REFUSED(qb_quat_conjugate(c, qa, on, N), "qb_quat_conjugate: out.w");
+    REFUSED(qb_quat_log(c, qn, ov, N), "qb_quat_log: q.y");
+    REFUSED(qb_quat_log(c, qa, ovn, N), "qb_quat_log: rotvec.y");
+    REFUSED(qb_quat_exp(c, vn, oq(&o), N), "qb_quat_exp: rotvec.z");
+    REFUSED(qb_quat_exp(c, v, on, N), "qb_quat_exp: out.w");
+    REFUSED(qb_quat_interp_lie(c, qa, qn, t, oq(&o), N), "qb_quat_interp_lie: q1.y");
+    REFUSED(qb_quat_interp_lie(c, qa, cq(&b), NULL, oq(&o), N), "qb_quat_interp_lie: t");
+    REFUSED(qb_quat_interp_lie(c, qa, cq(&b), t, on, N), "qb_quat_interp_lie: out.w");
+    REFUSED(qb_quat_from_euler(c, "ZYX", vn, oq(&o), N), "qb_quat_from_euler: angles");
+    REFUSED(qb_quat_from_euler(c, "xzx", v, on, N), "qb_quat_from_euler: out");
+    REFUSED(qb_quat_to_euler(c, "YXY", qn, ov, N), "qb_quat_to_euler: q");
+    REFUSED(qb_quat_to_euler(c, "xyz", qa, ovn, N), "qb_quat_to_euler: angles");
+#undef REFUSED
+    /* NULL context; n == 0 with NULL arrays */
+    assert_int_equal(qb_quat_conjugate(NULL, qa, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    assert_int_equal(qb_quat_log(NULL, qa, ov, N), QB_ERR_INVALID_ARGUMENT);
+    assert_int_equal(qb_quat_exp(NULL, v, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    assert_int_equal(qb_quat_interp_lie(NULL, qa, cq(&b), t, oq(&o), N), QB_ERR_INVALID_ARGUMENT);
+    qb_const_quat_soa z = {0};
+    assert_int_equal(qb_quat_conjugate(c, z, (qb_quat_soa){0}, 0), QB_OK);
+    assert_int_equal(qb_quat_log(c, z, (qb_vec3_soa){0}, 0), QB_OK);
+    assert_int_equal(qb_quat_exp(c, (qb_const_vec3_soa){0}, (qb_quat_soa){0}, 0), QB_OK);
+    assert_int_equal(qb_quat_interp_lie(c, z, z, NULL, (qb_quat_soa){0}, 0), QB_OK);
+    /* a partial overlap through a permuted stream: angles.y one float into q.x */
+    static float buf[2 * N];
+    memcpy(buf, a.x, sizeof a.x);
+    assert_int_equal(qb_quat_to_euler(c, "zxy", (qb_const_quat_soa){buf, a.y, a.z, a.w}, (qb_vec3_soa){vx, buf + 1, vz}, N),
+                     QB_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(qb_context_last_error(c), "partially overlaps"));
+    qb_context_destroy(c);
+}
+
+/* check_inputs on the rotation-vector and Euler calls: the first bad element named, nothing
+ * written; without checks a bad element spoils only itself */
+static void test_rotvec_input_checks(void **st)
+{
+    (void)st;
+    qb_backend cpu[QB_BACKEND_COUNT];
+    for (int bi = 0, nb = qbt_backends(cpu, 1); bi < nb; bi++) {
+        qb_backend be = cpu[bi];
+        if (!qb_backend_available(be)) continue;
+        qb_context *c = ctx_with(be, 1), *u = ctx_with(be, 0);
+        soa4 q, q1, o;
+        float t[N], ax[N], ay[N], az[N];
+        fill_unit(&q, 0.4f), fill_unit(&q1, 1.3f);
+        for (int i = 0; i < N; i++) t[i] = 0.3f, ax[i] = 0.1f * (float)i, ay[i] = -0.05f * (float)i, az[i] = 1.0f;
+        memset(&o, 0x55, sizeof o);
+        const soa4 o0 = o;
+        qb_const_vec3_soa a = {ax, ay, az};
+        qb_vec3_soa oa = {o.x, o.y, o.z};
+        /* every call passes as it is */
+        assert_int_equal(qb_quat_conjugate(c, cq(&q), oq(&o), N), QB_OK);
+        assert_int_equal(qb_quat_log(c, cq(&q), oa, N), QB_OK);
+        assert_int_equal(qb_quat_exp(c, a, oq(&o), N), QB_OK);
+        assert_int_equal(qb_quat_interp_lie(c, cq(&q), cq(&q1), t, oq(&o), N), QB_OK);
+        assert_int_equal(qb_quat_from_euler(c, "ZYX", a, oq(&o), N), QB_OK);
+        assert_int_equal(qb_quat_to_euler(c, "zxz", cq(&q), oa, N), QB_OK);
+        o = o0;
+        /* a NaN angle at 17 and an infinite one at 30 (every sequence: the angle arrays are
+         * permuted for the kernels, the index and the array named must not be) */
+        ay[17] = NAN, ax[30] = INFINITY;
+        static const char *const some[] = {"xyz", "ZYX", "zxz", "XZX", "yzx", "YXY"};
+        for (size_t k = 0; k < sizeof some / sizeof some[0]; k++) {
+            assert_int_equal(qb_quat_from_euler(c, some[k], a, oq(&o), N), QB_ERR_INVALID_INPUT);
+            assert_non_null(strstr(qb_context_last_error(c), "qb_quat_from_euler: element 17 of angles is not finite"));
+            assert_memory_equal(&o, &o0, sizeof o);
+        }
+        assert_int_equal(qb_quat_exp(c, a, oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "qb_quat_exp: element 17 of rotvec is not finite"));
+        assert_memory_equal(&o, &o0, sizeof o);
+        /* without checks: the others finite */
+        assert_int_equal(qb_quat_from_euler(u, "XZX", a, oq(&o), N), QB_OK);
+        for (int i = 0; i < N; i++)
+            if (i != 17 && i != 30) assert_true(isfinite(o.x[i]) && isfinite(o.y[i]) && isfinite(o.z[i]) && isfinite(o.w[i]));
+        o = o0;
+        ay[17] = -0.85f, ax[30] = 3.0f;
+        /* a non-unit q at 9, a NaN at 20: log and to_euler refuse the first */
+        soa4 bad = q;
+        bad.z[9] *= 1.5f, bad.w[20] = NAN;
+        for (size_t k = 0; k < sizeof some / sizeof some[0]; k++) {
+            assert_int_equal(qb_quat_to_euler(c, some[k], cq(&bad), oa, N), QB_ERR_INVALID_INPUT);
+            assert_non_null(strstr(qb_context_last_error(c), "qb_quat_to_euler: element 9 of q is not a unit quaternion"));
+            assert_memory_equal(&o, &o0, sizeof o);
+        }
+        assert_int_equal(qb_quat_log(c, cq(&bad), oa, N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "qb_quat_log: element 9 of q is not a unit quaternion"));
+        assert_memory_equal(&o, &o0, sizeof o);
+        assert_int_equal(qb_quat_interp_lie(c, cq(&q), cq(&bad), t, oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "qb_quat_interp_lie: element 9 of q1"));
+        assert_memory_equal(&o, &o0, sizeof o);
+        t[3] = NAN;
+        assert_int_equal(qb_quat_interp_lie(c, cq(&q), cq(&q1), t, oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "qb_quat_interp_lie: element 3 of t is not finite"));
+        assert_memory_equal(&o, &o0, sizeof o);
+        /* the conjugate takes any length, not a non-finite one */
+        assert_int_equal(qb_quat_conjugate(c, cq(&bad), oq(&o), N), QB_ERR_INVALID_INPUT);
+        assert_non_null(strstr(qb_context_last_error(c), "qb_quat_conjugate: element 20 of q is not finite"));
+        assert_memory_equal(&o, &o0, sizeof o);
+        bad.w[20] = 0.5f;
+        assert_int_equal(qb_quat_conjugate(c, cq(&bad), oq(&o), N), QB_OK);
+        assert_true(o.z[9] == -bad.z[9] && o.w[9] == bad.w[9]);
+        /* without checks log takes any non-zero length: q / |q|'s rotation */
+        soa4 big = q;
+        for (int i = 0; i < N; i++) big.x[i] *= 3, big.y[i] *= 3, big.z[i] *= 3, big.w[i] *= 3;
+        float rx[N], ry[N], rz[N];
+        assert_int_equal(qb_quat_log(u, cq(&q), (qb_vec3_soa){rx, ry, rz}, N), QB_OK);
+        assert_int_equal(qb_quat_log(u, cq(&big), oa, N), QB_OK);
+        for (int i = 0; i < N; i++)
+            assert_true(fabsf(o.x[i] - rx[i]) <= 1e-6f && fabsf(o.y[i] - ry[i]) <= 1e-6f && fabsf(o.z[i] - rz[i]) <= 1e-6f);
+        qb_context_destroy(u);
+        qb_context_destroy(c);
+    }
+}
+
 /* The input checks screen blocks in float before judging flagged ones exactly (src/check.c):
  * elements whose norm (or a matrix's column length) sits within ~1e-5 of the tolerance, on
  * either side, anywhere in a call of several blocks, must get the exact verdict (the double
@@ -381,6 +564,8 @@ int main(void)
         cmocka_unit_test(test_in_place),       cmocka_unit_test(test_options),
         cmocka_unit_test(test_backend_choice), cmocka_unit_test(test_names),
         cmocka_unit_test(test_input_checks),   cmocka_unit_test(test_input_check_boundary),
+        cmocka_unit_test(test_euler_seq),      cmocka_unit_test(test_rotvec_null_arguments),
+        cmocka_unit_test(test_rotvec_input_checks),
     };
     return cmocka_run_group_tests_name("api", tests, NULL, NULL);
 }
