@@ -9,11 +9,16 @@
  *       rotation matrices, t in [-1, 2], from the raw floats)
  *   [3..4] n (0..300)   [5] which element stays raw among nice ones   [6] alias choice
  *   [7..11] per-stream misalignment, one nibble per stream (0..15 floats off a 64-byte line)
+ *   ([5] xor [6] also picks the Euler operations' sequence: one of the 24, or a bad one)
+ * Operations are numbered as in ops[] below; new ones are added at the end, so that the seed
+ * corpus (tests/fuzz/corpus/fuzz_api/opNN_*: [1] = NN) keeps its meaning.
  * Every stream is exactly n * stride floats ending where an inaccessible page begins, so any
  * access past it faults, instrumented code or not. Checks: the status is one the contract allows; a refused call
  * (QB_ERR_INVALID_ARGUMENT, QB_ERR_INVALID_INPUT) wrote nothing; with check_inputs any
  * non-finite input is refused; in place gives the same floats as out of place; for valid unit
- * inputs the outputs are finite (and unit where the operation says so). Contexts are created
+ * inputs the outputs are finite (and unit where the operation says so; Euler angles in their
+ * ranges; the conjugate exact for any input); a bad Euler sequence is refused whatever the
+ * rest. Contexts are created
  * once per (backend, accuracy, check) and cached. Prints nothing unless a check fails.
  */
 #include <math.h>
@@ -39,7 +44,9 @@ static const char *g_op_name = "", *g_be_name = "";
 static size_t g_n;
 static int g_st;
 
-enum { K_QUAT, K_VEC3, K_SCALAR, K_MAT3, K_AXIS }; /* input groups */
+/* input groups: K_QUAT_ANY any finite quaternion (the conjugate's), K_ROTVEC a rotation vector
+ * (exp: |r| < 25000), K_ANGLES Euler angles (|angle| < 25000) */
+enum { K_QUAT, K_VEC3, K_SCALAR, K_MAT3, K_AXIS, K_QUAT_ANY, K_ROTVEC, K_ANGLES };
 enum { MAXS = 9 };
 
 typedef struct {
@@ -51,26 +58,41 @@ typedef struct {
     int groups[3];       /* kinds, in stream order (SoA: 4, 3, 1 or 9 streams; AoS: 1) */
     int unit_out;        /* the output is a unit quaternion for valid inputs */
     int soa;
+    int euler;           /* takes a sequence; 2: outputs Euler angles (to_euler) */
 } op_desc;
 
 enum { OP_SLERP, OP_NLERP, OP_SLERP_AOS, OP_NLERP_AOS, OP_ROTATE, OP_ROTATE_AOS, OP_MUL,
-       OP_TO_MAT3, OP_FROM_MAT3, OP_AXIS_ANGLE, OP_NORMALIZE, OP_COUNT };
+       OP_TO_MAT3, OP_FROM_MAT3, OP_AXIS_ANGLE, OP_NORMALIZE, OP_CONJUGATE, OP_LOG, OP_EXP,
+       OP_INTERP_LIE, OP_FROM_EULER, OP_TO_EULER, OP_COUNT };
 
 static const op_desc ops[OP_COUNT] = {
-    [OP_SLERP] = {"slerp", 9, 4, {1, 1, 1, 1, 1, 1, 1, 1, 1}, 1, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 1},
-    [OP_NLERP] = {"nlerp", 9, 4, {1, 1, 1, 1, 1, 1, 1, 1, 1}, 1, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 1},
-    [OP_SLERP_AOS] = {"slerp_aos", 3, 1, {4, 4, 1}, 4, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 0},
-    [OP_NLERP_AOS] = {"nlerp_aos", 3, 1, {4, 4, 1}, 4, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 0},
-    [OP_ROTATE] = {"rotate", 7, 3, {1, 1, 1, 1, 1, 1, 1}, 1, 2, {K_QUAT, K_VEC3}, 0, 1},
-    [OP_ROTATE_AOS] = {"rotate_aos", 2, 1, {4, 3}, 3, 2, {K_QUAT, K_VEC3}, 0, 0},
-    [OP_MUL] = {"quat_mul", 8, 4, {1, 1, 1, 1, 1, 1, 1, 1}, 1, 2, {K_QUAT, K_QUAT}, 0, 1},
-    [OP_TO_MAT3] = {"quat_to_mat3", 4, 9, {1, 1, 1, 1}, 1, 1, {K_QUAT}, 0, 1},
-    [OP_FROM_MAT3] = {"mat3_to_quat", 9, 4, {1, 1, 1, 1, 1, 1, 1, 1, 1}, 1, 1, {K_MAT3}, 1, 1},
-    [OP_AXIS_ANGLE] = {"axis_angle_to_quat", 4, 4, {1, 1, 1, 1}, 1, 2, {K_AXIS, K_SCALAR}, 1, 1},
-    [OP_NORMALIZE] = {"quat_normalize", 4, 4, {1, 1, 1, 1}, 1, 1, {K_QUAT}, 1, 1},
+    [OP_SLERP] = {"slerp", 9, 4, {1, 1, 1, 1, 1, 1, 1, 1, 1}, 1, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 1, 0},
+    [OP_NLERP] = {"nlerp", 9, 4, {1, 1, 1, 1, 1, 1, 1, 1, 1}, 1, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 1, 0},
+    [OP_SLERP_AOS] = {"slerp_aos", 3, 1, {4, 4, 1}, 4, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 0, 0},
+    [OP_NLERP_AOS] = {"nlerp_aos", 3, 1, {4, 4, 1}, 4, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 0, 0},
+    [OP_ROTATE] = {"rotate", 7, 3, {1, 1, 1, 1, 1, 1, 1}, 1, 2, {K_QUAT, K_VEC3}, 0, 1, 0},
+    [OP_ROTATE_AOS] = {"rotate_aos", 2, 1, {4, 3}, 3, 2, {K_QUAT, K_VEC3}, 0, 0, 0},
+    [OP_MUL] = {"quat_mul", 8, 4, {1, 1, 1, 1, 1, 1, 1, 1}, 1, 2, {K_QUAT, K_QUAT}, 0, 1, 0},
+    [OP_TO_MAT3] = {"quat_to_mat3", 4, 9, {1, 1, 1, 1}, 1, 1, {K_QUAT}, 0, 1, 0},
+    [OP_FROM_MAT3] = {"mat3_to_quat", 9, 4, {1, 1, 1, 1, 1, 1, 1, 1, 1}, 1, 1, {K_MAT3}, 1, 1, 0},
+    [OP_AXIS_ANGLE] = {"axis_angle_to_quat", 4, 4, {1, 1, 1, 1}, 1, 2, {K_AXIS, K_SCALAR}, 1, 1, 0},
+    [OP_NORMALIZE] = {"quat_normalize", 4, 4, {1, 1, 1, 1}, 1, 1, {K_QUAT}, 1, 1, 0},
+    [OP_CONJUGATE] = {"quat_conjugate", 4, 4, {1, 1, 1, 1}, 1, 1, {K_QUAT_ANY}, 0, 1, 0},
+    [OP_LOG] = {"quat_log", 4, 3, {1, 1, 1, 1}, 1, 1, {K_QUAT}, 0, 1, 0},
+    [OP_EXP] = {"quat_exp", 3, 4, {1, 1, 1}, 1, 1, {K_ROTVEC}, 1, 1, 0},
+    [OP_INTERP_LIE] = {"quat_interp_lie", 9, 4, {1, 1, 1, 1, 1, 1, 1, 1, 1}, 1, 3, {K_QUAT, K_QUAT, K_SCALAR}, 1, 1, 0},
+    [OP_FROM_EULER] = {"quat_from_euler", 3, 4, {1, 1, 1}, 1, 1, {K_ANGLES}, 1, 1, 1},
+    [OP_TO_EULER] = {"quat_to_euler", 4, 3, {1, 1, 1, 1}, 1, 1, {K_QUAT}, 0, 1, 2},
 };
 
-static int kind_width(int k) { return k == K_QUAT ? 4 : k == K_MAT3 ? 9 : k == K_SCALAR ? 1 : 3; }
+/* the Euler operations' sequences: scipy's 24, then bad ones (refused by name) */
+static const char *const seqs[] = {"xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy",
+                                   "zxz", "zyz", "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX",
+                                   "YXY", "YZY", "ZXZ", "ZYZ", "xxy", "xYz", "xyzx", NULL};
+enum { N_GOOD_SEQS = 24, N_SEQS = sizeof seqs / sizeof seqs[0] };
+static const char *g_seq;
+
+static int kind_width(int k) { return k == K_QUAT || k == K_QUAT_ANY ? 4 : k == K_MAT3 ? 9 : k == K_SCALAR ? 1 : 3; }
 
 /* ---- contexts, cached ----------------------------------------------------------------- */
 static const qb_backend cpu_backends[] = {QB_BACKEND_SCALAR, QB_BACKEND_SSE41, QB_BACKEND_AVX2,
@@ -175,7 +197,12 @@ static void make_nice(int kind, float *v)
         for (int c = 0; c < 9; c++) v[c] = (float)m[c];
         break;
     }
+    case K_ROTVEC: /* |r| <= 50 */
+    case K_ANGLES: /* each in [-10, 10] */
+        for (int c = 0; c < 3; c++) v[c] = (float)fmod((double)v[c], kind == K_ROTVEC ? 50.0 / sqrt(3.0) : 10.0);
+        break;
     case K_AXIS:
+    case K_QUAT_ANY:
         break;
     default:
         break;
@@ -188,6 +215,9 @@ static int valid_elem(int kind, const float *v, int is_angle)
     if (!finite_n(v, (size_t)kind_width(kind))) return 0;
     switch (kind) {
     case K_QUAT: return fabs(sqrt(dot4(v, v)) - 1) <= 1e-3;
+    case K_QUAT_ANY: return dot4(v, v) > 0; /* the input checks refuse a zero quaternion */
+    case K_ROTVEC: return sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]) < 25000;
+    case K_ANGLES: return fabs(v[0]) < 25000 && fabs(v[1]) < 25000 && fabs(v[2]) < 25000;
     case K_SCALAR: return is_angle ? fabs(v[0]) <= 1e4 : v[0] >= -1 && v[0] <= 2;
     case K_VEC3:
         for (int c = 0; c < 3; c++)
@@ -263,6 +293,32 @@ static qb_status call(qb_context *ctx, int op, float *const *in, float *const *o
         qb_quat_soa o = {out[0], out[1], out[2], out[3]};
         return qb_quat_normalize(ctx, q, o, n);
     }
+    case OP_CONJUGATE: {
+        qb_const_quat_soa q = {i[0], i[1], i[2], i[3]};
+        qb_quat_soa o = {out[0], out[1], out[2], out[3]};
+        return qb_quat_conjugate(ctx, q, o, n);
+    }
+    case OP_LOG: {
+        qb_const_quat_soa q = {i[0], i[1], i[2], i[3]};
+        return qb_quat_log(ctx, q, (qb_vec3_soa){out[0], out[1], out[2]}, n);
+    }
+    case OP_EXP: {
+        qb_quat_soa o = {out[0], out[1], out[2], out[3]};
+        return qb_quat_exp(ctx, (qb_const_vec3_soa){i[0], i[1], i[2]}, o, n);
+    }
+    case OP_INTERP_LIE: {
+        qb_const_quat_soa q0 = {i[0], i[1], i[2], i[3]}, q1 = {i[4], i[5], i[6], i[7]};
+        qb_quat_soa o = {out[0], out[1], out[2], out[3]};
+        return qb_quat_interp_lie(ctx, q0, q1, i[8], o, n);
+    }
+    case OP_FROM_EULER: {
+        qb_quat_soa o = {out[0], out[1], out[2], out[3]};
+        return qb_quat_from_euler(ctx, g_seq, (qb_const_vec3_soa){i[0], i[1], i[2]}, o, n);
+    }
+    case OP_TO_EULER: {
+        qb_const_quat_soa q = {i[0], i[1], i[2], i[3]};
+        return qb_quat_to_euler(ctx, g_seq, q, (qb_vec3_soa){out[0], out[1], out[2]}, n);
+    }
     }
     return QB_ERR_INVALID_ARGUMENT;
 }
@@ -295,6 +351,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const op_desc *d = &ops[op];
     qb_context *ctx = get_ctx(bi, fast, check);
     g_op_name = d->name, g_be_name = qb_backend_name(avail[bi]), g_n = n, g_st = 0;
+    int seq_i = (data[5] ^ data[6]) % N_SEQS, bad_seq = d->euler && seq_i >= N_GOOD_SEQS;
+    g_seq = d->euler ? seqs[seq_i] : NULL;
     if (n == 0 && alias >= 2) alias = 0;
     if (n == 1 && alias == 2 && op != OP_SLERP_AOS && op != OP_NLERP_AOS && op != OP_ROTATE_AOS)
         alias = 0; /* one float a stream: no partial overlap exists */
@@ -390,7 +448,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         qb_status rs = call(ctx, op, in, ref_out, n);
         g_st = (int)rs;
         ref_st = rs;
-        CHECK(rs == QB_OK || (check && rs == QB_ERR_INVALID_INPUT));
+        CHECK(rs == QB_OK || (check && rs == QB_ERR_INVALID_INPUT) || (bad_seq && rs == QB_ERR_INVALID_ARGUMENT));
         if (rs != QB_OK)
             for (int k = 0; k < d->n_out; k++) { free(ref_out[k]); ref_out[k] = NULL; }
         for (int k = 0; k < d->n_out; k++)
@@ -423,12 +481,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (null_k < d->n_in) in[null_k] = saved_null;
         else out[null_k - d->n_in] = saved_null;
     }
-    if (n == 0) CHECK(st == QB_OK);
+    if (bad_seq) CHECK(st == QB_ERR_INVALID_ARGUMENT && (g_seq ? strstr(qb_context_last_error(ctx), g_seq) != NULL : 1));
+    else if (n == 0) CHECK(st == QB_OK);
     else if (alias >= 2) CHECK(st == QB_ERR_INVALID_ARGUMENT);
     else if (check && any_nonfinite) CHECK(st == QB_ERR_INVALID_INPUT);
     else if (check) CHECK(st == QB_OK || st == QB_ERR_INVALID_INPUT);
     else CHECK(st == QB_OK);
-    if (check && all_valid && alias < 2) CHECK(st == QB_OK || n == 0);
+    if (check && all_valid && alias < 2 && !bad_seq) CHECK(st == QB_OK || n == 0);
     if (st != QB_OK) {
         const char *msg = qb_context_last_error(ctx);
         CHECK(msg && msg[0]);
@@ -446,8 +505,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (alias == 1 && ref_out[0])
             for (int k = 0; k < d->n_out; k++)
                 for (size_t q = 0; q < olen; q++) CHECK(same_f(out[k][q], ref_out[k][q]));
+        if (op == OP_CONJUGATE) /* exact, whatever the input (NaN: any NaN) */
+            for (size_t i = 0; i < n; i++)
+                for (int c = 0; c < 4; c++) {
+                    float x = snap_in[c][i]; /* the inputs before the call */
+                    CHECK(same_f(out[c][i], c < 3 ? -x : x));
+                }
         if (all_valid) {
             for (int k = 0; k < d->n_out; k++) CHECK(finite_n(out[k], olen));
+            if (d->euler == 2) { /* first and third in [-pi, pi], the second in its range */
+                int proper = (g_seq[0] | 0x20) == (g_seq[2] | 0x20);
+                for (size_t i = 0; i < n; i++) {
+                    CHECK(fabsf(out[0][i]) <= (float)M_PI && fabsf(out[2][i]) <= (float)M_PI);
+                    CHECK(proper ? out[1][i] >= 0 && out[1][i] <= (float)M_PI : fabsf(out[1][i]) <= (float)M_PI_2);
+                }
+            }
             if (d->unit_out)
                 for (size_t i = 0; i < n; i++) {
                     float v[4];
