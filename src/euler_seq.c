@@ -35,10 +35,10 @@ int qb_euler_plan_of(const char *seq, qb_euler_plan *p)
 qb_status qb_euler_plan_checked(qb_context *ctx, const char *fn, const char *seq, qb_euler_plan *p)
 {
     if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_%s: ctx is NULL", fn);
+    if (!seq) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "qb_%s: seq is NULL", fn);
     if (!qb_euler_plan_of(seq, p))
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT,
-                       "qb_%s: seq %s%.16s%s is not an Euler sequence: three of x, y, z (extrinsic) "
-                       "or of X, Y, Z (intrinsic), no axis twice in a row", fn, seq ? "\"" : "",
-                       seq ? seq : "NULL", seq ? "\"" : "");
+                       "qb_%s: seq \"%.16s\" is not an Euler sequence: three of x, y, z (extrinsic) "
+                       "or of X, Y, Z (intrinsic), no axis twice in a row", fn, seq);
     return QB_OK;
 }
