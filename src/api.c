@@ -5,16 +5,20 @@
 #include "check.h"
 #include "euler_seq.h"
 
-static qb_status run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n)
+/* checked: the streams in the caller's order, for the input checks and their messages (the
+ * Euler ops run on a permutation of them) */
+static qb_status run_as(qb_context *ctx, qb_op op, const qb_streams *s, const qb_streams *checked, size_t n)
 {
     if (!ctx)
         return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "qb_%s: ctx is NULL", qb_op_descs[op].name);
     if (n == 0) return QB_OK;
     qb_status st = qb_check_args(ctx, op, s, n);
     if (st != QB_OK) return st;
-    if (ctx->check_inputs && (st = qb_check_inputs(ctx, op, s, n)) != QB_OK) return st;
+    if (ctx->check_inputs && (st = qb_check_inputs(ctx, op, checked, n)) != QB_OK) return st;
     return ctx->exec->run(ctx, op, s, n);
 }
+
+static qb_status run(qb_context *ctx, qb_op op, const qb_streams *s, size_t n) { return run_as(ctx, op, s, s, n); }
 
 #define IN_Q(q) q.x, q.y, q.z, q.w
 #define OUT_Q(q) q.x, q.y, q.z, q.w
@@ -129,7 +133,8 @@ qb_status qb_quat_from_euler(qb_context *ctx, const char *seq, qb_const_vec3_soa
     float *o[3] = {out.x, out.y, out.z};
     qb_streams s = {{a[p.angle[0]], a[p.angle[1]], a[p.angle[2]]},
                     {o[p.slot[0]], o[p.slot[1]], o[p.slot[2]], out.w}};
-    return run(ctx, p.from, &s, n);
+    qb_streams as_given = {{angles.x, angles.y, angles.z}, {0}};
+    return run_as(ctx, p.from, &s, &as_given, n);
 }
 
 qb_status qb_quat_to_euler(qb_context *ctx, const char *seq, qb_const_quat_soa q,
@@ -142,5 +147,6 @@ qb_status qb_quat_to_euler(qb_context *ctx, const char *seq, qb_const_quat_soa q
     float *a[3] = {angles.x, angles.y, angles.z};
     qb_streams s = {{c[p.slot[0]], c[p.slot[1]], c[p.slot[2]], q.w},
                     {a[p.angle[0]], a[p.angle[1]], a[p.angle[2]]}};
-    return run(ctx, p.to, &s, n);
+    qb_streams as_given = {{IN_Q(q)}, {0}};
+    return run_as(ctx, p.to, &s, &as_given, n);
 }

@@ -207,7 +207,8 @@ QB_API qb_status qb_quat_normalize(qb_context *ctx, qb_const_quat_soa q, qb_quat
 /* ------------------------------------------------------------------------------------------ */
 /* Inverse, rotation vectors, Euler angles                                                      */
 
-/* out = q̄ = (-x, -y, -z, w): the inverse of a unit quaternion. Exact. */
+/* out = q̄ = (-x, -y, -z, w): the inverse of a unit quaternion. Exact. With check_inputs, q must be
+ * finite and non-zero (any length). */
 QB_API qb_status qb_quat_conjugate(qb_context *ctx, qb_const_quat_soa q, qb_quat_soa out, size_t n);
 /*
  * The rotation vector (axis * angle, angle in [0, pi]) of q, and back: the logarithm and
