@@ -36,7 +36,10 @@ if cc.get_id() == 'clang' and cc.links('''
       args : ['-c', 'exec "$1" -runs=0 "$2"/*', 'sh', fuzz_asset.full_path(),
               meson.current_source_dir() / 'corpus' / 'fuzz_asset'],
       env : {'UBSAN_OPTIONS' : 'halt_on_error=1:abort_on_error=1:print_stacktrace=1',
-             'ASAN_OPTIONS' : 'detect_leaks=1'},
+             'ASAN_OPTIONS' : 'detect_leaks=1',
+             # assimp's readers leak when they give up on a file (its own allocations)
+             'LSAN_OPTIONS' : 'suppressions=' + meson.project_source_root() / 'tests' / 'lsan.supp' +
+                              ':print_suppressions=0'},
       depends : fuzz_asset, timeout : 120, suite : 'fuzz')
   endif
   foreach h : [['fuzz_tum', fuzz_tum, '20'], ['fuzz_api', fuzz_api, '25'], ['fuzz_cli', fuzz_cli, '10']]
