@@ -6,7 +6,8 @@
  * its invariants (topological parents, parts covering the welded vertices, every index inside
  * its array, weights finite and summing to 1, clips of one track a joint), and its clips must
  * sample and go through local to model on the CPU. A broken invariant aborts.
- * FUZZ_ASSET_VERBOSE=1 prints what each input reached (loaded, or the refusal).
+ * FUZZ_ASSET_VERBOSE=1 prints what each input reached (loaded, or the refusal);
+ * FUZZ_ASSET_EXTS=bvh,obj limits a run to those readers.
  *
  * assimp's own readers are not qbatch's to fix: .ci/run replays the seed corpus alone
  * (regression mode, -runs=0); tests/fuzz/run.sh explores, and README's reliability section
@@ -100,6 +101,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t n)
         CHECK(qb_context_create(&o, &g_ctx) == QB_OK);
     }
     const char *ext = exts[data[0] % (sizeof exts / sizeof exts[0])];
+    /* FUZZ_ASSET_EXTS=bvh,obj: explore those readers alone (others return at once), to get
+     * past readers of assimp's that crash on their own */
+    const char *only = getenv("FUZZ_ASSET_EXTS");
+    if (only && !strstr(only, ext)) return 0;
     const char *tmp = getenv("TMPDIR");
     snprintf(g_path, sizeof g_path, "%s/qbatch-fuzz-asset-%ld.%s", tmp ? tmp : "/tmp", (long)getpid(), ext);
     FILE *f = fopen(g_path, "wb");
