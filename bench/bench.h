@@ -207,6 +207,11 @@ int suite_rows(bench_report *r); /* fills r->rows; returns -1 on allocation fail
 int suite_ops(const bench_report *r, bench_opsel *ops); /* the (op, accuracy) pairs selected */
 /* backend b runs here and --backend (when given) names it: the suites of fixed shapes */
 int suite_backend_picked(const bench_config *c, qb_backend b);
+/* bench/args.c: the command line into c: 0, EXIT_BENCH_USAGE (the message printed), or one of
+ * these for --help and --version (nothing printed) */
+enum { BENCH_ARGS_HELP = -1, BENCH_ARGS_VERSION = -2 };
+int bench_parse_args(int argc, char **argv, bench_config *c);
+const char *bench_ops_list(void); /* "slerp, nlerp, ...": the operations --op takes */
 const char *level_name(bench_level l);
 bench_level level_of(const bench_machine *m, size_t bytes);
 

@@ -2,7 +2,7 @@
 # libraries) are built when found: -Dpeers=auto|enabled|disabled. They live here only, never
 # in the library.
 
-bench_src = files('main.c', 'suite.c', 'data.c', 'timer.c', 'roof.c', 'machine.c', 'compare.c',
+bench_src = files('main.c', 'args.c', 'suite.c', 'data.c', 'timer.c', 'roof.c', 'machine.c', 'compare.c',
                   'report_table.c', 'report_csv.c', 'report_json.c', 'plot.c', 'progress.c', 'cpustat.c',
                   'ab.c', 'ab_stats.c', 'report_ab.c',
                   'suite_skinning.c', 'suite_asset.c', 'isa_rates.c', 'peers/peers.c', 'peers/liegroup.c',

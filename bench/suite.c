@@ -6,14 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const g_suites[] = {"quick", "default", "full", "skinning", "isa"};
-
-int suite_known(const char *name)
-{
-    for (size_t i = 0; i < sizeof g_suites / sizeof g_suites[0]; i++)
-        if (!strcmp(name, g_suites[i])) return 1;
-    return 0;
-}
 
 const char *level_name(bench_level l)
 {

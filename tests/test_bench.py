@@ -93,6 +93,11 @@ bad("empty list item", ["--op", "slerp,,rotate"], "slerp,,rotate")
 bad("bad thread count", ["--threads", "many"], "many", "all")
 bad("bad alignment", ["--align", "12"], "12", "--align")
 bad("bad --benchmark_filter", ["--benchmark_filter", "slerp("], "slerp(", "--benchmark_filter")
+# regcomp's tree grows exponentially with stacked or nested repeats: refused before it
+bad("--benchmark_filter with stacked repeats", ["--benchmark_filter", "s" + "+" * 40 + "lerp"],
+    "repetition directly after another")
+bad("--benchmark_filter with nested repeats", ["--benchmark_filter", "(" * 14 + "a+" + ")+" * 13 + ")"],
+    "4096 times")
 bad("--benchmark_filter matching nothing", ["--benchmark_filter", "^nothing$", "--no-roof"], "matches no row")
 bad("--benchmark_min_time as an iteration count", ["--benchmark_min_time", "100x"], "iteration count")
 bad("--plot into a missing folder, refused before any row", ["--plot", "/nonexistent/qbatch-plots"],

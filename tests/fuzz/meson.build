@@ -26,6 +26,11 @@ if cc.get_id() == 'clang' and cc.links('''
   fuzz_cli = executable('fuzz_cli', 'fuzz_cli.c', '../../tools/cli.c',
     include_directories : include_directories('../..'),
     c_args : fuzz_args, link_args : fuzz_args, dependencies : [qbatch_dep, m_dep])
+  # qbatch-bench's command line (bench/args.c) with small stand-ins for the peers and the
+  # backends' reasons (the benchmark itself need not be built: the clang build leaves it out)
+  fuzz_bench_args = executable('fuzz_bench_args', 'fuzz_bench_args.c', '../../bench/args.c',
+    include_directories : include_directories('../..', '../../tests', '../../tools'),
+    c_args : fuzz_args, link_args : fuzz_args, dependencies : [qbatch_dep, qbt_dep, m_dep])
   fuzz_sh = find_program('sh')
   if have_assets
     # the asset layer through assimp: the seed corpus replayed (regression mode), since a
@@ -42,12 +47,14 @@ if cc.get_id() == 'clang' and cc.links('''
                               ':print_suppressions=0'},
       depends : fuzz_asset, timeout : 120, suite : 'fuzz')
   endif
-  foreach h : [['fuzz_tum', fuzz_tum, '20'], ['fuzz_api', fuzz_api, '25'], ['fuzz_cli', fuzz_cli, '10']]
+  # [harness, executable, seconds, extra flags]
+  foreach h : [['fuzz_tum', fuzz_tum, '20', ''], ['fuzz_api', fuzz_api, '25', ''], ['fuzz_cli', fuzz_cli, '10', ''],
+               ['fuzz_bench_args', fuzz_bench_args, '10', ' -close_fd_mask=2']]
     scratch = meson.current_build_dir() / h[0] + '-scratch'
     # mkdir the scratch dir, then libFuzzer: -max_total_time bounds it, -seed makes it
     # repeatable, -print_final_stats for the log; crash files land in the scratch dir
     test(h[0].replace('_', '-'), fuzz_sh,
-      args : ['-c', 'rm -rf "$1" && mkdir -p "$1" && exec "$2" -max_total_time=' + h[2] +
+      args : ['-c', 'rm -rf "$1" && mkdir -p "$1" && exec "$2" -max_total_time=' + h[2] + h[3] +
               ' -seed=1 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 ' +
               '-artifact_prefix="$1/" "$1" "$3"',
               'sh', scratch, h[1].full_path(), meson.current_source_dir() / 'corpus' / h[0]],
