@@ -1,4 +1,4 @@
-# ---- libFuzzer harnesses (tests/fuzz/): the TUM reader, the public API, the tools' command
+# ---- libFuzzer harnesses (tests/fuzz/): the TUM reader, the public API, the tools' and the bench's command
 # lines (tools/cli.c) and the asset layer ------------------------------------------------------
 # Built only where the compiler is clang and links -fsanitize=fuzzer (the clang build of
 # ./setup.sh test); the other builds skip this directory silently. The harnesses themselves
