@@ -1,5 +1,5 @@
-# ---- libFuzzer harnesses (tests/fuzz/): the TUM reader, the public API, the tools' and the bench's command
-# lines (tools/cli.c) and the asset layer ------------------------------------------------------
+# ---- libFuzzer harnesses (tests/fuzz/): the TUM reader, the public API, the command lines of
+# the tools (tools/cli.c) and of the bench (bench/args.c), and the asset layer -----------------
 # Built only where the compiler is clang and links -fsanitize=fuzzer (the clang build of
 # ./setup.sh test); the other builds skip this directory silently. The harnesses themselves
 # always run under ASan and UBSan; for the library's code under them too, and its coverage,
