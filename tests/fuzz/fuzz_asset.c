@@ -24,13 +24,8 @@
 #include "qbatch/qbatch_anim.h"
 #include "qbatch/qbatch_asset.h"
 
-#define CHECK(c)                                                                              \
-    do {                                                                                      \
-        if (!(c)) {                                                                           \
-            fprintf(stderr, "fuzz_asset: %s:%d: check failed: %s\n", __FILE__, __LINE__, #c); \
-            abort();                                                                          \
-        }                                                                                     \
-    } while (0)
+#define FUZZ_NAME "fuzz_asset"
+#include "fuzz_util.h"
 
 static const char *const exts[] = {"bvh", "gltf", "obj", "x", "dae", "md5mesh"};
 

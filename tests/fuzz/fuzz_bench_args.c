@@ -17,13 +17,8 @@
 
 #include "bench/bench.h"
 
-#define CHECK(c)                                                                                  \
-    do {                                                                                          \
-        if (!(c)) {                                                                               \
-            fprintf(stderr, "fuzz_bench_args: %s:%d: check failed: %s\n", __FILE__, __LINE__, #c); \
-            abort();                                                                              \
-        }                                                                                         \
-    } while (0)
+#define FUZZ_NAME "fuzz_bench_args"
+#include "fuzz_util.h"
 
 int bench_peers(const bench_peer **out)
 {
@@ -33,29 +28,10 @@ int bench_peers(const bench_peer **out)
 const char *bench_peer_names(void) { return ""; }
 const char *backend_unavailable_reason(qb_backend b) { return qb_backend_available(b) ? NULL : "unavailable"; }
 
-#define MAX_ARGS 64
-
-static int is_arg(const char *s, char *const *argv, int argc)
-{
-    for (int i = 0; i < argc; i++)
-        if (s >= argv[i] && s <= argv[i] + strlen(argv[i])) return 1;
-    return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t n)
 {
-    char *argv[MAX_ARGS + 1];
-    int argc = 0;
-    size_t b = 0;
-    for (size_t i = 0; i <= n && argc < MAX_ARGS; i++)
-        if (i == n || data[i] == 0) {
-            argv[argc] = malloc(i - b + 1);
-            CHECK(argv[argc]);
-            memcpy(argv[argc], data + b, i - b);
-            argv[argc][i - b] = 0;
-            argc++, b = i + 1;
-        }
-    argv[argc] = NULL;
+    char *argv[FUZZ_MAX_ARGS + 1];
+    int argc = fuzz_argv(data, n, argv);
     static bench_config c;
     int r = bench_parse_args(argc, argv, &c);
     CHECK(r == 0 || r == EXIT_BENCH_USAGE || r == BENCH_ARGS_HELP || r == BENCH_ARGS_VERSION);
@@ -69,10 +45,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t n)
         CHECK(c.n_peers == 0);
         CHECK(c.min_time > 0 && c.min_time <= 60 && c.repeat >= 1 && c.repeat <= 1000);
         CHECK(suite_known(c.suite));
-        CHECK(!c.ab[0] || (is_arg(c.ab[0], argv, argc) && is_arg(c.ab[1], argv, argc)));
-        CHECK(!c.out_path || is_arg(c.out_path, argv, argc));
+        CHECK(!c.ab[0] || (fuzz_is_arg(c.ab[0], argv, argc) && fuzz_is_arg(c.ab[1], argv, argc)));
+        CHECK(!c.out_path || fuzz_is_arg(c.out_path, argv, argc));
         CHECK(c.align == 4 || c.align == 8 || c.align == 16 || c.align == 32 || c.align == 64);
     }
-    for (int i = 0; i < argc; i++) free(argv[i]);
+    fuzz_argv_free(argv, argc);
     return 0;
 }

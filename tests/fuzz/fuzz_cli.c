@@ -13,23 +13,8 @@
 
 #include "tools/cli.h"
 
-#define CHECK(c)                                                                            \
-    do {                                                                                    \
-        if (!(c)) {                                                                         \
-            fprintf(stderr, "fuzz_cli: %s:%d: check failed: %s\n", __FILE__, __LINE__, #c); \
-            abort();                                                                        \
-        }                                                                                   \
-    } while (0)
-
-#define MAX_ARGS 64
-
-/* s is one of the arguments (the parsers keep pointers into argv, never copies) */
-static int is_arg(const char *s, char *const *argv, int argc)
-{
-    for (int i = 0; i < argc; i++)
-        if (s == argv[i]) return 1;
-    return 0;
-}
+#define FUZZ_NAME "fuzz_cli"
+#include "fuzz_util.h"
 
 static void check_traj(int argc, char *const *argv)
 {
@@ -39,9 +24,9 @@ static void check_traj(int argc, char *const *argv)
     CHECK(r == QB_CLI_RUN || r == QB_CLI_HELP || r == QB_CLI_VERSION || r == QB_CLI_ERROR);
     if (r == QB_CLI_ERROR) CHECK(err[0] && strlen(err) < sizeof err);
     if (r != QB_CLI_RUN) return;
-    CHECK(o.in && is_arg(o.in, argv, argc) && o.out && is_arg(o.out, argv, argc));
+    CHECK(o.in && fuzz_is_arg(o.in, argv, argc) && o.out && fuzz_is_arg(o.out, argv, argc));
     CHECK(!o.at != !(o.rate > 0));
-    CHECK(!o.at || is_arg(o.at, argv, argc));
+    CHECK(!o.at || fuzz_is_arg(o.at, argv, argc));
     CHECK(o.at || isfinite(o.rate));
     int be = qb_backend_from_name(o.backend);
     CHECK(be >= 0 && be != QB_BACKEND_OPENCL);
@@ -61,7 +46,7 @@ static void check_anim(int argc, char *const *argv)
     }
     CHECK(o.cmd && (!strcmp(o.cmd, "info") || !strcmp(o.cmd, "sample") || !strcmp(o.cmd, "skin") ||
                     !strcmp(o.cmd, "render")));
-    CHECK(o.file && is_arg(o.file, argv, argc));
+    CHECK(o.file && fuzz_is_arg(o.file, argv, argc));
     CHECK(!o.times == !o.time_count);
     for (size_t i = 0; i < o.time_count; i++) CHECK(isfinite(o.times[i]));
     CHECK(o.fps == 0 || (o.fps > 0 && o.fps <= 1e6));
@@ -72,20 +57,10 @@ static void check_anim(int argc, char *const *argv)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t n)
 {
-    char *argv[MAX_ARGS + 1];
-    int argc = 0;
-    size_t b = 0;
-    for (size_t i = 0; i <= n && argc < MAX_ARGS; i++)
-        if (i == n || data[i] == 0) {
-            argv[argc] = malloc(i - b + 1);
-            CHECK(argv[argc]);
-            memcpy(argv[argc], data + b, i - b);
-            argv[argc][i - b] = 0;
-            argc++, b = i + 1;
-        }
-    argv[argc] = NULL;
+    char *argv[FUZZ_MAX_ARGS + 1];
+    int argc = fuzz_argv(data, n, argv);
     check_traj(argc, argv);
     check_anim(argc, argv);
-    for (int i = 0; i < argc; i++) free(argv[i]);
+    fuzz_argv_free(argv, argc);
     return 0;
 }

@@ -18,13 +18,8 @@
 
 #include "tools/tum.h"
 
-#define CHECK(c)                                                                         \
-    do {                                                                                 \
-        if (!(c)) {                                                                      \
-            fprintf(stderr, "fuzz_tum: %s:%d: check failed: %s\n", __FILE__, __LINE__, #c); \
-            abort();                                                                     \
-        }                                                                                \
-    } while (0)
+#define FUZZ_NAME "fuzz_tum"
+#include "fuzz_util.h"
 
 /* qb_tum_put_num writes at most 24 bytes (sprintf's NUL included): an exact 24-byte buffer,
  * so ASan sees any byte past it; the value read back is v to 9 significant digits. */
