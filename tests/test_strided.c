@@ -128,7 +128,7 @@ static void layout_make(layout *L, const row *r, size_t n, uint64_t seed)
 {
     memset(L, 0, sizeof *L);
     L->r = r, L->n = n, L->nv = (int)strlen(r->in_kinds);
-    int o = 0, k = 0;
+    int o = 0;
     for (int v = 0; v < L->nv; v++) L->off[v] = o, L->comps[v] = comps_of(r->in_kinds[v]), o += L->comps[v];
     L->in_stride = (size_t)o + PAD, L->out_stride = (size_t)r->out_comps + PAD;
     L->in = malloc(n * L->in_stride * sizeof(float));
@@ -145,7 +145,6 @@ static void layout_make(layout *L, const row *r, size_t n, uint64_t seed)
             gen(r->in_kinds[v], &rng, f);
             for (int c = 0; c < L->comps[v]; c++) L->soa_in[L->off[v] + c][i] = f[c];
         }
-    (void)k;
 }
 
 static void layout_free(layout *L)

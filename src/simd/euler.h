@@ -75,8 +75,8 @@ QB_INLINE void euler_to_body(const vf *in, vf *out, int proper, float e, int int
     vf A = proper ? w : v_sub(w, qj), B = proper ? qi : v_add(qi, qk);
     vf C = proper ? qj : v_add(qj, w), D = proper ? qk : v_sub(qk, qi);
     vf hab = v_sqrt(v_fma(A, A, v_mul(B, B))), hcd = v_sqrt(v_fma(C, C, v_mul(D, D)));
-    vf mb, cb, eb, rb, ms, cs, md, cd;
-    v_atan2_pos(hcd, hab, &mb, &cb, &eb, &rb);
+    vf mb, cb, eb, ms, cs, md, cd;
+    v_atan2_pos(hcd, hab, &mb, &cb, &eb);
     v_atan2_parts(B, A, &ms, &cs);
     v_atan2_parts(D, C, &md, &cd);
     vf two = v_set1(2.0f), zero = v_set1(0.0f);

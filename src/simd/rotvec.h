@@ -23,7 +23,7 @@ QB_INLINE vf v_abs(vf a) { return v_xor(a, v_and(a, v_signmask())); }
  * atan2(y, x) = pi/2 - atan2(x, y). *e gets atan(r')/r' - 1 = z Q(z) for the caller that
  * divides by the argument (the rotation vector's scale near zero).
  */
-QB_INLINE void v_atan2_pos(vf y, vf x, vf *m, vf *c, vf *e, vf *rr)
+QB_INLINE void v_atan2_pos(vf y, vf x, vf *m, vf *c, vf *e)
 {
     vf one = v_set1(1.0f), zero = v_set1(0.0f);
     vm swap = v_gt(y, x);
@@ -39,14 +39,13 @@ QB_INLINE void v_atan2_pos(vf y, vf x, vf *m, vf *c, vf *e, vf *rr)
     *m = v_sel(swap, v_sub(v_set1(2.0f), m1), m1);
     *c = v_sel(swap, v_xor(a, v_signmask()), a);
     *e = q;
-    *rr = r;
 }
 
 /* The full-range atan2(y, x) in (-pi, pi], in the same parts (m in [-4, 4]). */
 QB_INLINE void v_atan2_parts(vf y, vf x, vf *m, vf *c)
 {
-    vf ay = v_abs(y), ax = v_abs(x), e, r;
-    v_atan2_pos(ay, ax, m, c, &e, &r);
+    vf ay = v_abs(y), ax = v_abs(x), e;
+    v_atan2_pos(ay, ax, m, c, &e);
     vm neg = v_lt(x, v_set1(0.0f)); /* pi - atan2(|y|, |x|) */
     *m = v_sel(neg, v_sub(v_set1(4.0f), *m), *m);
     *c = v_sel(neg, v_xor(*c, v_signmask()), *c);
@@ -79,8 +78,8 @@ QB_INLINE void quat_log_body(const vf *in, vf *out)
     vf sg = v_sel(v_lt(in[3], v_set1(0.0f)), v_signmask(), v_set1(0.0f));
     vf w = v_abs(in[3]);
     vf s = v_sqrt(v_fma(in[0], in[0], v_fma(in[1], in[1], v_mul(in[2], in[2]))));
-    vf m, c, e, r;
-    v_atan2_pos(s, w, &m, &c, &e, &r);
+    vf m, c, e;
+    v_atan2_pos(s, w, &m, &c, &e);
     vf two = v_set1(2.0f);
     vf small = v_div(v_fma(e, two, two), w);                /* 2 atan(r)/r / w */
     vf big = v_div(v_mul(v_eighths(m, c), two), s);         /* 2 atan2(s, w) / s */
