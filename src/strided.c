@@ -176,8 +176,6 @@ qb_status qb_run_strided(qb_context *ctx, qb_op op, const char *fn, qb_strided_c
     if (st != QB_OK) return st;
     if (ctx->check_inputs || !ctx->table) return run_staged(ctx, op, fn, c, n);
     block_arg a = {c, &qb_op_descs[op], ctx->table->fn[op][ctx->accuracy]};
-    int nt = qb_parallel_threads(ctx->threads, n, GRAIN_STRIDED);
-    if (nt == 1) run_blocks(&a, 0, n);
-    else qb_parallel_run(nt, n, run_blocks, &a);
+    qb_parallel_for(ctx->threads, n, GRAIN_STRIDED, run_blocks, &a);
     return QB_OK;
 }
