@@ -464,10 +464,12 @@ static void test_rotvec_input_checks(void **st)
     }
 }
 
-/* The input checks screen blocks in float before judging flagged ones exactly (src/check.c):
- * elements whose norm (or a matrix's column length) sits within ~1e-5 of the tolerance, on
- * either side, anywhere in a call of several blocks, must get the exact verdict (the double
- * rule of the header, recomputed here) and the first bad one must be the one named. */
+/* The input checks screen blocks in float before judging flagged ones exactly (src/check.c,
+ * src/simd/screen.c): elements whose norm (or a matrix's Gram entry) sits within ~1e-5 of the
+ * tolerance, on either side, anywhere in a call of several blocks, must get the exact verdict
+ * (the double rule of the header, recomputed here) and the first bad one must be the one
+ * named; so must blocks where every element is close to the bound (the fast screen's sums
+ * flag them, the lane screen judges them) and every kind of matrix fault. */
 static size_t first_bad_quat(const float *const *q, int stride, size_t n, double tol)
 {
     for (size_t i = 0; i < n; i++) {
@@ -484,7 +486,7 @@ static size_t first_bad_quat(const float *const *q, int stride, size_t n, double
 static void test_input_check_boundary(void **st)
 {
     (void)st;
-    enum { M = 1000 };
+    enum { M = 2500 };
     static float x[M], y[M], z[M], w[M], aos[4 * M], t[M], o[4 * M], m[9][M];
     uint64_t seed = 7;
     qb_backend cpu[QB_BACKEND_COUNT];
@@ -497,12 +499,15 @@ static void test_input_check_boundary(void **st)
             qb_context *c = NULL;
             assert_int_equal(qb_context_create(&opt, &c), QB_OK);
             for (int trial = 0; trial < 40; trial++) {
+                /* trials 20 on: every element at norm 1 +- 0.9 tol, inside the bound */
+                const float near = trial < 20 ? 1.0f : (float)(1 + (trial % 2 ? 0.9 : -0.9) * tol_d);
                 for (size_t i = 0; i < M; i++) {
-                    x[i] = y[i] = z[i] = 0, w[i] = 1, t[i] = 0.5f;
-                    for (int k = 0; k < 4; k++) aos[4 * i + (size_t)k] = k == 3;
+                    x[i] = y[i] = z[i] = 0, w[i] = near, t[i] = 0.5f;
+                    for (int k = 0; k < 4; k++) aos[4 * i + (size_t)k] = k == 3 ? near : 0;
                 }
-                /* a few elements at norm 1 +- tol +- up to 2e-5, at random places */
-                for (int k = 0; k < 4; k++) {
+                /* a few elements at norm 1 +- tol +- up to 2e-5, at random places (none in
+                 * every fourth trial) */
+                for (int k = 0; k < (trial % 4 == 3 ? 0 : 4); k++) {
                     size_t i = (size_t)(qbt_uniform(&seed) * M) % M;
                     double side = qbt_uniform(&seed) < 0.5 ? -1 : 1;
                     double nrm = 1 + side * tol_d + (qbt_uniform(&seed) - 0.5) * 4e-5;
@@ -527,18 +532,52 @@ static void test_input_check_boundary(void **st)
                     assert_non_null(strstr(qb_context_last_error(c), e));
                 }
             }
-            /* matrices: one column scaled by 1 + e, |e| within 2e-5 of tol (off-unit 2e ~ 2 tol) */
-            for (int trial = 0; trial < 20; trial++) {
+            /* matrices (row r, column a at m[3 r + a]): a random column scaled by 1 + e, or
+             * two columns turned towards each other by e (their dot product ~ e), |e| within
+             * 2e-5 of tol (the Gram entry ~ 2 tol), or 0.9 tol (inside); some flipped columns
+             * (a reflection) and non-finite entries; trials 10 on start every matrix at a Gram
+             * deviation of 1.5 tol, inside the bound */
+            for (int trial = 0; trial < 30; trial++) {
+                const float base = trial < 10 ? 1.0f : (float)sqrt(1 + 1.5 * tol_d);
                 for (size_t i = 0; i < M; i++)
-                    for (int k = 0; k < 9; k++) m[k][i] = k % 4 == 0;
+                    for (int k = 0; k < 9; k++) m[k][i] = k % 4 == 0 ? (k == 8 ? base : 1.0f) : 0.0f;
                 size_t bad = M;
-                for (int k = 0; k < 3; k++) {
+                for (int k = 0; k < 4; k++) {
                     size_t i = (size_t)(qbt_uniform(&seed) * M) % M;
-                    double e = tol_d + (qbt_uniform(&seed) - 0.5) * 4e-5;
-                    float sc = (float)sqrt(1 + 2 * e);
-                    m[0][i] = sc;
-                    double dev = fabs((double)sc * sc - 1);
-                    if (dev > 2 * tol_d && i < bad) bad = i;
+                    int kind = (int)(qbt_uniform(&seed) * 5), col = (int)(qbt_uniform(&seed) * 3) % 3;
+                    double e = (qbt_uniform(&seed) < 0.2 ? 0.9 * tol_d : tol_d) + (qbt_uniform(&seed) - 0.5) * 4e-5;
+                    if (kind == 0) { /* a column scaled */
+                        float sc = (float)sqrt(1 + 2 * e);
+                        for (int r = 0; r < 3; r++) m[3 * r + col][i] *= sc;
+                    } else if (kind == 1) { /* columns col, col + 1 tilted: c_a += t c_b, c_b += t c_a */
+                        int b2 = (col + 1) % 3;
+                        float ta = (float)(e / 2);
+                        for (int r = 0; r < 3; r++) {
+                            float ca = m[3 * r + col][i], cb = m[3 * r + b2][i];
+                            m[3 * r + col][i] = ca + ta * cb, m[3 * r + b2][i] = cb + ta * ca;
+                        }
+                    } else if (kind == 2) { /* a reflection */
+                        for (int r = 0; r < 3; r++) m[3 * r + col][i] = -m[3 * r + col][i];
+                    } else if (kind == 3) { /* not finite, in any entry */
+                        m[(int)(qbt_uniform(&seed) * 9) % 9][i] = qbt_uniform(&seed) < 0.5 ? NAN : -INFINITY;
+                    } else { /* c2 alone scaled: seen only by the cross-product term */
+                        float sc = (float)sqrt(1 + 2 * e);
+                        for (int r = 0; r < 3; r++) m[3 * r + 2][i] *= sc;
+                    }
+                }
+                /* the first bad matrix by the header's rule, in double */
+                for (size_t i = 0; i < M && bad == M; i++) {
+                    double v[9], worst = 0, det;
+                    int finite = 1;
+                    for (int k = 0; k < 9; k++) v[k] = m[k][i], finite &= isfinite(v[k]) != 0;
+                    for (int a = 0; a < 3; a++)
+                        for (int b = a; b < 3; b++) {
+                            double dot = v[a] * v[b] + v[3 + a] * v[3 + b] + v[6 + a] * v[6 + b];
+                            worst = fmax(worst, fabs(dot - (a == b)));
+                        }
+                    det = v[0] * (v[4] * v[8] - v[5] * v[7]) - v[1] * (v[3] * v[8] - v[5] * v[6]) +
+                          v[2] * (v[3] * v[7] - v[4] * v[6]);
+                    if (!finite || worst > 2 * tol_d || det < 0) bad = i;
                 }
                 qb_const_mat3_soa mm;
                 for (int k = 0; k < 9; k++) mm.m[k] = m[k];

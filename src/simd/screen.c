@@ -79,12 +79,79 @@ QB_INLINE vm screen_group(const qb_in_kind kind, const int aos, const float *con
     return bad;
 }
 
+/*
+ * The fast screen, in front of the lane screen above: a few sums a lane over the whole block
+ * instead of a verdict a lane and element. Quaternions add (|q|^2 - 1)^2; matrices the squares
+ * of the first two columns' Gram entries' deviations and of c0 x c1 - c2; the finite checks
+ * (points, scalars) add x * 0, which is 0 for finite x and NaN for infinities and NaN. A float
+ * sum of non-negative terms is at least each term (rounding is monotone), so a lane sum under
+ * r^2 puts every term under r, and non-finite inputs reach the sums as inf or NaN and fail the
+ * comparison. A block it flags (a bad element, or many close to the bound) goes to the lane
+ * screen, so the verdicts are the lane screen's.
+ *
+ * Matrices: c0, c1 within a of orthonormal and c2 within a of c0 x c1 put every Gram entry of
+ * (c0, c1, c2) within 4a + 4a^2 of the identity's, and det = c2 . (c0 x c1) >= 1 - 3a - a^2 > 0;
+ * a = lim / 4.5 (lim <= 1/2) keeps 4a + 4a^2 under lim with room for float rounding.
+ */
+enum { ACCS = 4 }; /* independent sums a group, so that the adds' latency is hidden */
+
+QB_INLINE vf fast_term(const qb_in_kind kind, const int aos, const float *const *p, size_t i, vf acc)
+{
+    const vf zero = v_set1(0.0f), one = v_set1(1.0f);
+    vf v[9];
+    switch (kind) {
+    case QB_IN_QUAT: {
+        vf dev;
+        if (aos) dev = v_sub(v_norm2_aos4(p[0] + 4 * i), one);
+        else {
+            QB_UNROLL for (int c = 0; c < 4; c++) v[c] = v_load(p[c] + i);
+            dev = v_fma(v[0], v[0], v_fma(v[1], v[1], v_fma(v[2], v[2], v_fms(v[3], v[3], one))));
+        }
+        return v_fma(dev, dev, acc);
+    }
+    case QB_IN_VEC3: /* any order of the components will do: no deinterleaving */
+        QB_UNROLL for (int c = 0; c < 3; c++) v[c] = aos ? v_load(p[0] + 3 * i + c * QB_W) : v_load(p[c] + i);
+        return v_fma(v_add(v_add(v[0], v[1]), v[2]), zero, acc);
+    case QB_IN_SCALAR:
+        return v_fma(v_load(p[0] + i), zero, acc);
+    case QB_IN_MAT3: {
+        QB_UNROLL for (int c = 0; c < 9; c++) v[c] = v_load(p[c] + i);
+        /* column a is (v[a], v[3 + a], v[6 + a]) */
+        vf e00 = v_fma(v[0], v[0], v_fma(v[3], v[3], v_fms(v[6], v[6], one)));
+        vf e11 = v_fma(v[1], v[1], v_fma(v[4], v[4], v_fms(v[7], v[7], one)));
+        vf e01 = v_fma(v[0], v[1], v_fma(v[3], v[4], v_mul(v[6], v[7])));
+        vf dx = v_fms(v[3], v[7], v_fma(v[6], v[4], v[2]));
+        vf dy = v_fms(v[6], v[1], v_fma(v[0], v[7], v[5]));
+        vf dz = v_fms(v[0], v[4], v_fma(v[3], v[1], v[8]));
+        vf s0 = v_fma(e00, e00, v_fma(e11, e11, v_mul(e01, e01)));
+        vf s1 = v_fma(dx, dx, v_fma(dy, dy, v_mul(dz, dz)));
+        return v_add(acc, v_add(s0, s1));
+    }
+    default:
+        return acc;
+    }
+}
+
+/* whether the fast screen flags elements [0, *done) of one group; *done is the whole vectors */
+QB_INLINE int fast_group(const qb_in_kind kind, const int aos, const float *const *p, size_t m, vf r2, size_t *done)
+{
+    vf acc[ACCS];
+    QB_UNROLL for (int k = 0; k < ACCS; k++) acc[k] = v_set1(0.0f);
+    size_t i = 0;
+    for (; i + ACCS * QB_W <= m; i += ACCS * QB_W)
+        QB_UNROLL for (int k = 0; k < ACCS; k++) acc[k] = fast_term(kind, aos, p, i + (size_t)k * QB_W, acc[k]);
+    for (; i + QB_W <= m; i += QB_W) acc[0] = fast_term(kind, aos, p, i, acc[0]);
+    *done = i;
+    return !v_all(v_lt(v_add(v_add(acc[0], acc[1]), v_add(acc[2], acc[3])), r2));
+}
+
 int QB_FN(screen)(const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m, float lo, float hi, float lim,
                   float margin)
 {
     const int aos = d->in_stride[0] != 1;
     const vf vlo = v_set1(lo), vhi = v_set1(hi), vlim = v_set1(lim), vmargin = v_set1(margin);
     vm bad = v_lt(v_set1(1.0f), v_set1(0.0f));
+    const float rq = __builtin_fminf(1.0f - lo, hi - 1.0f), am = lim > 0 && lim <= 0.5f ? lim / 4.5f : 0;
     int first = 0;
     for (int g = 0; g < d->n_groups; g++) {
         const qb_in_kind kind = d->groups[g];
@@ -93,11 +160,25 @@ int QB_FN(screen)(const qb_op_desc *d, const qb_streams *s, size_t i0, size_t m,
         const int interleaved = aos && kind != QB_IN_SCALAR;
         if (interleaved && kind != QB_IN_QUAT && kind != QB_IN_QUAT_ANY && kind != QB_IN_VEC3) return -1;
         for (int c = 0; c < (interleaved ? 1 : w); c++) p[c] = s->in[first + c] + i0 * (interleaved ? (size_t)w : 1);
+        /* the fast screen's bound where it has one (r2 > 0), then the lane screen on what it
+         * flags or left over */
+        const float r2 = kind == QB_IN_QUAT ? (rq > 0 ? rq * rq : 0) : kind == QB_IN_MAT3 ? am * am
+                       : kind == QB_IN_VEC3 || kind == QB_IN_SCALAR ? 1.0f : 0;
+        size_t done = 0;
+        const float *rest[9];
         switch (kind) { /* one loop a kind and layout, both constants in it */
 #define KIND(K) \
     case K: \
-        bad = v_mor(bad, interleaved ? screen_group(K, 1, p, m, vlo, vhi, vlim, vmargin) \
-                                     : screen_group(K, 0, p, m, vlo, vhi, vlim, vmargin)); \
+        if (r2 > 0 && !(interleaved ? fast_group(K, 1, p, m, v_set1(r2), &done) \
+                                    : fast_group(K, 0, p, m, v_set1(r2), &done))) { \
+            for (int c = 0; c < (interleaved ? 1 : w); c++) rest[c] = p[c] + done * (interleaved ? (size_t)w : 1); \
+        } else { \
+            done = 0; \
+            for (int c = 0; c < (interleaved ? 1 : w); c++) rest[c] = p[c]; \
+        } \
+        if (done < m) \
+            bad = v_mor(bad, interleaved ? screen_group(K, 1, rest, m - done, vlo, vhi, vlim, vmargin) \
+                                         : screen_group(K, 0, rest, m - done, vlo, vhi, vlim, vmargin)); \
         break;
             KIND(QB_IN_QUAT) KIND(QB_IN_QUAT_ANY) KIND(QB_IN_AXIS) KIND(QB_IN_VEC3) KIND(QB_IN_SCALAR) KIND(QB_IN_MAT3)
 #undef KIND

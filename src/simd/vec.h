@@ -23,6 +23,7 @@
  *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
  *   v_load_fields v_store_xyz (up to 4 consecutive floats a lane at a byte stride: fields of
  *   interleaved vertices, nothing else read or written)
+ *   v_norm2_aos4 (the squared norms of QB_W interleaved quaternions, lanes in any order)
  * To add an ISA: write vec_<isa>.h with these, add a branch below, a line to the ISA dict in
  * src/meson.build, a row in src/dispatch.c's backend table and a backend enum value (docs/hacking.md,
  * "Adding a CPU backend").
@@ -77,6 +78,17 @@ QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
         float *q = (float *)((char *)p + l * stride);
         q[0] = b[0][l], q[1] = b[1][l], q[2] = b[2][l];
     }
+}
+#endif
+
+/* |q|^2 of QB_W interleaved quaternions, in a lane order of the layer's choosing (the input
+ * screens ask only whether any is out of bounds): here deinterleaved, lanes in order. */
+#ifndef QB_LAYER_NORM2_AOS4
+QB_INLINE vf v_norm2_aos4(const float *p)
+{
+    vf x, y, z, w;
+    v_load_aos4(p, QB_W, &x, &y, &z, &w);
+    return v_fma(x, x, v_fma(y, y, v_fma(z, z, v_mul(w, w))));
 }
 #endif
 

@@ -116,6 +116,16 @@ QB_INLINE void v_store_aos4(float *p, size_t n, vf x, vf y, vf z, vf w)
     v_store_k_(p + 24, _mm256_permute2f128_ps(r2, r3, 0x31), QB_AOS_K_(n, 4, 3));
 }
 
+/* |q|^2 of 8 interleaved quaternions by horizontal adds within each 128-bit half, no
+ * deinterleaving: lanes (0, 2, 4, 6, 1, 3, 5, 7). */
+#define QB_LAYER_NORM2_AOS4
+QB_INLINE vf v_norm2_aos4(const float *p)
+{
+    vf a = v_load(p), b = v_load(p + 8), c = v_load(p + 16), d = v_load(p + 24);
+    vf ab = _mm256_hadd_ps(v_mul(a, a), v_mul(b, b)), cd = _mm256_hadd_ps(v_mul(c, c), v_mul(d, d));
+    return _mm256_hadd_ps(ab, cd);
+}
+
 /* Deinterleave n <= 8 points. Component c of point e sits at float 3e + c: the lanes each
  * register holds of one component are disjoint, so two blends collect a component and one
  * lane permutation (an involution) puts it in order. */

@@ -127,6 +127,14 @@ QB_INLINE void v_store_aos4(float *p, size_t n, vf x, vf y, vf z, vf w)
     v_store_k_(p + 12, w, QB_AOS_K_(n, 4, 3));
 }
 
+/* |q|^2 of 4 interleaved quaternions by horizontal adds (SSE3), lanes in order */
+#define QB_LAYER_NORM2_AOS4
+QB_INLINE vf v_norm2_aos4(const float *p)
+{
+    vf a = v_load(p), b = v_load(p + 4), c = v_load(p + 8), d = v_load(p + 12);
+    return _mm_hadd_ps(_mm_hadd_ps(v_mul(a, a), v_mul(b, b)), _mm_hadd_ps(v_mul(c, c), v_mul(d, d)));
+}
+
 /* Points: as in vec_avx2.h, two blends per component and one lane involution. */
 QB_INLINE void v_load_aos3(const float *p, size_t n, vf *x, vf *y, vf *z)
 {
