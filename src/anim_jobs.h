@@ -135,8 +135,8 @@ typedef struct {
     void (*l2m)(const qb_l2m_job *j, size_t i0, size_t i1);
     void (*skin_lbs)(const qb_skin_job *j, size_t v0, size_t v1);
     void (*skin_dqs)(const qb_skin_job *j, size_t v0, size_t v1);
-    /* lanes [l0, l1) of row `row` */
-    void (*blend)(const qb_blend_job *j, size_t row, size_t l0, size_t l1);
+    /* lanes [l0, l1) of rows [r0, r1) */
+    void (*blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1);
 } qb_anim_table;
 
 extern const qb_anim_table qb_anim_table_scalar;

@@ -163,7 +163,7 @@ static void blend_range(void *arg, size_t b, size_t e)
 {
     const job_range *a = arg;
     const qb_blend_job *j = a->job;
-    for (size_t r = 0; r < j->rows; r++) a->ctx->anim->blend(j, r, b, e);
+    a->ctx->anim->blend(j, 0, j->rows, b, e);
 }
 
 static qb_status cpu_blend(qb_context *ctx, const qb_blend_job *j)

@@ -39,7 +39,7 @@ static void accumulate(dxf *acc, const dxf *x, double w)
     acc->s += w * x->s;
 }
 
-void qb_ref_anim_blend(const qb_blend_job *j, size_t row, size_t l0, size_t l1)
+static void blend_row(const qb_blend_job *j, size_t row, size_t l0, size_t l1)
 {
     for (size_t lane = l0; lane < l1; lane++) {
         const size_t e = row * j->stride + lane, re = j->crowd ? row : lane;
@@ -90,4 +90,9 @@ void qb_ref_anim_blend(const qb_blend_job *j, size_t row, size_t l0, size_t l1)
             for (int k = 0; k < 3; k++) j->out_t[k][e] = (float)o.t[k];
         if (j->out_s) j->out_s[e] = (float)o.s;
     }
+}
+
+void qb_ref_anim_blend(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
+{
+    for (size_t r = r0; r < r1; r++) blend_row(j, r, l0, l1);
 }

@@ -28,7 +28,7 @@ QB_INLINE void load_src(const qb_blend_src *s, size_t e, size_t m, int bc, qb_bx
     x->s = s->s ? (bc ? v_set1(s->s[e]) : ldm(s->s, e, m)) : v_set1(1.0f);
 }
 
-/* the layer weight lw and w = lw x max(joint weight, 0) (or lw) of lanes [l, l + m) */
+/* the layer weight lw and w = lw x max(joint weight, 0) (or lw) of lanes [l, l + m) of `row` */
 QB_INLINE vf weights(const qb_blend_job *j, const qb_blend_src *s, size_t row, size_t l, size_t m, vf *lw)
 {
     *lw = j->crowd ? ldm(s->w, l, m) : v_set1(s->w[0]);
@@ -73,11 +73,12 @@ QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf
     if (j->out_s) stm(j->out_s, e, m, o->s);
 }
 
-/* lanes [l0, l0 + n) of `row`, n <= BLEND_CHUNK */
-QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t n, const int crowd)
+/* elements [e0, e0 + n), n <= BLEND_CHUNK, block v (lanes [v QB_W, v QB_W + QB_W) of the
+ * chunk) in row vrow[v] at lane vlane[v]: one row's lanes, or a crowd's whole rows */
+QB_INLINE void blend_chunk(const qb_blend_job *j, size_t e0, const size_t *vrow, const size_t *vlane, size_t n,
+                           const int crowd)
 {
     _Alignas(64) float sc[S_ROWS][BLEND_CHUNK];
-    const size_t e0 = row * j->stride + l0;
     const vf zero = v_set1(0.0f);
     int first = 1; /* the scratch holds nothing until a layer has run */
     for (size_t k = 0; k < j->layers; k++) {
@@ -85,7 +86,7 @@ QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t 
         if (!crowd && !(s->w[0] > 0)) continue; /* skipped in every lane */
         for (size_t o = 0; o < n; o += QB_W) {
             const size_t m = n - o < QB_W ? n - o : QB_W;
-            vf lw, w = weights(j, s, row, l0 + o, m, &lw);
+            vf lw, w = weights(j, s, vrow[o / QB_W], vlane[o / QB_W], m, &lw);
             qb_bxf x, acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero};
             load_src(s, e0 + o, m, 0, &x);
             vf accw = zero;
@@ -108,7 +109,7 @@ QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t 
         const size_t m = n - o < QB_W ? n - o : QB_W;
         vm any = v_gt(zero, zero);
         if (crowd) {
-            for (size_t k = 0; k < j->layers; k++) any = v_mor(any, v_gt(ldm(j->src[k].w, l0 + o, m), zero));
+            for (size_t k = 0; k < j->layers; k++) any = v_mor(any, v_gt(ldm(j->src[k].w, vlane[o / QB_W], m), zero));
         } else if (!first) {
             any = v_eq(zero, zero);
         }
@@ -118,8 +119,8 @@ QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t 
             out = qb_blend_finish(sc_load(sc, o), accw, NULL, thr, any, 0);
         } else {
             qb_bxf rest;
-            if (crowd) load_src(&j->rest, row, m, 1, &rest);
-            else load_src(&j->rest, l0 + o, m, 0, &rest);
+            if (crowd) load_src(&j->rest, vrow[o / QB_W], m, 1, &rest);
+            else load_src(&j->rest, vlane[o / QB_W], m, 0, &rest);
             out = qb_blend_finish(sc_load(sc, o), accw, &rest, thr, any, 1);
         }
         if (na) sc_store(sc, o, &out);
@@ -134,7 +135,7 @@ QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t 
             const size_t m = n - o < QB_W ? n - o : QB_W;
             qb_bxf out = sc_load(sc, o), x;
             if (!skip) {
-                vf lw, w = weights(j, s, row, l0 + o, m, &lw);
+                vf lw, w = weights(j, s, vrow[o / QB_W], vlane[o / QB_W], m, &lw);
                 vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
                 w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
                 load_src(s, e0 + o, m, 0, &x);
@@ -146,11 +147,27 @@ QB_INLINE void blend_chunk(const qb_blend_job *j, size_t row, size_t l0, size_t 
     }
 }
 
-void QB_FN(anim_blend)(const qb_blend_job *j, size_t row, size_t l0, size_t l1)
+/* A crowd of fewer instances than a chunk, whole rows a call and the row a multiple of the
+ * vector width, runs several rows a chunk, every block still within one row; otherwise a
+ * chunk is part of one row. */
+void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
 {
-    for (size_t l = l0; l < l1; l += BLEND_CHUNK) {
-        const size_t n = l1 - l < BLEND_CHUNK ? l1 - l : BLEND_CHUNK;
-        if (j->crowd) blend_chunk(j, row, l, n, 1);
-        else blend_chunk(j, row, l, n, 0);
+    size_t vrow[BLEND_CHUNK / QB_W], vlane[BLEND_CHUNK / QB_W];
+    const size_t N = j->stride;
+    if (j->crowd && l0 == 0 && l1 == N && N % QB_W == 0 && N < BLEND_CHUNK) {
+        const size_t per = BLEND_CHUNK / N;
+        for (size_t r = r0; r < r1; r += per) {
+            const size_t n = (r1 - r < per ? r1 - r : per) * N;
+            for (size_t v = 0; v < n / QB_W; v++) vrow[v] = r + v * QB_W / N, vlane[v] = v * QB_W % N;
+            blend_chunk(j, r * N, vrow, vlane, n, 1);
+        }
+        return;
     }
+    for (size_t r = r0; r < r1; r++)
+        for (size_t l = l0; l < l1; l += BLEND_CHUNK) {
+            const size_t n = l1 - l < BLEND_CHUNK ? l1 - l : BLEND_CHUNK;
+            for (size_t v = 0; v < (n + QB_W - 1) / QB_W; v++) vrow[v] = r, vlane[v] = l + v * QB_W;
+            if (j->crowd) blend_chunk(j, r * N + l, vrow, vlane, n, 1);
+            else blend_chunk(j, r * N + l, vrow, vlane, n, 0);
+        }
 }
