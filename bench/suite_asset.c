@@ -202,8 +202,38 @@ static worker *workers_new(const scene *s, qb_backend be, size_t total, int thre
     return w;
 }
 
-/* runs the pipeline on `threads` cores over `total` instances: the median of reps samples of
- * `inner` frames each, inner from a warm frame's time so that the samples fill min_time */
+/* samples taken again because another core was busy, and kept busy after their retries, over
+ * the suite's rows (timer.c) */
+static int redone_all, kept_all;
+
+static void count_busy(const bench_row *br)
+{
+    redone_all += br->samples_redone, kept_all += br->busy_kept;
+}
+
+/* one frame of every worker, the workers side by side on their threads: timer.c's call */
+typedef struct {
+    const scene *s;
+    worker *w;
+    size_t nw;
+    int dqs;
+    long frames; /* the calls made, warm-up and retaken samples included */
+} frames_arg;
+
+static int frames_call(void *p, size_t n)
+{
+    (void)n;
+    frames_arg *f = p;
+    int bad = 0;
+#pragma omp parallel for num_threads((int)f->nw) schedule(static, 1) reduction(| : bad)
+    for (long t = 0; t < (long)f->nw; t++) bad |= frame(&f->w[t], f->s, f->dqs, 1);
+    f->frames++;
+    return bad;
+}
+
+/* runs the pipeline on `threads` cores over `total` instances through timer.c's timer_measure
+ * (warm batches, calls a sample filling min_time with its floor, busy samples redone): frames a
+ * second from the median sample; the stage times are means over every frame it ran */
 static row measure(const scene *s, qb_backend be, size_t total, int threads, int reps, double min_time, worker *ref)
 {
     row r = {0};
@@ -211,44 +241,32 @@ static row measure(const scene *s, qb_backend be, size_t total, int threads, int
     size_t nw;
     worker *w = workers_new(s, be, total, threads, &nw);
     if (!w) return r;
-    double *fr = zalloc((size_t)reps * sizeof(double));
     int bad = 0;
-    long inner = 1;
-    for (int dqs = 0; dqs <= s->rigid; dqs++) {
-        double t0 = timer_now();
-        for (size_t t = 0; t < nw; t++) bad |= frame(&w[t], s, dqs, 0); /* warm */
-        if (!dqs) {
-            const double one = (timer_now() - t0) * (double)threads / (double)nw, calls = min_time / reps / (one > 1e-9 ? one : 1e-9);
-            inner = calls < 1 ? 1 : calls > 100000 ? 100000 : (long)calls;
-        }
-        for (int k = 0; k < reps && !bad; k++) {
-            t0 = timer_now();
-            for (long i = 0; i < inner; i++) {
-#pragma omp parallel for num_threads((int)nw) schedule(static, 1) reduction(| : bad)
-                for (long t = 0; t < (long)nw; t++) bad |= frame(&w[t], s, dqs, 1);
-            }
-            fr[k] = (timer_now() - t0) / (double)inner;
-        }
+    long frames[2] = {0, 0};
+    for (int dqs = 0; dqs <= s->rigid && !bad; dqs++) {
+        frames_arg fa = {s, w, nw, dqs, 0};
+        bench_row br = {.backend = (int)be, .threads = threads};
+        bad = timer_measure(frames_call, &fa, 1, min_time, reps, 0, &br) != 0;
+        count_busy(&br);
+        frames[dqs] = fa.frames;
         if (!dqs && !bad) {
-            qsort(fr, (size_t)reps, sizeof *fr, timer_cmp_double);
-            r.fps = (double)total / fr[reps / 2];
+            r.fps = (double)total / br.med_s;
             if (ref) r.diff = max_diff(s, w, ref, nw);
         }
     }
-    free(fr);
     if (bad) goto out;
     /* stage times: the sum over workers, per unit (one thread's view of the work) */
     double ts = 0, tl = 0, tp = 0, tb = 0, td = 0;
     for (size_t t = 0; t < nw; t++) ts += w[t].t_sample, tl += w[t].t_l2m, tp += w[t].t_pal, tb += w[t].t_lbs, td += w[t].t_dqs;
     size_t V = 0, P = 0;
     for (size_t k = 0; k < a->mesh_count; k++) V += a->meshes[k].vertex_count, P += a->meshes[k].palette_count;
-    const double frames = (double)reps * (double)inner * (double)total;
-    const double jf = frames * (double)a->joint_count;
+    const double fl = (double)frames[0] * (double)total, fd = (double)frames[1] * (double)total;
+    const double jf = fl * (double)a->joint_count;
     r.sample = ts / jf * 1e9;
     r.l2m = tl / jf * 1e9;
-    r.pal = tp / (frames * (double)P) * 1e9;
-    r.lbs = tb / (frames * (double)V) * 1e9;
-    r.dqs = s->rigid ? td / (frames * (double)V) * 1e9 : NAN;
+    r.pal = tp / (fl * (double)P) * 1e9;
+    r.lbs = tb / (fl * (double)V) * 1e9;
+    r.dqs = s->rigid ? td / (fd * (double)V) * 1e9 : NAN;
     r.ok = 1;
 out:
     for (size_t t = 0; t < nw; t++) worker_free(&w[t], s);
@@ -265,8 +283,24 @@ static worker *reference(const scene *s, size_t total, int threads)
     return w;
 }
 
-/* ns per vertex of LBS of one mesh: partitioned by influence count as loaded (one call a
- * part), or every vertex padded with zero weights to the mesh's most (one call) */
+/* one LBS of a mesh: timer.c's call */
+typedef struct {
+    qb_context *ctx;
+    const qb_asset_mesh *me;
+    const float *pal;
+    float *out;
+} lbs_arg;
+
+static int lbs_call(void *p, size_t n)
+{
+    (void)n;
+    const lbs_arg *a = p;
+    return skin_mesh(a->ctx, a->me, a->pal, 0, a->out) != QB_OK;
+}
+
+/* ns per vertex of LBS of one mesh (timer_measure's median): partitioned by influence count as
+ * loaded (one call a part), or every vertex padded with zero weights to the mesh's most (one
+ * call) */
 static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pal, int padded, int reps,
                          double min_time)
 {
@@ -293,21 +327,11 @@ static double lbs_layout(const qb_asset_mesh *me, qb_backend be, const float *pa
         one = (qb_asset_part){0, V, (int)K, j, w};
         pm.part_count = 1, pm.parts = &one;
     }
-    double *t = zalloc((size_t)reps * sizeof(double));
-    /* calls a sample from a warm call's time, so that the samples fill min_time */
-    skin_mesh(ctx, &pm, pal, 0, out);
-    double t0 = timer_now();
-    skin_mesh(ctx, &pm, pal, 0, out);
-    const double call = timer_now() - t0, calls = min_time / reps / (call > 1e-9 ? call : 1e-9);
-    const int inner = calls < 1 ? 1 : calls > 1e6 ? 1000000 : (int)calls;
-    for (int r = -3; r < reps; r++) {
-        double t0 = timer_now();
-        for (int i = 0; i < inner; i++) skin_mesh(ctx, &pm, pal, 0, out);
-        if (r >= 0) t[r] = (timer_now() - t0) / inner / (double)V * 1e9;
-    }
-    qsort(t, (size_t)reps, sizeof *t, timer_cmp_double);
-    double med = t[reps / 2];
-    free(t), free(out), free(w), free(j);
+    lbs_arg la = {ctx, &pm, pal, out};
+    bench_row br = {.backend = (int)be, .threads = 1};
+    double med = timer_measure(lbs_call, &la, 1, min_time, reps, 0, &br) ? NAN : br.med_s / (double)V * 1e9;
+    count_busy(&br);
+    free(out), free(w), free(j);
     qb_context_destroy(ctx);
     return med;
 }
@@ -481,6 +505,9 @@ int bench_asset_suite(const bench_config *c)
     }
     free(pal);
 done:
+    if (redone_all + kept_all)
+        printf("\nnote: %d samples taken again because another core was over %.0f %% busy during them; %d kept "
+               "busy after their retries (/proc/stat)\n", redone_all, 100 * TIMER_BUSY_SHARE, kept_all);
     if (re) regfree(re);
     qb_asset_destroy(a);
     qb_context_destroy(ctx);
