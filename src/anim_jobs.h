@@ -130,6 +130,18 @@ typedef struct {
     float *out_r[4], *out_t[3], *out_s; /* out_t[0], out_s NULL: not written */
 } qb_blend_job;
 
+/*
+ * Affine local to model (qb_local_to_model_affine_batch) of instances [i0, i1): element
+ * (joint j, instance i) of the local pose at j * N + i, instance i's matrices at
+ * model + 12 * i * J, each joint's after its parent's (src/anim/affine.c has the formulas).
+ */
+typedef struct {
+    const int16_t *parents;
+    size_t J, N;
+    qb_const_pose3_soa l;
+    float *model;
+} qb_affine_job;
+
 typedef struct {
     void (*sample)(const qb_sample_job *j, size_t n);
     void (*l2m)(const qb_l2m_job *j, size_t i0, size_t i1);
@@ -137,6 +149,8 @@ typedef struct {
     void (*skin_dqs)(const qb_skin_job *j, size_t v0, size_t v1);
     /* lanes [l0, l1) of rows [r0, r1) */
     void (*blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1);
+    /* instances [i0, i1): every backend gives the reference's bits (double, rounded once) */
+    void (*l2m_affine)(const qb_affine_job *j, size_t i0, size_t i1);
 } qb_anim_table;
 
 extern const qb_anim_table qb_anim_table_scalar;

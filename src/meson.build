@@ -6,7 +6,7 @@ core_src = files('api.c', 'check.c', 'context.c', 'dispatch.c', 'error.c', 'eule
                  'anim/skin.c', 'anim/spline.c')
 ref_src = files('ref/convert.c', 'ref/euler.c', 'ref/nlerp.c', 'ref/quat_mul.c', 'ref/rotate.c', 'ref/rotvec.c',
                 'ref/slerp.c', 'ref/table.c',
-                'ref/anim_table.c', 'ref/blend.c', 'ref/l2m.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
+                'ref/anim_table.c', 'ref/blend.c', 'ref/l2m.c', 'ref/l2m_affine.c', 'ref/sample.c', 'ref/skin.c', 'ref/spline.c')
 
 lib_args = ['-DQB_BUILDING_LIBRARY']
 # As a subproject, the library is built optimised whatever the parent's buildtype: a parent's
@@ -30,7 +30,7 @@ kernel_groups = {
   'latency' : {
     'sources' : files('simd/convert.c', 'simd/euler.c', 'simd/nlerp.c', 'simd/quat_mul.c',
                       'simd/rotate.c', 'simd/rotvec.c', 'simd/screen.c', 'simd/slerp.c', 'simd/table.c',
-                      'simd/anim/blend.c', 'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
+                      'simd/anim/affine.c', 'simd/anim/blend.c', 'simd/anim/l2m.c', 'simd/anim/sample.c', 'simd/anim/skin_dqs.c',
                       'simd/anim/table.c'),
     'flags' : ['-fschedule-insns', '-fsched-pressure'],
   },

@@ -6,8 +6,9 @@
  * Every function takes the qb_context: its backend picks the kernels (scalar, sse41, avx2,
  * avx512; QB_BACKEND_OPENCL runs sampling, batched local to model and skinning on the device,
  * kernels/sample.cl, l2m.cl and skin.cl, while single-instance local to model, a serial chain,
- * runs on the best CPU backend; the palettes and the affine local to model are one scalar
- * pass on the host for every backend), its accuracy picks slerp HIGH or FAST, its thread
+ * runs on the best CPU backend; the palettes are one scalar pass on the host for every
+ * backend, the affine local to model the best CPU backend's, in double with the same bits
+ * everywhere), its accuracy picks slerp HIGH or FAST, its thread
  * count splits the lanes of sampling, the instances of qb_local_to_model_batch and
  * qb_local_to_model_affine_batch and the vertices of skinning across CPU threads in large
  * calls (OpenCL uses the device's own parallelism), and check_inputs turns on the
@@ -423,7 +424,8 @@ QB_API qb_status qb_sample_clip_instances3(qb_context *ctx, const qb_clip *clip,
  * model[12 j ..] = M_j = M_parents[j] L_j, M_j = L_j for roots, L_j = [R(q_j) diag(s_j) | t_j].
  * Rotations are normalised first (a zero rotation is refused with check_inputs, read as the
  * identity without). Each entry in double from the float inputs and the parent's matrix as
- * written, rounded once: one scalar pass on the host, the same bits on every backend.
+ * written, rounded once: on the host, the same bits on every backend (a crowd's instances
+ * side by side in the SIMD backends' double lanes).
  * Scales may be negative (a mirror), not zero. model must not overlap local (refused with
  * QB_ERR_INVALID_ARGUMENT). check_inputs: non-finite values, rotations further than
  * unit_tolerance from unit norm, and zero or non-finite scales are refused naming the joint

@@ -5,11 +5,12 @@
  *   L_j = [R(q_j) diag(s_j) | t_j]   (column k of R(q_j) scaled by s_j,k)
  *   M_j = M_p L_j = [A_p R(q_j) diag(s_j) | A_p t_j + t_p]   (p = parents[j]; roots: L_j)
  * Each entry is computed in double from the float inputs and the parent's matrix as already
- * written (as src/ref/l2m.c reads its parent), rounded once. It is one scalar pass on the
- * host for every backend, so every backend gives the same bits; CPU threads split the
- * instances of a batch, each instance's result depending on that instance alone.
+ * written (as src/ref/l2m.c reads its parent), rounded once: src/ref/l2m_affine.c, and the
+ * SIMD kernels (src/simd/anim/affine.c) with the same operations in the same order across
+ * instance lanes, so every backend gives the same bits (OpenCL contexts run the best CPU
+ * backend's). CPU threads split the instances of a batch, each instance's result depending
+ * on that instance alone.
  */
-#include <math.h>
 #include <stdint.h>
 
 #include "../parallel.h"
@@ -19,62 +20,15 @@
 #define GRAIN_AFFINE 256
 
 typedef struct {
-    const int16_t *parents;
-    size_t J, N;
-    qb_const_pose3_soa l;
-    float *model;
-} affine_job;
+    const qb_anim_table *anim;
+    qb_affine_job job;
+} affine_arg;
 
-/* L = [R(q) diag(s) | t] of local element e, q normalised (a zero or non-finite norm,
- * possible only without check_inputs, reads as the identity) */
-static void local_matrix(const qb_const_pose3_soa *l, size_t e, double *L)
-{
-    double q[4] = {l->rotation.x[e], l->rotation.y[e], l->rotation.z[e], l->rotation.w[e]};
-    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (n > 0 && n < INFINITY)
-        for (int k = 0; k < 4; k++) q[k] /= n;
-    else
-        q[0] = q[1] = q[2] = 0, q[3] = 1;
-    double x = q[0], y = q[1], z = q[2], w = q[3];
-    double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                   2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                   2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
-    double s[3] = {1, 1, 1}, t[3] = {0, 0, 0};
-    if (l->scale.x) s[0] = l->scale.x[e], s[1] = l->scale.y[e], s[2] = l->scale.z[e];
-    if (l->translation.x) t[0] = l->translation.x[e], t[1] = l->translation.y[e], t[2] = l->translation.z[e];
-    for (int r = 0; r < 3; r++) {
-        for (int k = 0; k < 3; k++) L[4 * r + k] = R[3 * r + k] * s[k];
-        L[4 * r + 3] = t[r];
-    }
-}
-
-/* instance i: its joints in order, each after its parent */
-static void affine_instance(const affine_job *a, size_t i)
-{
-    float *M = a->model + 12 * i * a->J;
-    for (size_t j = 0; j < a->J; j++) {
-        double L[12];
-        local_matrix(&a->l, j * a->N + i, L);
-        float *o = M + 12 * j;
-        int p = a->parents[j];
-        if (p < 0) {
-            for (int k = 0; k < 12; k++) o[k] = (float)L[k];
-            continue;
-        }
-        const float *P = M + 12 * (size_t)p;
-        for (int r = 0; r < 3; r++) {
-            const float *pr = P + 4 * r;
-            for (int k = 0; k < 4; k++) {
-                double v = (double)pr[0] * L[k] + (double)pr[1] * L[4 + k] + (double)pr[2] * L[8 + k];
-                o[4 * r + k] = (float)(k == 3 ? v + pr[3] : v);
-            }
-        }
-    }
-}
-
+/* the context's kernel over a thread's share of the instances */
 static void affine_range(void *arg, size_t b, size_t e)
 {
-    for (size_t i = b; i < e; i++) affine_instance(arg, i);
+    const affine_arg *a = arg;
+    a->anim->l2m_affine(&a->job, b, e);
 }
 
 static int overlaps(const void *a, size_t abytes, const void *b, size_t bbytes)
@@ -106,7 +60,7 @@ static qb_status affine(qb_context *ctx, const char *fn, const int16_t *parents,
         qb_pose3_fields(local, f);
         if ((st = qb_check_fields(ctx, fn, f, 3, J * N, qb_name_joint_instance, &N))) return st;
     }
-    affine_job a = {parents, J, N, local, model};
+    affine_arg a = {ctx->anim, {parents, J, N, local, model}};
     qb_parallel_for(ctx->threads, N, GRAIN_AFFINE, affine_range, &a);
     return QB_OK;
 }

@@ -88,6 +88,7 @@ void qb_ref_to_euler_pr_ni(const qb_streams *s, size_t n);
 /* the animation table's reference kernels (anim_table.c) */
 void qb_ref_anim_sample(const qb_sample_job *j, size_t n);
 void qb_ref_anim_l2m(const qb_l2m_job *j, size_t i0, size_t i1);
+void qb_ref_anim_l2m_affine(const qb_affine_job *j, size_t i0, size_t i1);
 void qb_ref_anim_skin_lbs(const qb_skin_job *j, size_t v0, size_t v1);
 void qb_ref_anim_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1);
 void qb_ref_anim_blend(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1);
