@@ -64,15 +64,28 @@ echo "parent debug build: $(grep -c '^\[' "$tmp/build.log") steps, no warnings, 
 best() { # program: prints its best time
     "$1" 30 | cut -d' ' -f1
 }
-d=1e30 r=1e30
-for round in 1 2 3; do
-    x=$(best build/slerp_time); d=$(awk -v a="$d" -v b="$x" 'BEGIN { print (b < a ? b : a) }')
-    x=$(best "$ref"); r=$(awk -v a="$r" -v b="$x" 'BEGIN { print (b < a ? b : a) }')
-done
-echo "qb_slerp n = 100000 ($backend, best of 3 x 30): subproject in a debug parent $d s, this build $r s"
+# One attempt: three interleaved rounds, the best of each side. A shared machine can load one
+# side through a whole attempt (another test or tenant on the other core), so an attempt over
+# the limit is taken again, up to three in all: a build that is really slower fails every one.
+measure() {
+    d=1e30 r=1e30
+    for round in 1 2 3; do
+        x=$(best build/slerp_time); d=$(awk -v a="$d" -v b="$x" 'BEGIN { print (b < a ? b : a) }')
+        x=$(best "$ref"); r=$(awk -v a="$r" -v b="$x" 'BEGIN { print (b < a ? b : a) }')
+    done
+    echo "qb_slerp n = 100000 ($backend, best of 3 x 30): subproject in a debug parent $d s, this build $r s"
+}
 if [ "$compare" = yes ]; then
-    awk -v d="$d" -v r="$r" 'BEGIN { printf "ratio %.3f (limit 1.2)\n", d / r; exit !(d <= 1.2 * r) }' \
-        || { echo "FAIL: the subproject's slerp is more than 1.2x slower"; exit 1; }
+    for attempt in 1 2 3; do
+        measure
+        if awk -v d="$d" -v r="$r" 'BEGIN { printf "ratio %.3f (limit 1.2)\n", d / r; exit !(d <= 1.2 * r) }'; then
+            exit 0
+        fi
+        [ $attempt -lt 3 ] && echo "over the limit: measured again"
+    done
+    echo "FAIL: the subproject's slerp is more than 1.2x slower in three attempts"
+    exit 1
 else
+    measure
     echo "this build is not an optimised, unsanitised one: times not compared"
 fi
