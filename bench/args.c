@@ -32,7 +32,7 @@ int suite_known(const char *name)
  */
 static const char *filter_risk(const char *re)
 {
-    if (strlen(re) > 256) return "longer than 256 characters";
+    if (strlen(re) > 4096) return "longer than 4096 characters"; /* bench/ozz/run.sh's row list is ~700 */
     double growth = 1;
     int after_repeat = 0, in_bracket = 0;
     for (const char *p = re; *p; p++) {

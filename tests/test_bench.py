@@ -119,6 +119,15 @@ ceil = re.findall(r"^  (LBS|DQS) +([0-9.]+) ns a vertex +([0-9.]+) GB/s.*one thr
 check("skinning suite: the DRAM block gives LBS's and DQS's cache-resident ceilings",
       [c[0] for c in ceil] == ["LBS", "DQS"] and all(float(c[1]) > 0 and float(c[3]) > 0 for c in ceil), so)
 
+# a long list of exact row names, as bench/ozz/run.sh gives it (about 700 characters): taken
+names = ["blend %d joints x %d layers" % (j, l) for j in (64, 128) for l in (2, 4)]
+long_filter = "^(" + "|".join(names + ["no row %03d of a long list" % k for k in range(24)]) + ")$"
+rc, so, se = run(["--suite", "skinning", "--repeat", "3", "--min-time", "0.003", "--no-progress",
+                  "--benchmark_filter", long_filter, "--backend", "scalar", "--format", "csv"])
+check("--benchmark_filter of %d characters, a list of row names: its rows" % len(long_filter),
+      len(long_filter) > 600 and rc == 0 and
+      sorted(r["row"] for r in csv.DictReader(io.StringIO(so))) == sorted(names), so + se)
+
 # the skinning suite's rows picked by --benchmark_filter (a regex over row names, or ROW/BACKEND),
 # --backend, --threads, --repeat, --min-time; CSV and JSON forms; bad selections refused up front
 SKF = ["--suite", "skinning", "--repeat", "3", "--min-time", "0.003", "--no-progress"]
