@@ -84,10 +84,55 @@ QB_INLINE void block(const qb_affine_job *a, size_t i, size_t m, vd *Ms)
     }
 }
 
-/* a lone instance runs the reference itself: the lanes' loads and stores would cost more
- * than its arithmetic saves */
+/* A lone instance: a joint's rows as vectors of four doubles instead, the same operations per
+ * entry as the reference (the quaternion and R in scalars, as it writes them): L's row r is
+ * (R[3r..3r+2], t[r]) x (s, 1), M's row r (p0 L0 + p1 L1) + p2 L2 with p3 added in lane 3. */
+typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));
+typedef float vf4 __attribute__((vector_size(4 * sizeof(float))));
+
+static void lone(const qb_affine_job *a, size_t i)
+{
+    const qb_const_pose3_soa *l = &a->l;
+    float *M = a->model + 12 * i * a->J;
+    for (size_t j = 0; j < a->J; j++) {
+        const size_t e = j * a->N + i;
+        double q[4] = {l->rotation.x[e], l->rotation.y[e], l->rotation.z[e], l->rotation.w[e]};
+        double n = __builtin_sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        if (n > 0 && n < INFINITY)
+            for (int k = 0; k < 4; k++) q[k] /= n;
+        else
+            q[0] = q[1] = q[2] = 0, q[3] = 1;
+        const double x = q[0], y = q[1], z = q[2], w = q[3];
+        const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                             2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                             2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+        vd4 sc = {1, 1, 1, 1};
+        double t[3] = {0, 0, 0};
+        if (l->scale.x) sc = (vd4){l->scale.x[e], l->scale.y[e], l->scale.z[e], 1};
+        if (l->translation.x) t[0] = l->translation.x[e], t[1] = l->translation.y[e], t[2] = l->translation.z[e];
+        vd4 L[3];
+        for (int r = 0; r < 3; r++) L[r] = (vd4){R[3 * r], R[3 * r + 1], R[3 * r + 2], t[r]} * sc;
+        float *o = M + 12 * j;
+        const int p = a->parents[j];
+        for (int r = 0; r < 3; r++) {
+            vd4 v = L[r];
+            if (p >= 0) {
+                const float *pr = M + 12 * (size_t)p + 4 * r;
+                v = ((double)pr[0] * L[0] + (double)pr[1] * L[1]) + (double)pr[2] * L[2];
+                v[3] = v[3] + (double)pr[3];
+            }
+            const vf4 f = __builtin_convertvector(v, vf4);
+            __builtin_memcpy(o + 4 * r, &f, sizeof f);
+        }
+    }
+}
+
 void QB_FN(anim_l2m_affine)(const qb_affine_job *a, size_t i0, size_t i1)
 {
+    if (i1 - i0 == 1) {
+        lone(a, i0);
+        return;
+    }
     /* vectors need their own alignment, which malloc's 16 bytes do not give AVX */
     _Alignas(64) vd stack[12 * 64];
     vd *Ms = a->J <= 64 ? stack : aligned_alloc(64, (12 * a->J * sizeof(vd) + 63) / 64 * 64);
