@@ -129,7 +129,8 @@ static void lone(const qb_affine_job *a, size_t i)
 
 void QB_FN(anim_l2m_affine)(const qb_affine_job *a, size_t i0, size_t i1)
 {
-    if (i1 - i0 == 1) {
+    if (i1 - i0 == 1 && QB_W >= 8) { /* where four doubles are one register: in SSE pairs it is
+                                         * slower than the reference */
         lone(a, i0);
         return;
     }
