@@ -6,22 +6,16 @@
  */
 #include <math.h>
 
+#include "quat_double.h"
 #include "ref.h"
 
 /* L = [R(q) diag(s) | t] of local element e, q normalised (a zero or non-finite norm,
  * possible only without check_inputs, reads as the identity) */
 static void local_matrix(const qb_const_pose3_soa *l, size_t e, double *L)
 {
-    double q[4] = {l->rotation.x[e], l->rotation.y[e], l->rotation.z[e], l->rotation.w[e]};
-    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (n > 0 && n < INFINITY)
-        for (int k = 0; k < 4; k++) q[k] /= n;
-    else
-        q[0] = q[1] = q[2] = 0, q[3] = 1;
-    double x = q[0], y = q[1], z = q[2], w = q[3];
-    double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                   2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                   2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    double q[4] = {l->rotation.x[e], l->rotation.y[e], l->rotation.z[e], l->rotation.w[e]}, R[9];
+    qb_dquat_unit_or_identity(q);
+    qb_dquat_to_mat3(q, R);
     double s[3] = {1, 1, 1}, t[3] = {0, 0, 0};
     if (l->scale.x) s[0] = l->scale.x[e], s[1] = l->scale.y[e], s[2] = l->scale.z[e];
     if (l->translation.x) t[0] = l->translation.x[e], t[1] = l->translation.y[e], t[2] = l->translation.z[e];

@@ -28,6 +28,26 @@ static inline void qb_dquat_rot(const double *q, const double *v, double *o)
     o[2] = v[2] + q[3] * uz + (q[0] * uy - q[1] * ux);
 }
 
+/* q / |q| in place, ((q0 q0 + q1 q1) + q2 q2) + q3 q3 under the root; a zero or non-finite
+ * norm reads as the identity (the affine local to model's rule) */
+static inline void qb_dquat_unit_or_identity(double *q)
+{
+    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (n > 0 && n < INFINITY)
+        for (int k = 0; k < 4; k++) q[k] /= n;
+    else
+        q[0] = q[1] = q[2] = 0, q[3] = 1;
+}
+
+/* R(q) of unit q, row-major */
+static inline void qb_dquat_to_mat3(const double *q, double *R)
+{
+    const double x = q[0], y = q[1], z = q[2], w = q[3];
+    R[0] = 1 - 2 * (y * y + z * z), R[1] = 2 * (x * y - w * z), R[2] = 2 * (x * z + w * y);
+    R[3] = 2 * (x * y + w * z), R[4] = 1 - 2 * (x * x + z * z), R[5] = 2 * (y * z - w * x);
+    R[6] = 2 * (x * z - w * y), R[7] = 2 * (y * z + w * x), R[8] = 1 - 2 * (x * x + y * y);
+}
+
 /* the conjugate (the inverse of a unit quaternion) */
 static inline void qb_dquat_conj(const double *q, double *o)
 {

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 
 #include "../../anim_jobs.h"
+#include "../../ref/quat_double.h"
 #include "../../ref/ref.h"
 #include "../vec.h"
 
@@ -96,16 +97,9 @@ static void lone(const qb_affine_job *a, size_t i)
     float *M = a->model + 12 * i * a->J;
     for (size_t j = 0; j < a->J; j++) {
         const size_t e = j * a->N + i;
-        double q[4] = {l->rotation.x[e], l->rotation.y[e], l->rotation.z[e], l->rotation.w[e]};
-        double n = __builtin_sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-        if (n > 0 && n < INFINITY)
-            for (int k = 0; k < 4; k++) q[k] /= n;
-        else
-            q[0] = q[1] = q[2] = 0, q[3] = 1;
-        const double x = q[0], y = q[1], z = q[2], w = q[3];
-        const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                             2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                             2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+        double q[4] = {l->rotation.x[e], l->rotation.y[e], l->rotation.z[e], l->rotation.w[e]}, R[9];
+        qb_dquat_unit_or_identity(q);
+        qb_dquat_to_mat3(q, R);
         vd4 sc = {1, 1, 1, 1};
         double t[3] = {0, 0, 0};
         if (l->scale.x) sc = (vd4){l->scale.x[e], l->scale.y[e], l->scale.z[e], 1};
