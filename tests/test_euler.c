@@ -54,6 +54,13 @@ static void set4(q4 q, size_t i, const double *v)
 {
     q.x[i] = (float)v[0], q.y[i] = (float)v[1], q.z[i] = (float)v[2], q.w[i] = (float)v[3];
 }
+/* element i of q: a random unit quaternion */
+static void set_random(uint64_t *rng, q4 q, size_t i)
+{
+    double v[4];
+    qbt_random_quat(rng, v);
+    set4(q, i, v);
+}
 
 static qb_context *ctx_of(void **state)
 {
@@ -286,11 +293,7 @@ static void test_rotvec_identities(void **state)
     float *t = arr();
     uint64_t rng = 5;
     for (size_t i = 0; i < N; i++) {
-        double v[4];
-        qbt_random_quat(&rng, v);
-        set4(q, i, v);
-        qbt_random_quat(&rng, v);
-        set4(q1, i, v);
+        set_random(&rng, q, i), set_random(&rng, q1, i);
         t[i] = i % 2 ? 0.0f : 1.0f;
     }
     /* exp(log q) = q on the w >= 0 side; log(exp r) = r for |r| < pi (away from pi) */
@@ -364,11 +367,7 @@ static void test_in_place(void **state)
     float *t = arr();
     uint64_t rng = 9;
     for (size_t i = 0; i < N; i++) {
-        double v[4];
-        qbt_random_quat(&rng, v);
-        set4(q, i, v);
-        qbt_random_quat(&rng, v);
-        set4(q1, i, v);
+        set_random(&rng, q, i), set_random(&rng, q1, i);
         t[i] = (float)urange(&rng, -1, 2);
         r.x[i] = (float)urange(&rng, -4, 4), r.y[i] = (float)urange(&rng, -4, 4), r.z[i] = (float)urange(&rng, -4, 4);
     }
