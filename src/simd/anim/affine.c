@@ -8,7 +8,6 @@
 #pragma STDC FP_CONTRACT OFF
 #endif
 #include <math.h>
-
 #include <stdlib.h>
 
 #include "../../anim_jobs.h"
@@ -123,16 +122,17 @@ static void lone(const qb_affine_job *a, size_t i)
 
 void QB_FN(anim_l2m_affine)(const qb_affine_job *a, size_t i0, size_t i1)
 {
-    if (i1 - i0 == 1 && QB_W >= 8) { /* where four doubles are one register: in SSE pairs it is
-                                         * slower than the reference */
-        lone(a, i0);
+    if (i1 - i0 == 1) { /* rows of four doubles where they are one register; in SSE pairs the
+                         * reference is faster */
+        if (QB_W >= 8) lone(a, i0);
+        else qb_ref_anim_l2m_affine(a, i0, i1);
         return;
     }
     /* vectors need their own alignment, which malloc's 16 bytes do not give AVX */
     _Alignas(64) vd stack[12 * 64];
     vd *Ms = a->J <= 64 ? stack : aligned_alloc(64, (12 * a->J * sizeof(vd) + 63) / 64 * 64);
     size_t i = i0;
-    if (Ms && i1 - i0 > 1) {
+    if (Ms) {
         for (; i + D <= i1; i += D) block(a, i, D, Ms);
         if (i + 1 < i1) block(a, i, i1 - i, Ms), i = i1;
     }
