@@ -112,7 +112,8 @@ typedef struct {
  * weights and the layer weights are read per lane or broadcast, after `crowd`:
  *   crowd 0: rest[lane], joint_weights[lane], *weight (one float, every lane)
  *   crowd 1: rest[row],  joint_weights[row],  weight[lane]
- * so that one kernel serves both, the same arithmetic per element.
+ * so that one kernel serves both, the same arithmetic per element. One character's normal
+ * layers all have weight > 0 (the API leaves the others out); a crowd's weights are any.
  */
 typedef struct {
     const float *r[4], *t[3], *s; /* t[0] NULL: zero translations; s NULL: unit scales */

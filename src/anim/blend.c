@@ -48,21 +48,34 @@ static int overlaps(const span *a, const span *b)
     return (a0 < b0 + b->bytes) & (b0 < a0 + a->bytes);
 }
 
+/* [p, p + b) meets [lo, hi): p in (lo - b, hi), one unsigned comparison (b <= lo, which the
+ * caller checks); NULL (p = 0) never meets */
+static inline int meets(uintptr_t p, size_t b, uintptr_t lo, uintptr_t hi)
+{
+    return p - (lo - b + 1) < hi - lo + b - 1;
+}
+
 /* a shares memory with b other than as the very same pose array */
 static int clashes(const span *a, const span *b)
 {
     return overlaps(a, b) & !(b->pose & (a->p == b->p) & (a->bytes == b->bytes));
 }
 
-/* a pose's arrays: rotation required, translation all three or none; the pose is named
- * `what` (`what`[k].pose for k != SIZE_MAX), formatted only when it fails */
-static qb_status pose_arrays(qb_context *ctx, const char *fn, const char *what, size_t k, qb_const_pose_soa p)
+/* a pose's arrays: rotation required, translation all three or none */
+static inline int pose_arrays_ok(const qb_const_pose_soa *p)
+{
+    return (p->rotation.x != NULL) & (p->rotation.y != NULL) & (p->rotation.z != NULL) & (p->rotation.w != NULL) &
+           !(p->translation.x && (!p->translation.y || !p->translation.z));
+}
+
+/* the refusal of a pose that fails pose_arrays_ok, named `what` (`what`[k].pose for
+ * k != SIZE_MAX) */
+static qb_status pose_arrays_fail(qb_context *ctx, const char *fn, const char *what, size_t k, qb_const_pose_soa p)
 {
     const float *r[4] = {p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w};
     int bad = -1;
     for (int c = 0; c < 4 && bad < 0; c++)
         if (!r[c]) bad = c;
-    if (bad < 0 && !(p.translation.x && (!p.translation.y || !p.translation.z))) return QB_OK;
     char name[48];
     if (k == SIZE_MAX) snprintf(name, sizeof name, "%s", what);
     else snprintf(name, sizeof name, "%s[%zu].pose", what, k);
@@ -123,10 +136,11 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
     qb_const_pose_soa oc = {{out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w},
                             {out.translation.x, out.translation.y, out.translation.z}, out.scale};
-    if ((st = pose_arrays(ctx, fn, "rest", SIZE_MAX, rest)) || (st = pose_arrays(ctx, fn, "out", SIZE_MAX, oc)))
-        return st;
+    if (!pose_arrays_ok(&rest)) return pose_arrays_fail(ctx, fn, "rest", SIZE_MAX, rest);
+    if (!pose_arrays_ok(&oc)) return pose_arrays_fail(ctx, fn, "out", SIZE_MAX, oc);
     for (size_t k = 0; k < nl + na; k++) {
-        if ((st = pose_arrays(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, in[k].pose))) return st;
+        if (!pose_arrays_ok(&in[k].pose))
+            return pose_arrays_fail(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, in[k].pose);
         if (!in[k].w)
             return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s[%zu].weights is NULL", fn,
                            k < nl ? "layers" : "additive", k < nl ? k : k - nl);
@@ -134,42 +148,48 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     /* out's arrays: disjoint from one another; each an input pose array of its own size
      * exactly (in place) or disjoint from every input */
     const size_t E = J * N * sizeof(float);
-    span os[8];
-    size_t no = pose_spans(oc, E, os);
     /* all of out's arrays have E bytes: sorted by address, they are disjoint when each starts
-     * E or more past the one before (they come in allocation order, mostly sorted already) */
-    uintptr_t st_[8];
-    for (size_t a = 0; a < no; a++) {
-        uintptr_t p = (uintptr_t)os[a].p;
-        size_t b = a;
-        for (; b > 0 && st_[b - 1] > p; b--) st_[b] = st_[b - 1];
-        st_[b] = p;
+     * E or more past the one before. Arrays allocated in turn, or cut from one block, come
+     * sorted: the sort runs only when that first test fails. */
+    uintptr_t st_[8] = {(uintptr_t)oc.rotation.x, (uintptr_t)oc.rotation.y, (uintptr_t)oc.rotation.z,
+                        (uintptr_t)oc.rotation.w};
+    size_t no = 4;
+    if (oc.translation.x)
+        st_[4] = (uintptr_t)oc.translation.x, st_[5] = (uintptr_t)oc.translation.y,
+        st_[6] = (uintptr_t)oc.translation.z, no = 7;
+    if (oc.scale) st_[no++] = (uintptr_t)oc.scale;
+    int apart = 1;
+    for (size_t a = 1; a < no; a++) apart &= st_[a - 1] + E <= st_[a];
+    if (!apart) {
+        for (size_t a = 1; a < no; a++) {
+            uintptr_t p = st_[a];
+            size_t b = a;
+            for (; b > 0 && st_[b - 1] > p; b--) st_[b] = st_[b - 1];
+            st_[b] = p;
+        }
+        int hit = 0;
+        for (size_t a = 1; a < no; a++) hit |= st_[a] - st_[a - 1] < E;
+        if (hit) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
     }
-    int hit = 0;
-    for (size_t a = 1; a < no; a++) hit |= st_[a] - st_[a - 1] < E;
-    if (hit) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
     const uintptr_t lo = st_[0], hi = st_[no - 1] + E;
     const span hull = {(const void *)lo, hi - lo, 0};
-    /* the common case without a branch: no input pose's own hull reaches into out's */
-    int inside = 0;
+    /* the common case without a branch: no input array reaches into the hull of out's */
+    int inside = E > lo;
     for (size_t k = 0; k <= nl + na; k++) {
         const qb_const_pose_soa *p = k < nl + na ? &in[k].pose : &rest;
-        const size_t bytes = k < nl + na ? E : J * sizeof(float);
-        const float *c[8] = {p->rotation.x, p->rotation.y, p->rotation.z, p->rotation.w,
-                             p->translation.x, p->translation.y, p->translation.z, p->scale};
-        uintptr_t plo = UINTPTR_MAX, phi = 0;
-        for (int q = 0; q < 8; q++) {
-            const uintptr_t a = (uintptr_t)c[q];
-            const int use = (c[q] != NULL) & (q < 4 || q == 7 || c[4] != NULL);
-            plo = use && a < plo ? a : plo, phi = use && a + bytes > phi ? a + bytes : phi;
-        }
-        inside |= (plo < hi) & (phi > lo);
-        if (k < nl + na) {
-            const uintptr_t w = (uintptr_t)in[k].w, jw = (uintptr_t)in[k].jw;
-            inside |= (w < hi) & (w + (crowd ? N : 1) * sizeof(float) > lo);
-            inside |= (jw != 0) & (jw < hi) & (jw + J * sizeof(float) > lo);
-        }
+        const size_t b = k < nl + na ? E : J * sizeof(float);
+        inside |= meets((uintptr_t)p->rotation.x, b, lo, hi) | meets((uintptr_t)p->rotation.y, b, lo, hi) |
+                  meets((uintptr_t)p->rotation.z, b, lo, hi) | meets((uintptr_t)p->rotation.w, b, lo, hi) |
+                  meets((uintptr_t)p->scale, b, lo, hi);
+        if (p->translation.x)
+            inside |= meets((uintptr_t)p->translation.x, b, lo, hi) | meets((uintptr_t)p->translation.y, b, lo, hi) |
+                      meets((uintptr_t)p->translation.z, b, lo, hi);
+        if (k < nl + na)
+            inside |= meets((uintptr_t)in[k].w, (crowd ? N : 1) * sizeof(float), lo, hi) |
+                      meets((uintptr_t)in[k].jw, J * sizeof(float), lo, hi);
     }
+    span os[8];
+    if (inside) pose_spans(oc, E, os);
     for (size_t k = 0; inside && k <= nl + na; k++) {
         span is[10];
         size_t ni = k < nl + na ? pose_spans(in[k].pose, E, is) : pose_spans(rest, J * sizeof(float), is);
@@ -205,13 +225,16 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     }
     qb_blend_src stack[16], *src = nl + na <= 16 ? stack : malloc((nl + na) * sizeof *src);
     if (!src) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: no memory for %zu layers", fn, nl + na);
+    /* one character's normal layers of weight <= 0 (or NaN) contribute nothing: left out */
+    size_t nj = 0;
     for (size_t k = 0; k < nl + na; k++) {
+        if (!crowd && k < nl && !(in[k].w[0] > 0)) continue;
         qb_const_pose_soa p = in[k].pose;
-        src[k] = (qb_blend_src){{p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w},
-                                {p.translation.x, p.translation.y, p.translation.z}, p.scale, in[k].w, in[k].jw};
+        src[nj++] = (qb_blend_src){{p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w},
+                                   {p.translation.x, p.translation.y, p.translation.z}, p.scale, in[k].w, in[k].jw};
     }
     qb_blend_job jb = {.rows = crowd ? J : 1, .lanes = crowd ? N : J, .stride = crowd ? N : J, .crowd = crowd,
-                       .layers = nl, .additive = na, .src = src,
+                       .layers = nj - na, .additive = na, .src = src,
                        .rest = {{rest.rotation.x, rest.rotation.y, rest.rotation.z, rest.rotation.w},
                                 {rest.translation.x, rest.translation.y, rest.translation.z}, rest.scale, NULL, NULL},
                        .threshold = threshold,

@@ -29,40 +29,34 @@ QB_INLINE void load_src(const qb_blend_src *s, size_t e, size_t m, int bc, qb_bx
 }
 
 /* the layer weight lw and w = lw x max(joint weight, 0) (or lw) of lanes [l, l + m) of `row` */
-QB_INLINE vf weights(const qb_blend_job *j, const qb_blend_src *s, size_t row, size_t l, size_t m, vf *lw)
+QB_INLINE vf weights(const qb_blend_src *s, size_t row, size_t l, size_t m, vf *lw, const int crowd)
 {
-    *lw = j->crowd ? ldm(s->w, l, m) : v_set1(s->w[0]);
+    *lw = crowd ? ldm(s->w, l, m) : v_set1(s->w[0]);
     if (!s->jw) return *lw;
-    vf jw = j->crowd ? v_set1(s->jw[row]) : ldm(s->jw, l, m);
+    vf jw = crowd ? v_set1(s->jw[row]) : ldm(s->jw, l, m);
     return v_mul(*lw, v_max(jw, v_set1(0.0f)));
 }
 
-/*
- * The job runs in chunks of BLEND_CHUNK lanes, one pass a layer over the chunk, the running
- * sums in a scratch of the chunk's size (L1-resident): a block's whole blend is one long chain
- * (each layer's dot with the sum, the flip, then the normalisation's square root and
- * division), too long for the core to overlap with the next block's, while a pass's blocks
- * are independent of one another. crowd is a constant at each call: one character's layers
- * contribute in every lane or are skipped whole, so its accumulation needs no masks. An
- * element's arithmetic is the same whatever the chunking, n or the lanes' position.
- */
-#define BLEND_CHUNK 128
-enum { SR = 0, ST = 4, SS = 7, SW = 8, S_ROWS = 9 }; /* the scratch: rotation, translation, scale, weight */
-
-QB_INLINE qb_bxf sc_load(float (*sc)[BLEND_CHUNK], size_t o)
+/* layer s at element e into acc (qb_blend_acc), each component loaded where it is used */
+QB_INLINE void add_layer(const qb_blend_src *s, size_t e, size_t row, size_t lane, size_t m, qb_bxf *acc, vf *accw,
+                         vm *any, const int first, const int crowd)
 {
-    qb_bxf x;
-    QB_UNROLL for (int k = 0; k < 4; k++) x.r[k] = v_load(&sc[SR + k][o]);
-    QB_UNROLL for (int k = 0; k < 3; k++) x.t[k] = v_load(&sc[ST + k][o]);
-    x.s = v_load(&sc[SS][o]);
-    return x;
-}
-
-QB_INLINE void sc_store(float (*sc)[BLEND_CHUNK], size_t o, const qb_bxf *x)
-{
-    QB_UNROLL for (int k = 0; k < 4; k++) v_store(&sc[SR + k][o], x->r[k]);
-    QB_UNROLL for (int k = 0; k < 3; k++) v_store(&sc[ST + k][o], x->t[k]);
-    v_store(&sc[SS][o], x->s);
+    const vf zero = v_set1(0.0f);
+    vf lw, w = weights(s, row, lane, m, &lw, crowd);
+    const vm c = v_gt(lw, zero);
+    vf q[4];
+    QB_UNROLL for (int k = 0; k < 4; k++) q[k] = ldm(s->r[k], e, m);
+    qb_blend_acc_rot(acc->r, q, w, c, first, crowd);
+    if (s->t[0]) {
+        QB_UNROLL for (int k = 0; k < 3; k++)
+            acc->t[k] = qb_blend_acc_lin(acc->t[k], ldm(s->t[k], e, m), w, c, first, crowd);
+    } else {
+        QB_UNROLL for (int k = 0; k < 3; k++) acc->t[k] = qb_blend_acc_lin(acc->t[k], zero, w, c, first, crowd);
+    }
+    acc->s = qb_blend_acc_lin(acc->s, s->s ? ldm(s->s, e, m) : v_set1(1.0f), w, c, first, crowd);
+    vf aw = first ? w : v_add(*accw, w);
+    *accw = crowd ? v_sel(c, aw, *accw) : aw;
+    *any = first ? (crowd ? c : v_eq(zero, zero)) : (crowd ? v_mor(*any, c) : *any);
 }
 
 QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf *o)
@@ -73,101 +67,83 @@ QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf
     if (j->out_s) stm(j->out_s, e, m, o->s);
 }
 
-/* elements [e0, e0 + n), n <= BLEND_CHUNK, block v (lanes [v QB_W, v QB_W + QB_W) of the
- * chunk) in row vrow[v] at lane vlane[v]: one row's lanes, or a crowd's whole rows */
-QB_INLINE void blend_chunk(const qb_blend_job *j, size_t e0, const size_t *vrow, const size_t *vlane, size_t n,
-                           const int crowd)
+/*
+ * One block: m lanes from element e, in row `row` from lane `lane`: every layer accumulated in
+ * registers, then the rest pose's share, the normalisation, the additive layers and one store.
+ * Blocks are independent of one another, so the core overlaps one block's chain (a dot, a flip
+ * and an FMA a layer, then a square root and a division) with the next block's loads; with NL
+ * (a constant, 0: j->layers at run time) the layer loop unrolls and the sums stay in registers.
+ * crowd is a constant too: one character's layers all contribute in every lane (the API drops
+ * the others), so its accumulation needs no masks. rwu, for one character without joint
+ * weights whose weights reach the threshold: 1 / accw, the same in every lane, made once (the
+ * bits of the per-lane division). An element's arithmetic is the same whatever n, the lanes'
+ * position or the threads.
+ */
+QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t lane, size_t m, const int crowd,
+                           const vf *rwu, const size_t NL)
 {
-    _Alignas(64) float sc[S_ROWS][BLEND_CHUNK];
-    const vf zero = v_set1(0.0f);
-    int first = 1; /* the scratch holds nothing until a layer has run */
-    for (size_t k = 0; k < j->layers; k++) {
+    const vf zero = v_set1(0.0f), thr = v_set1(j->threshold);
+    qb_bxf acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero}, x;
+    vf accw = zero;
+    vm any = v_gt(zero, zero);
+    const size_t nl = NL ? NL : j->layers;
+    if (nl) /* the first layer: acc is still zero (lanes a crowd's layer skips keep it) */
+        add_layer(&j->src[0], e, row, lane, m, &acc, &accw, &any, 1, crowd);
+    for (size_t k = 1; k < nl; k++) add_layer(&j->src[k], e, row, lane, m, &acc, &accw, &any, 0, crowd);
+    qb_bxf out;
+    if (rwu) { /* every lane has the layers' weights and no rest pose */
+        const vf rn = v_div(v_set1(1.0f), v_sqrt(v_dot4(acc.r, acc.r)));
+        QB_UNROLL for (int k = 0; k < 4; k++) out.r[k] = v_mul(acc.r[k], rn);
+        QB_UNROLL for (int k = 0; k < 3; k++) out.t[k] = v_mul(acc.t[k], *rwu);
+        out.s = v_mul(acc.s, *rwu);
+    } else if (qb_blend_rest_unneeded(accw, thr, any)) { /* the common case: the rest pose is not read */
+        out = qb_blend_finish(acc, accw, NULL, thr, any, 0);
+    } else { /* also no layer at all: the rest pose, exactly (any is false in every lane) */
+        qb_bxf rest;
+        load_src(&j->rest, crowd ? row : lane, m, crowd, &rest);
+        out = qb_blend_finish(acc, accw, &rest, thr, any, 1);
+    }
+    for (size_t k = j->layers; k < j->layers + j->additive; k++) {
         const qb_blend_src *s = &j->src[k];
-        if (!crowd && !(s->w[0] > 0)) continue; /* skipped in every lane */
-        for (size_t o = 0; o < n; o += QB_W) {
-            const size_t m = n - o < QB_W ? n - o : QB_W;
-            vf lw, w = weights(j, s, vrow[o / QB_W], vlane[o / QB_W], m, &lw);
-            qb_bxf x, acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero};
-            load_src(s, e0 + o, m, 0, &x);
-            vf accw = zero;
-            if (first) { /* lanes a crowd's layer skips keep the zeros */
-                qb_blend_acc(&acc, &accw, &x, w, v_gt(lw, zero), 1, crowd);
-            } else {
-                acc = sc_load(sc, o), accw = v_load(&sc[SW][o]);
-                qb_blend_acc(&acc, &accw, &x, w, v_gt(lw, zero), 0, crowd);
-            }
-            sc_store(sc, o, &acc);
-            v_store(&sc[SW][o], accw);
-        }
-        first = 0;
+        if (!crowd && (s->w[0] == 0 || s->w[0] != s->w[0])) continue;
+        vf lw, w = weights(s, row, lane, m, &lw, crowd);
+        const vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
+        w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
+        load_src(s, e, m, 0, &x);
+        qb_blend_add(&out, &x, w, neg, c);
     }
-    if (first) /* no layer at all: the rest pose, exactly (any is false in every lane) */
-        for (size_t r = 0; r < S_ROWS; r++)
-            for (size_t o = 0; o < n; o += QB_W) v_store(&sc[r][o], zero);
-    const size_t na = j->additive;
-    for (size_t o = 0; o < n; o += QB_W) {
-        const size_t m = n - o < QB_W ? n - o : QB_W;
-        vm any = v_gt(zero, zero);
-        if (crowd) {
-            for (size_t k = 0; k < j->layers; k++) any = v_mor(any, v_gt(ldm(j->src[k].w, vlane[o / QB_W], m), zero));
-        } else if (!first) {
-            any = v_eq(zero, zero);
-        }
-        const vf accw = v_load(&sc[SW][o]), thr = v_set1(j->threshold);
-        qb_bxf out;
-        if (qb_blend_rest_unneeded(accw, thr, any)) { /* the common case: the rest pose is not read */
-            out = qb_blend_finish(sc_load(sc, o), accw, NULL, thr, any, 0);
-        } else {
-            qb_bxf rest;
-            if (crowd) load_src(&j->rest, vrow[o / QB_W], m, 1, &rest);
-            else load_src(&j->rest, vlane[o / QB_W], m, 0, &rest);
-            out = qb_blend_finish(sc_load(sc, o), accw, &rest, thr, any, 1);
-        }
-        if (na) sc_store(sc, o, &out);
-        else out_store(j, e0 + o, m, &out);
-    }
-    for (size_t k = j->layers; k < j->layers + na; k++) {
-        const qb_blend_src *s = &j->src[k];
-        const int last = k + 1 == j->layers + na;
-        const int skip = !crowd && (s->w[0] == 0 || s->w[0] != s->w[0]);
-        if (skip && !last) continue;
-        for (size_t o = 0; o < n; o += QB_W) {
-            const size_t m = n - o < QB_W ? n - o : QB_W;
-            qb_bxf out = sc_load(sc, o), x;
-            if (!skip) {
-                vf lw, w = weights(j, s, vrow[o / QB_W], vlane[o / QB_W], m, &lw);
-                vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
-                w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
-                load_src(s, e0 + o, m, 0, &x);
-                qb_blend_add(&out, &x, w, neg, c);
-            }
-            if (last) out_store(j, e0 + o, m, &out);
-            else sc_store(sc, o, &out);
-        }
-    }
+    out_store(j, e, m, &out);
 }
 
-/* A crowd of fewer instances than a chunk, whole rows a call and the row a multiple of the
- * vector width, runs several rows a chunk, every block still within one row; otherwise a
- * chunk is part of one row. */
 void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
 {
-    size_t vrow[BLEND_CHUNK / QB_W], vlane[BLEND_CHUNK / QB_W];
-    const size_t N = j->stride;
-    if (j->crowd && l0 == 0 && l1 == N && N % QB_W == 0 && N < BLEND_CHUNK) {
-        const size_t per = BLEND_CHUNK / N;
-        for (size_t r = r0; r < r1; r += per) {
-            const size_t n = (r1 - r < per ? r1 - r : per) * N;
-            for (size_t v = 0; v < n / QB_W; v++) vrow[v] = r + v * QB_W / N, vlane[v] = v * QB_W % N;
-            blend_chunk(j, r * N, vrow, vlane, n, 1);
-        }
-        return;
+    const size_t N = j->stride, nl = j->layers;
+    /* one character without joint weights: every lane's weight is the same sum, in the same
+     * order, and the threshold test the same */
+    int uni = !j->crowd && nl > 0;
+    float aw = 0.0f;
+    for (size_t k = 0; uni && k < nl; k++) {
+        if (j->src[k].jw) uni = 0;
+        aw = k == 0 ? j->src[k].w[0] : aw + j->src[k].w[0];
     }
-    for (size_t r = r0; r < r1; r++)
-        for (size_t l = l0; l < l1; l += BLEND_CHUNK) {
-            const size_t n = l1 - l < BLEND_CHUNK ? l1 - l : BLEND_CHUNK;
-            for (size_t v = 0; v < (n + QB_W - 1) / QB_W; v++) vrow[v] = r, vlane[v] = l + v * QB_W;
-            if (j->crowd) blend_chunk(j, r * N + l, vrow, vlane, n, 1);
-            else blend_chunk(j, r * N + l, vrow, vlane, n, 0);
-        }
+    uni = uni && !(j->threshold - aw > 0);
+    const vf rwu = v_div(v_set1(1.0f), v_set1(aw)), *pu = uni ? &rwu : NULL;
+    const size_t lf = l0 + (l1 - l0) / QB_W * QB_W; /* full blocks below lf, the tail after */
+#define QB_BLEND_ROWS(CROWD, RW, NL)                                                                \
+    for (size_t r = r0; r < r1; r++) {                                                              \
+        for (size_t l = l0; l < lf; l += QB_W) blend_block(j, r * N + l, r, l, QB_W, CROWD, RW, NL); \
+        if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, RW, 0);                     \
+    }
+#define QB_BLEND_CASES(CROWD, RW)                   \
+    switch (nl) {                                   \
+    case 1: QB_BLEND_ROWS(CROWD, RW, 1) break;     \
+    case 2: QB_BLEND_ROWS(CROWD, RW, 2) break;     \
+    case 3: QB_BLEND_ROWS(CROWD, RW, 3) break;     \
+    case 4: QB_BLEND_ROWS(CROWD, RW, 4) break;     \
+    default: QB_BLEND_ROWS(CROWD, RW, 0) break;    \
+    }
+    if (j->crowd) QB_BLEND_CASES(1, NULL)
+    else QB_BLEND_CASES(0, pu)
+#undef QB_BLEND_CASES
+#undef QB_BLEND_ROWS
 }

@@ -15,24 +15,34 @@ typedef struct {
     vf r[4], t[3], s;
 } qb_bxf;
 
-/* where c: acc += w x (the rotation negated where its dot with acc is < 0), accw += w.
- * Constants the callers pass: first, acc still zero (no dot, nothing to flip: w x exactly);
- * masked, c may be false in some lanes (a crowd's per-instance weights, the rest pose's
- * share); without it c is true in every lane and the selects go. */
+/* where c: acc += w q, q the rotation negated where its dot with acc is < 0. Constants the
+ * callers pass: first, acc still zero (no dot, nothing to flip: w q exactly); masked, c may
+ * be false in some lanes (a crowd's per-instance weights, the rest pose's share); without it
+ * c is true in every lane and the selects go. */
+QB_INLINE void qb_blend_acc_rot(vf acc[4], const vf q[4], vf w, vm c, int first, int masked)
+{
+    vm flip = v_lt(first ? v_set1(0.0f) : v_dot4(acc, q), v_set1(0.0f));
+    QB_UNROLL for (int k = 0; k < 4; k++) {
+        vf f = first ? q[k] : v_sel(flip, v_xor(q[k], v_signmask()), q[k]);
+        vf a = first ? v_mul(w, f) : v_fma(w, f, acc[k]);
+        acc[k] = masked ? v_sel(c, a, acc[k]) : a;
+    }
+}
+
+/* where c: acc += w x, for a translation or scale component (or the weight, x = 1) */
+QB_INLINE vf qb_blend_acc_lin(vf acc, vf x, vf w, vm c, int first, int masked)
+{
+    vf a = first ? v_mul(w, x) : v_fma(w, x, acc);
+    return masked ? v_sel(c, a, acc) : a;
+}
+
+/* where c: acc += w x (its rotation flipped to acc's side), accw += w */
 QB_INLINE void qb_blend_acc(qb_bxf *acc, vf *accw, const qb_bxf *x, vf w, vm c, int first, int masked)
 {
-    vm flip = v_lt(first ? v_set1(0.0f) : v_dot4(acc->r, x->r), v_set1(0.0f));
-    QB_UNROLL for (int k = 0; k < 4; k++) {
-        vf q = first ? x->r[k] : v_sel(flip, v_xor(x->r[k], v_signmask()), x->r[k]);
-        vf a = first ? v_mul(w, q) : v_fma(w, q, acc->r[k]);
-        acc->r[k] = masked ? v_sel(c, a, acc->r[k]) : a;
-    }
-    QB_UNROLL for (int k = 0; k < 3; k++) {
-        vf a = first ? v_mul(w, x->t[k]) : v_fma(w, x->t[k], acc->t[k]);
-        acc->t[k] = masked ? v_sel(c, a, acc->t[k]) : a;
-    }
-    vf a = first ? v_mul(w, x->s) : v_fma(w, x->s, acc->s), aw = first ? w : v_add(*accw, w);
-    acc->s = masked ? v_sel(c, a, acc->s) : a;
+    qb_blend_acc_rot(acc->r, x->r, w, c, first, masked);
+    QB_UNROLL for (int k = 0; k < 3; k++) acc->t[k] = qb_blend_acc_lin(acc->t[k], x->t[k], w, c, first, masked);
+    acc->s = qb_blend_acc_lin(acc->s, x->s, w, c, first, masked);
+    vf aw = first ? w : v_add(*accw, w);
     *accw = masked ? v_sel(c, aw, *accw) : aw;
 }
 
