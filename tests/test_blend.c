@@ -119,7 +119,7 @@ static void fill_pose(uint64_t *s, pose_buf *p, size_t n)
     }
 }
 
-enum { MAXL = 6 };
+enum { MAXL = 8 };
 
 /* a random single-character problem */
 typedef struct {
@@ -208,6 +208,7 @@ static void test_oracle(void **state)
     for (size_t ji = 0; ji < 70 + sizeof more / sizeof more[0]; ji++) {
         const size_t J = ji < 70 ? ji + 1 : more[ji - 70];
         size_t nl = 1 + J % 4, na = J % 3;
+        if (J % 11 == 5) nl = 5 + J % 3, na = 0; /* more layers than the unrolled forms */
         unsigned flags = (unsigned)(J * 37 % 256);
         if (nl < 2) flags &= ~4u;
         prob P;
@@ -364,33 +365,39 @@ static void test_crowd(void **state)
     qb_backend b = qbt_case_backend(state);
     qb_context *ctx = make_ctx(b, QB_ACCURACY_HIGH, 1);
     uint64_t s = 9;
-    enum { J = 13, NL = 3, NA = 2 };
+    enum { J = 13, LMAX = 5 };
     static const size_t Ns[] = {1, 5, 16, 19, 70, 129, 300};
+    /* layers, additive layers, and `full`: every layer with translations, scales and no joint
+     * weights (one character's unrolled, unmasked forms) */
+    static const struct { size_t nl, na; int full; } shapes[] = {{3, 2, 0}, {2, 0, 1}, {4, 0, 1}, {2, 1, 1}};
+    for (size_t si = 0; si < sizeof shapes / sizeof shapes[0]; si++)
     for (size_t ni = 0; ni < sizeof Ns / sizeof Ns[0]; ni++) {
-        const size_t N = Ns[ni], E = J * N;
-        pose_buf rest = pose_alloc(J, 0), lay[NL + NA], out = pose_alloc(E, 1);
+        const size_t N = Ns[ni], E = J * N, NL = shapes[si].nl, NA = shapes[si].na;
+        const int full = shapes[si].full;
+        pose_buf rest = pose_alloc(J, 0), lay[LMAX], out = pose_alloc(E, 1);
         fill_pose(&s, &rest, J);
-        float w[NL + NA][300], jw[NL + NA][J];
-        qb_blend_crowd_layer L[NL + NA];
+        float w[LMAX][300], jw[LMAX][J];
+        qb_blend_crowd_layer L[LMAX];
         for (size_t k = 0; k < NL + NA; k++) {
             lay[k] = pose_alloc(E, (int)k % 3);
             fill_pose(&s, &lay[k], E);
             for (size_t i = 0; i < N; i++) {
                 w[k][i] = k < NL ? (float)urand(&s, -0.3, 1.0) : (float)urand(&s, -1.0, 1.0);
-                if (i % 7 == 3) w[k][i] = 0.0f;
-                if (k < NL && i % 5 == 2) w[k][i] = 0.03f; /* under the threshold */
+                if (full && k < NL) w[k][i] = (float)urand(&s, 0.05, 1.0); /* no layer skipped */
+                if (!full && i % 7 == 3) w[k][i] = 0.0f;
+                if (!full && k < NL && i % 5 == 2) w[k][i] = 0.03f; /* under the threshold */
             }
             for (size_t j = 0; j < J; j++) jw[k][j] = (float)urand(&s, -0.2, 1.0);
-            L[k] = (qb_blend_crowd_layer){pose_in(&lay[k], k != 1), w[k], k % 2 ? jw[k] : NULL};
-            if (k == 2) L[k].pose.translation.x = L[k].pose.translation.y = L[k].pose.translation.z = NULL;
+            L[k] = (qb_blend_crowd_layer){pose_in(&lay[k], full || k != 1), w[k], !full && k % 2 ? jw[k] : NULL};
+            if (!full && k == 2) L[k].pose.translation.x = L[k].pose.translation.y = L[k].pose.translation.z = NULL;
         }
         qb_pose_soa op = pose_out(&out);
         qb_status st = qb_blend_poses_instances(ctx, J, N, pose_in(&rest, 1), L, NL, L + NL, NA, 0.1f, op);
-        if (st != QB_OK) fail_msg("crowd N=%zu: %s", N, qb_context_last_error(ctx));
+        if (st != QB_OK) fail_msg("crowd %zu+%zu N=%zu: %s", NL, NA, N, qb_context_last_error(ctx));
         /* instance i alone */
         for (size_t i = 0; i < N; i++) {
-            pose_buf li[NL + NA], oi = pose_alloc(J, 0);
-            qb_blend_layer S[NL + NA];
+            pose_buf li[LMAX], oi = pose_alloc(J, 0);
+            qb_blend_layer S[LMAX];
             for (size_t k = 0; k < NL + NA; k++) {
                 li[k] = pose_alloc(J, 0);
                 for (size_t j = 0; j < J; j++) {
@@ -398,8 +405,8 @@ static void test_crowd(void **state)
                     for (int c = 0; c < 3; c++) li[k].t[c][j] = lay[k].t[c][j * N + i];
                     li[k].s[j] = lay[k].s[j * N + i];
                 }
-                S[k] = (qb_blend_layer){pose_in(&li[k], k != 1), w[k][i], L[k].joint_weights};
-                if (k == 2) S[k].pose.translation.x = S[k].pose.translation.y = S[k].pose.translation.z = NULL;
+                S[k] = (qb_blend_layer){pose_in(&li[k], full || k != 1), w[k][i], L[k].joint_weights};
+                if (!full && k == 2) S[k].pose.translation.x = S[k].pose.translation.y = S[k].pose.translation.z = NULL;
             }
             qb_pose_soa o1 = pose_out(&oi);
             assert_int_equal(qb_blend_poses(ctx, J, pose_in(&rest, 1), S, NL, S + NL, NA, 0.1f, o1), QB_OK);
@@ -407,7 +414,8 @@ static void test_crowd(void **state)
                 float a[8], c8[8];
                 out_elem(&o1, j, a), out_elem(&op, j * N + i, c8);
                 if (memcmp(a, c8, sizeof a))
-                    fail_msg("crowd N=%zu instance %zu joint %zu differs from qb_blend_poses (%.9g vs %.9g)", N, i, j,
+                    fail_msg("crowd %zu+%zu N=%zu instance %zu joint %zu differs from qb_blend_poses (%.9g vs %.9g)",
+                             NL, NA, N, i, j,
                              (double)c8[0], (double)a[0]);
             }
             for (size_t k = 0; k < NL + NA; k++) free(li[k].block);

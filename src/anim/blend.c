@@ -13,8 +13,8 @@
 
 /* a layer of either form, as the checks see it */
 typedef struct {
-    qb_const_pose_soa pose;
-    const float *w; /* one float (a character) or N (a crowd) */
+    const qb_const_pose_soa *pose; /* the caller's layer's */
+    const float *w;                /* one float (a character) or N (a crowd) */
     const float *jw;
 } layer_in;
 
@@ -113,7 +113,7 @@ static qb_status check_values(qb_context *ctx, const char *fn, const char *what,
                     return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s[%zu]: joint_weights[%zu] = %g is not finite",
                                    fn, what, k, j, (double)l[k].jw[j]);
         qb_field f[3];
-        qb_pose_fields(l[k].pose, f);
+        qb_pose_fields(*l[k].pose, f);
         f[0].kind = QB_FIELD_NONZERO_QUAT;
         elem_name en = {what, k, N, crowd};
         if ((st = qb_check_fields(ctx, fn, f, 3, J * N, name_elem, &en))) return st;
@@ -139,8 +139,8 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     if (!pose_arrays_ok(&rest)) return pose_arrays_fail(ctx, fn, "rest", SIZE_MAX, rest);
     if (!pose_arrays_ok(&oc)) return pose_arrays_fail(ctx, fn, "out", SIZE_MAX, oc);
     for (size_t k = 0; k < nl + na; k++) {
-        if (!pose_arrays_ok(&in[k].pose))
-            return pose_arrays_fail(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, in[k].pose);
+        if (!pose_arrays_ok(in[k].pose))
+            return pose_arrays_fail(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, *in[k].pose);
         if (!in[k].w)
             return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s[%zu].weights is NULL", fn,
                            k < nl ? "layers" : "additive", k < nl ? k : k - nl);
@@ -176,7 +176,7 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     /* the common case without a branch: no input array reaches into the hull of out's */
     int inside = E > lo;
     for (size_t k = 0; k <= nl + na; k++) {
-        const qb_const_pose_soa *p = k < nl + na ? &in[k].pose : &rest;
+        const qb_const_pose_soa *p = k < nl + na ? in[k].pose : &rest;
         const size_t b = k < nl + na ? E : J * sizeof(float);
         inside |= meets((uintptr_t)p->rotation.x, b, lo, hi) | meets((uintptr_t)p->rotation.y, b, lo, hi) |
                   meets((uintptr_t)p->rotation.z, b, lo, hi) | meets((uintptr_t)p->rotation.w, b, lo, hi) |
@@ -192,7 +192,7 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     if (inside) pose_spans(oc, E, os);
     for (size_t k = 0; inside && k <= nl + na; k++) {
         span is[10];
-        size_t ni = k < nl + na ? pose_spans(in[k].pose, E, is) : pose_spans(rest, J * sizeof(float), is);
+        size_t ni = k < nl + na ? pose_spans(*in[k].pose, E, is) : pose_spans(rest, J * sizeof(float), is);
         if (k < nl + na) {
             is[ni++] = (span){in[k].w, (crowd ? N : 1) * sizeof(float), 0};
             if (in[k].jw) is[ni++] = (span){in[k].jw, J * sizeof(float), 0};
@@ -229,7 +229,7 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     size_t nj = 0;
     for (size_t k = 0; k < nl + na; k++) {
         if (!crowd && k < nl && !(in[k].w[0] > 0)) continue;
-        qb_const_pose_soa p = in[k].pose;
+        const qb_const_pose_soa p = *in[k].pose;
         src[nj++] = (qb_blend_src){{p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w},
                                    {p.translation.x, p.translation.y, p.translation.z}, p.scale, in[k].w, in[k].jw};
     }
@@ -269,7 +269,7 @@ qb_status qb_blend_poses(qb_context *ctx, size_t joint_count, qb_const_pose_soa 
     if (st) return st;
     for (size_t k = 0; k < layer_count + additive_count; k++) {
         const qb_blend_layer *l = k < layer_count ? &layers[k] : &additive[k - layer_count];
-        in[k] = (layer_in){l->pose, &l->weight, l->joint_weights};
+        in[k] = (layer_in){&l->pose, &l->weight, l->joint_weights};
     }
     st = blend(ctx, fn, joint_count, 1, 0, rest, in, layer_count, additive_count, threshold, out);
     if (in != stack) free(in);
@@ -288,7 +288,7 @@ qb_status qb_blend_poses_instances(qb_context *ctx, size_t joint_count, size_t i
     if (st) return st;
     for (size_t k = 0; k < layer_count + additive_count; k++) {
         const qb_blend_crowd_layer *l = k < layer_count ? &layers[k] : &additive[k - layer_count];
-        in[k] = (layer_in){l->pose, l->weights, l->joint_weights};
+        in[k] = (layer_in){&l->pose, l->weights, l->joint_weights};
     }
     st = blend(ctx, fn, joint_count, instances, 1, rest, in, layer_count, additive_count, threshold, out);
     if (in != stack) free(in);

@@ -39,7 +39,7 @@ QB_INLINE vf weights(const qb_blend_src *s, size_t row, size_t l, size_t m, vf *
 
 /* layer s at element e into acc (qb_blend_acc), each component loaded where it is used */
 QB_INLINE void add_layer(const qb_blend_src *s, size_t e, size_t row, size_t lane, size_t m, qb_bxf *acc, vf *accw,
-                         vm *any, const int first, const int crowd)
+                         vm *any, const int first, const int crowd, const int TS)
 {
     const vf zero = v_set1(0.0f);
     vf lw, w = weights(s, row, lane, m, &lw, crowd);
@@ -47,13 +47,13 @@ QB_INLINE void add_layer(const qb_blend_src *s, size_t e, size_t row, size_t lan
     vf q[4];
     QB_UNROLL for (int k = 0; k < 4; k++) q[k] = ldm(s->r[k], e, m);
     qb_blend_acc_rot(acc->r, q, w, c, first, crowd);
-    if (s->t[0]) {
+    if (TS || s->t[0]) {
         QB_UNROLL for (int k = 0; k < 3; k++)
             acc->t[k] = qb_blend_acc_lin(acc->t[k], ldm(s->t[k], e, m), w, c, first, crowd);
     } else {
         QB_UNROLL for (int k = 0; k < 3; k++) acc->t[k] = qb_blend_acc_lin(acc->t[k], zero, w, c, first, crowd);
     }
-    acc->s = qb_blend_acc_lin(acc->s, s->s ? ldm(s->s, e, m) : v_set1(1.0f), w, c, first, crowd);
+    acc->s = qb_blend_acc_lin(acc->s, TS || s->s ? ldm(s->s, e, m) : v_set1(1.0f), w, c, first, crowd);
     vf aw = first ? w : v_add(*accw, w);
     *accw = crowd ? v_sel(c, aw, *accw) : aw;
     *any = first ? (crowd ? c : v_eq(zero, zero)) : (crowd ? v_mor(*any, c) : *any);
@@ -71,8 +71,10 @@ QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf
  * One block: m lanes from element e, in row `row` from lane `lane`: every layer accumulated in
  * registers, then the rest pose's share, the normalisation, the additive layers and one store.
  * Blocks are independent of one another, so the core overlaps one block's chain (a dot, a flip
- * and an FMA a layer, then a square root and a division) with the next block's loads; with NL
- * (a constant, 0: j->layers at run time) the layer loop unrolls and the sums stay in registers.
+ * and an FMA a layer, then a square root and a division) with the next block's loads. The
+ * constants: NL, the layer count (0: j->layers at run time), so that the layer loop unrolls;
+ * ADD 0 where there are no additive layers, so that the sums stay in registers; TS 1 where
+ * every layer has translations and scales, which the blocks then need not test for.
  * crowd is a constant too: one character's layers all contribute in every lane (the API drops
  * the others), so its accumulation needs no masks. rwu, for one character without joint
  * weights whose weights reach the threshold: 1 / accw, the same in every lane, made once (the
@@ -80,7 +82,7 @@ QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf
  * position or the threads.
  */
 QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t lane, size_t m, const int crowd,
-                           const vf *rwu, const size_t NL)
+                           const vf *rwu, const size_t NL, const int ADD, const int TS)
 {
     const vf zero = v_set1(0.0f), thr = v_set1(j->threshold);
     qb_bxf acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero}, x;
@@ -88,8 +90,8 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
     vm any = v_gt(zero, zero);
     const size_t nl = NL ? NL : j->layers;
     if (nl) /* the first layer: acc is still zero (lanes a crowd's layer skips keep it) */
-        add_layer(&j->src[0], e, row, lane, m, &acc, &accw, &any, 1, crowd);
-    for (size_t k = 1; k < nl; k++) add_layer(&j->src[k], e, row, lane, m, &acc, &accw, &any, 0, crowd);
+        add_layer(&j->src[0], e, row, lane, m, &acc, &accw, &any, 1, crowd, TS);
+    for (size_t k = 1; k < nl; k++) add_layer(&j->src[k], e, row, lane, m, &acc, &accw, &any, 0, crowd, TS);
     qb_bxf out;
     if (rwu) { /* every lane has the layers' weights and no rest pose */
         const vf rn = v_div(v_set1(1.0f), v_sqrt(v_dot4(acc.r, acc.r)));
@@ -103,7 +105,7 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
         load_src(&j->rest, crowd ? row : lane, m, crowd, &rest);
         out = qb_blend_finish(acc, accw, &rest, thr, any, 1);
     }
-    for (size_t k = j->layers; k < j->layers + j->additive; k++) {
+    for (size_t k = j->layers; ADD && k < j->layers + j->additive; k++) {
         const qb_blend_src *s = &j->src[k];
         if (!crowd && (s->w[0] == 0 || s->w[0] != s->w[0])) continue;
         vf lw, w = weights(s, row, lane, m, &lw, crowd);
@@ -128,19 +130,22 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     }
     uni = uni && !(j->threshold - aw > 0);
     const vf rwu = v_div(v_set1(1.0f), v_set1(aw)), *pu = uni ? &rwu : NULL;
+    /* ts: every layer has translations and scales, so no block tests for them */
+    int ts = nl > 0;
+    for (size_t k = 0; k < nl; k++) ts &= j->src[k].t[0] != NULL && j->src[k].s != NULL;
     const size_t lf = l0 + (l1 - l0) / QB_W * QB_W; /* full blocks below lf, the tail after */
-#define QB_BLEND_ROWS(CROWD, RW, NL)                                                                \
-    for (size_t r = r0; r < r1; r++) {                                                              \
-        for (size_t l = l0; l < lf; l += QB_W) blend_block(j, r * N + l, r, l, QB_W, CROWD, RW, NL); \
-        if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, RW, 0);                     \
+#define QB_BLEND_ROWS(CROWD, RW, NL, ADD, TS)                                                                \
+    for (size_t r = r0; r < r1; r++) {                                                                       \
+        for (size_t l = l0; l < lf; l += QB_W) blend_block(j, r * N + l, r, l, QB_W, CROWD, RW, NL, ADD, TS); \
+        if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, RW, 0, 1, 0);                         \
     }
-#define QB_BLEND_CASES(CROWD, RW)                   \
-    switch (nl) {                                   \
-    case 1: QB_BLEND_ROWS(CROWD, RW, 1) break;     \
-    case 2: QB_BLEND_ROWS(CROWD, RW, 2) break;     \
-    case 3: QB_BLEND_ROWS(CROWD, RW, 3) break;     \
-    case 4: QB_BLEND_ROWS(CROWD, RW, 4) break;     \
-    default: QB_BLEND_ROWS(CROWD, RW, 0) break;    \
+#define QB_BLEND_CASES(CROWD, RW)                                            \
+    switch (j->additive || nl > 4 ? 0 : nl + 4 * ts) {                       \
+    case 2: QB_BLEND_ROWS(CROWD, RW, 2, 0, 0) break;                        \
+    case 4: QB_BLEND_ROWS(CROWD, RW, 4, 0, 0) break;                        \
+    case 6: QB_BLEND_ROWS(CROWD, RW, 2, 0, 1) break;                        \
+    case 8: QB_BLEND_ROWS(CROWD, RW, 4, 0, 1) break;                        \
+    default: QB_BLEND_ROWS(CROWD, RW, 0, 1, 0) break;                       \
     }
     if (j->crowd) QB_BLEND_CASES(1, NULL)
     else QB_BLEND_CASES(0, pu)
