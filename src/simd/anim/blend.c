@@ -112,7 +112,9 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
         const vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
         w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
         load_src(s, e, m, 0, &x);
-        qb_blend_add(&out, &x, w, neg, c);
+        if (crowd) qb_blend_add_s(&out, &x, w, neg, c, 0);
+        else if (s->w[0] > 0) qb_blend_add_s(&out, &x, w, neg, c, 1);
+        else qb_blend_add_s(&out, &x, w, neg, c, -1);
     }
     out_store(j, e, m, &out);
 }

@@ -86,29 +86,43 @@ QB_INLINE int qb_blend_rest_unneeded(vf accw, vf thr, vm any)
  * One additive layer where c (its weight lw != 0), w = |lw| x max(joint weight, 0):
  *   t += sign(lw) w t_a;  q_a fixed to w >= 0, iq = normalise(w x, w y, w z, w (qw - 1) + 1),
  *   conjugated where lw < 0, q = iq q;  s *= (1 - w) + w s_a, or s /= it where lw < 0.
+ * sgn, a constant: 0, the lanes as neg and c say; 1 (-1), every lane adds (subtracts), so
+ * that the masks, and for 1 the division, go.
  */
-QB_INLINE void qb_blend_add(qb_bxf *o, const qb_bxf *x, vf w, vm neg, vm c)
+QB_INLINE void qb_blend_add_s(qb_bxf *o, const qb_bxf *x, vf w, vm neg, vm c, const int sgn)
 {
     vf sm = v_signmask(), one = v_set1(1.0f), zero = v_set1(0.0f);
-    vf ws = v_sel(neg, v_xor(w, sm), w);
-    QB_UNROLL for (int k = 0; k < 3; k++) o->t[k] = v_sel(c, v_fma(ws, x->t[k], o->t[k]), o->t[k]);
+    vf ws = sgn > 0 ? w : sgn < 0 ? v_xor(w, sm) : v_sel(neg, v_xor(w, sm), w);
+    QB_UNROLL for (int k = 0; k < 3; k++) {
+        vf t = v_fma(ws, x->t[k], o->t[k]);
+        o->t[k] = sgn ? t : v_sel(c, t, o->t[k]);
+    }
     vm fix = v_lt(x->r[3], zero);
     vf a[4];
     QB_UNROLL for (int k = 0; k < 4; k++) a[k] = v_sel(fix, v_xor(x->r[k], sm), x->r[k]);
     vf iq[4] = {v_mul(w, a[0]), v_mul(w, a[1]), v_mul(w, a[2]), v_fma(w, v_sub(a[3], one), one)};
     vf rn = v_div(one, v_sqrt(v_dot4(iq, iq)));
     QB_UNROLL for (int k = 0; k < 4; k++) iq[k] = v_mul(iq[k], rn);
-    QB_UNROLL for (int k = 0; k < 3; k++) iq[k] = v_sel(neg, v_xor(iq[k], sm), iq[k]);
+    QB_UNROLL for (int k = 0; k < 3; k++)
+        iq[k] = sgn > 0 ? iq[k] : sgn < 0 ? v_xor(iq[k], sm) : v_sel(neg, v_xor(iq[k], sm), iq[k]);
     /* Hamilton product iq q */
     const vf *p = iq, *l = o->r;
     vf m0 = v_add(v_fma(p[3], l[0], v_mul(p[0], l[3])), v_fms(p[1], l[2], v_mul(p[2], l[1])));
     vf m1 = v_add(v_fms(p[3], l[1], v_mul(p[0], l[2])), v_fma(p[1], l[3], v_mul(p[2], l[0])));
     vf m2 = v_add(v_fma(p[3], l[2], v_mul(p[0], l[1])), v_fms(p[2], l[3], v_mul(p[1], l[0])));
     vf m3 = v_sub(v_fms(p[3], l[3], v_mul(p[0], l[0])), v_fma(p[1], l[1], v_mul(p[2], l[2])));
-    o->r[0] = v_sel(c, m0, o->r[0]), o->r[1] = v_sel(c, m1, o->r[1]);
-    o->r[2] = v_sel(c, m2, o->r[2]), o->r[3] = v_sel(c, m3, o->r[3]);
+    if (sgn) {
+        o->r[0] = m0, o->r[1] = m1, o->r[2] = m2, o->r[3] = m3;
+    } else {
+        o->r[0] = v_sel(c, m0, o->r[0]), o->r[1] = v_sel(c, m1, o->r[1]);
+        o->r[2] = v_sel(c, m2, o->r[2]), o->r[3] = v_sel(c, m3, o->r[3]);
+    }
     vf sc = v_fma(w, x->s, v_sub(one, w));
-    o->s = v_sel(c, v_sel(neg, v_div(o->s, sc), v_mul(o->s, sc)), o->s);
+    if (sgn > 0) o->s = v_mul(o->s, sc);
+    else if (sgn < 0) o->s = v_div(o->s, sc);
+    else o->s = v_sel(c, v_sel(neg, v_div(o->s, sc), v_mul(o->s, sc)), o->s);
 }
+
+QB_INLINE void qb_blend_add(qb_bxf *o, const qb_bxf *x, vf w, vm neg, vm c) { qb_blend_add_s(o, x, w, neg, c, 0); }
 
 #endif /* QBATCH_SIMD_BLEND_H */
