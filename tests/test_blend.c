@@ -384,6 +384,7 @@ static void test_crowd(void **state)
             for (size_t i = 0; i < N; i++) {
                 w[k][i] = k < NL ? (float)urand(&s, -0.3, 1.0) : (float)urand(&s, -1.0, 1.0);
                 if (full && k < NL) w[k][i] = (float)urand(&s, 0.05, 1.0); /* no layer skipped */
+                if (full && k == 1 && N % 2 && i == N / 2) w[k][i] = -0.5f; /* but one, for odd N */
                 if (!full && i % 7 == 3) w[k][i] = 0.0f;
                 if (!full && k < NL && i % 5 == 2) w[k][i] = 0.03f; /* under the threshold */
             }

@@ -44,19 +44,20 @@ QB_INLINE void add_layer(const qb_blend_src *s, size_t e, size_t row, size_t lan
     const vf zero = v_set1(0.0f);
     vf lw, w = weights(s, row, lane, m, &lw, crowd);
     const vm c = v_gt(lw, zero);
+    const int mk = crowd == 1; /* lanes may skip the layer */
     vf q[4];
     QB_UNROLL for (int k = 0; k < 4; k++) q[k] = ldm(s->r[k], e, m);
-    qb_blend_acc_rot(acc->r, q, w, c, first, crowd);
+    qb_blend_acc_rot(acc->r, q, w, c, first, mk);
     if (TS || s->t[0]) {
         QB_UNROLL for (int k = 0; k < 3; k++)
-            acc->t[k] = qb_blend_acc_lin(acc->t[k], ldm(s->t[k], e, m), w, c, first, crowd);
+            acc->t[k] = qb_blend_acc_lin(acc->t[k], ldm(s->t[k], e, m), w, c, first, mk);
     } else {
-        QB_UNROLL for (int k = 0; k < 3; k++) acc->t[k] = qb_blend_acc_lin(acc->t[k], zero, w, c, first, crowd);
+        QB_UNROLL for (int k = 0; k < 3; k++) acc->t[k] = qb_blend_acc_lin(acc->t[k], zero, w, c, first, mk);
     }
-    acc->s = qb_blend_acc_lin(acc->s, TS || s->s ? ldm(s->s, e, m) : v_set1(1.0f), w, c, first, crowd);
+    acc->s = qb_blend_acc_lin(acc->s, TS || s->s ? ldm(s->s, e, m) : v_set1(1.0f), w, c, first, mk);
     vf aw = first ? w : v_add(*accw, w);
-    *accw = crowd ? v_sel(c, aw, *accw) : aw;
-    *any = first ? (crowd ? c : v_eq(zero, zero)) : (crowd ? v_mor(*any, c) : *any);
+    *accw = mk ? v_sel(c, aw, *accw) : aw;
+    *any = first ? (mk ? c : v_eq(zero, zero)) : (mk ? v_mor(*any, c) : *any);
 }
 
 QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf *o)
@@ -132,6 +133,11 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     }
     uni = uni && !(j->threshold - aw > 0);
     const vf rwu = v_div(v_set1(1.0f), v_set1(aw)), *pu = uni ? &rwu : NULL;
+    /* pos: a crowd whose every layer has weight > 0 in each of these lanes, so no lane skips
+     * one (the masks' selects would keep every sum) */
+    int pos = j->crowd;
+    for (size_t k = 0; pos && k < nl; k++)
+        for (size_t l = l0; l < l1; l++) pos &= j->src[k].w[l] > 0;
     /* ts: every layer has translations and scales, so no block tests for them */
     int ts = nl > 0;
     for (size_t k = 0; k < nl; k++) ts &= j->src[k].t[0] != NULL && j->src[k].s != NULL;
@@ -149,7 +155,9 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     case 8: QB_BLEND_ROWS(CROWD, RW, 4, 0, 1) break;                        \
     default: QB_BLEND_ROWS(CROWD, RW, 0, 1, 0) break;                       \
     }
-    if (j->crowd) QB_BLEND_CASES(1, NULL)
+    if (j->crowd && pos && ts && !j->additive && nl == 2) QB_BLEND_ROWS(2, NULL, 2, 0, 1)
+    else if (j->crowd && pos && ts && !j->additive && nl == 4) QB_BLEND_ROWS(2, NULL, 4, 0, 1)
+    else if (j->crowd) QB_BLEND_CASES(1, NULL)
     else QB_BLEND_CASES(0, pu)
 #undef QB_BLEND_CASES
 #undef QB_BLEND_ROWS
