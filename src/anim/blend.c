@@ -18,6 +18,24 @@ typedef struct {
     const float *jw;
 } layer_in;
 
+/* the caller's layers and additive layers, of one form: one (a character) or many (a crowd) */
+typedef struct {
+    const qb_blend_layer *one, *one_add;
+    const qb_blend_crowd_layer *many, *many_add;
+    size_t nl;
+} layers_ref;
+
+/* layer k of the layers then the additive layers, as the checks see it */
+static inline layer_in lay(const layers_ref *r, size_t k)
+{
+    if (r->many) {
+        const qb_blend_crowd_layer *l = k < r->nl ? &r->many[k] : &r->many_add[k - r->nl];
+        return (layer_in){&l->pose, l->weights, l->joint_weights};
+    }
+    const qb_blend_layer *l = k < r->nl ? &r->one[k] : &r->one_add[k - r->nl];
+    return (layer_in){&l->pose, &l->weight, l->joint_weights};
+}
+
 typedef struct {
     const char *what; /* "layers", "additive", "rest" */
     size_t k, N;
@@ -94,26 +112,27 @@ static size_t pose_spans(qb_const_pose_soa p, size_t bytes, span *s)
     return n;
 }
 
-static qb_status check_values(qb_context *ctx, const char *fn, const char *what, const layer_in *l, size_t nl,
-                              size_t J, size_t N, int crowd)
+static qb_status check_values(qb_context *ctx, const char *fn, const char *what, const layers_ref *in, size_t k0,
+                              size_t nl, size_t J, size_t N, int crowd)
 {
     qb_status st;
     for (size_t k = 0; k < nl; k++) {
+        const layer_in l = lay(in, k0 + k);
         for (size_t i = 0; i < (crowd ? N : 1); i++)
-            if (!isfinite(l[k].w[i])) {
+            if (!isfinite(l.w[i])) {
                 if (crowd)
                     return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s[%zu] weights[%zu] = %g is not finite", fn,
-                                   what, k, i, (double)l[k].w[i]);
+                                   what, k, i, (double)l.w[i]);
                 return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s[%zu]: weight %g is not finite", fn, what, k,
-                               (double)l[k].w[i]);
+                               (double)l.w[i]);
             }
-        if (l[k].jw)
+        if (l.jw)
             for (size_t j = 0; j < J; j++)
-                if (!isfinite(l[k].jw[j]))
+                if (!isfinite(l.jw[j]))
                     return qb_fail(ctx, QB_ERR_INVALID_INPUT, "%s: %s[%zu]: joint_weights[%zu] = %g is not finite",
-                                   fn, what, k, j, (double)l[k].jw[j]);
+                                   fn, what, k, j, (double)l.jw[j]);
         qb_field f[3];
-        qb_pose_fields(*l[k].pose, f);
+        qb_pose_fields(*l.pose, f);
         f[0].kind = QB_FIELD_NONZERO_QUAT;
         elem_name en = {what, k, N, crowd};
         if ((st = qb_check_fields(ctx, fn, f, 3, J * N, name_elem, &en))) return st;
@@ -122,7 +141,7 @@ static qb_status check_values(qb_context *ctx, const char *fn, const char *what,
 }
 
 static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int crowd, qb_const_pose_soa rest,
-                       const layer_in *in, size_t nl, size_t na, float threshold, qb_pose_soa out)
+                       const layers_ref *in, size_t nl, size_t na, float threshold, qb_pose_soa out)
 {
     qb_status st;
     if (!(threshold > 0) || !isfinite(threshold))
@@ -139,9 +158,10 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     if (!pose_arrays_ok(&rest)) return pose_arrays_fail(ctx, fn, "rest", SIZE_MAX, rest);
     if (!pose_arrays_ok(&oc)) return pose_arrays_fail(ctx, fn, "out", SIZE_MAX, oc);
     for (size_t k = 0; k < nl + na; k++) {
-        if (!pose_arrays_ok(in[k].pose))
-            return pose_arrays_fail(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, *in[k].pose);
-        if (!in[k].w)
+        const layer_in l = lay(in, k);
+        if (!pose_arrays_ok(l.pose))
+            return pose_arrays_fail(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, *l.pose);
+        if (!l.w)
             return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s[%zu].weights is NULL", fn,
                            k < nl ? "layers" : "additive", k < nl ? k : k - nl);
     }
@@ -176,7 +196,8 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     /* the common case without a branch: no input array reaches into the hull of out's */
     int inside = E > lo;
     for (size_t k = 0; k <= nl + na; k++) {
-        const qb_const_pose_soa *p = k < nl + na ? in[k].pose : &rest;
+        const layer_in l = k < nl + na ? lay(in, k) : (layer_in){&rest, NULL, NULL};
+        const qb_const_pose_soa *p = l.pose;
         const size_t b = k < nl + na ? E : J * sizeof(float);
         inside |= meets((uintptr_t)p->rotation.x, b, lo, hi) | meets((uintptr_t)p->rotation.y, b, lo, hi) |
                   meets((uintptr_t)p->rotation.z, b, lo, hi) | meets((uintptr_t)p->rotation.w, b, lo, hi) |
@@ -185,17 +206,18 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
             inside |= meets((uintptr_t)p->translation.x, b, lo, hi) | meets((uintptr_t)p->translation.y, b, lo, hi) |
                       meets((uintptr_t)p->translation.z, b, lo, hi);
         if (k < nl + na)
-            inside |= meets((uintptr_t)in[k].w, (crowd ? N : 1) * sizeof(float), lo, hi) |
-                      meets((uintptr_t)in[k].jw, J * sizeof(float), lo, hi);
+            inside |= meets((uintptr_t)l.w, (crowd ? N : 1) * sizeof(float), lo, hi) |
+                      meets((uintptr_t)l.jw, J * sizeof(float), lo, hi);
     }
     span os[8];
     if (inside) pose_spans(oc, E, os);
     for (size_t k = 0; inside && k <= nl + na; k++) {
         span is[10];
-        size_t ni = k < nl + na ? pose_spans(*in[k].pose, E, is) : pose_spans(rest, J * sizeof(float), is);
+        const layer_in l = k < nl + na ? lay(in, k) : (layer_in){&rest, NULL, NULL};
+        size_t ni = pose_spans(*l.pose, k < nl + na ? E : J * sizeof(float), is);
         if (k < nl + na) {
-            is[ni++] = (span){in[k].w, (crowd ? N : 1) * sizeof(float), 0};
-            if (in[k].jw) is[ni++] = (span){in[k].jw, J * sizeof(float), 0};
+            is[ni++] = (span){l.w, (crowd ? N : 1) * sizeof(float), 0};
+            if (l.jw) is[ni++] = (span){l.jw, J * sizeof(float), 0};
         }
         /* an input array outside the hull of out's arrays clashes with none of them: one test
          * an array where poses live apart, the pairs only for arrays inside the hull */
@@ -214,8 +236,8 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
                 }
     }
     if (ctx->check_inputs) {
-        if ((st = check_values(ctx, fn, "layers", in, nl, J, N, crowd)) ||
-            (st = check_values(ctx, fn, "additive", in + nl, na, J, N, crowd)))
+        if ((st = check_values(ctx, fn, "layers", in, 0, nl, J, N, crowd)) ||
+            (st = check_values(ctx, fn, "additive", in, nl, na, J, N, crowd)))
             return st;
         qb_field f[3];
         qb_pose_fields(rest, f);
@@ -228,10 +250,11 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     /* one character's normal layers of weight <= 0 (or NaN) contribute nothing: left out */
     size_t nj = 0;
     for (size_t k = 0; k < nl + na; k++) {
-        if (!crowd && k < nl && !(in[k].w[0] > 0)) continue;
-        const qb_const_pose_soa p = *in[k].pose;
+        const layer_in l = lay(in, k);
+        if (!crowd && k < nl && !(l.w[0] > 0)) continue;
+        const qb_const_pose_soa p = *l.pose;
         src[nj++] = (qb_blend_src){{p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w},
-                                   {p.translation.x, p.translation.y, p.translation.z}, p.scale, in[k].w, in[k].jw};
+                                   {p.translation.x, p.translation.y, p.translation.z}, p.scale, l.w, l.jw};
     }
     qb_blend_job jb = {.rows = crowd ? J : 1, .lanes = crowd ? N : J, .stride = crowd ? N : J, .crowd = crowd,
                        .layers = nj - na, .additive = na, .src = src,
@@ -246,15 +269,13 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     return st;
 }
 
-static qb_status gather(qb_context *ctx, const char *fn, size_t nl, size_t na, const void *layers,
-                        const void *additive, layer_in **out, layer_in *stack)
+static qb_status layer_args(qb_context *ctx, const char *fn, size_t nl, size_t na, const void *layers,
+                            const void *additive)
 {
     if (nl && !layers) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: layers is NULL", fn);
     if (na && !additive) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: additive is NULL", fn);
-    if (nl > SIZE_MAX / 2 / sizeof **out || na > SIZE_MAX / 2 / sizeof **out)
+    if (nl > SIZE_MAX / 2 / sizeof(qb_blend_src) || na > SIZE_MAX / 2 / sizeof(qb_blend_src))
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: too many layers", fn);
-    *out = nl + na <= 16 ? stack : malloc((nl + na) * sizeof **out);
-    if (!*out) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: no memory for %zu layers", fn, nl + na);
     return QB_OK;
 }
 
@@ -264,16 +285,10 @@ qb_status qb_blend_poses(qb_context *ctx, size_t joint_count, qb_const_pose_soa 
 {
     static const char fn[] = "qb_blend_poses";
     if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
-    layer_in stack[16], *in;
-    qb_status st = gather(ctx, fn, layer_count, additive_count, layers, additive, &in, stack);
+    qb_status st = layer_args(ctx, fn, layer_count, additive_count, layers, additive);
     if (st) return st;
-    for (size_t k = 0; k < layer_count + additive_count; k++) {
-        const qb_blend_layer *l = k < layer_count ? &layers[k] : &additive[k - layer_count];
-        in[k] = (layer_in){&l->pose, &l->weight, l->joint_weights};
-    }
-    st = blend(ctx, fn, joint_count, 1, 0, rest, in, layer_count, additive_count, threshold, out);
-    if (in != stack) free(in);
-    return st;
+    const layers_ref in = {layers, additive, NULL, NULL, layer_count};
+    return blend(ctx, fn, joint_count, 1, 0, rest, &in, layer_count, additive_count, threshold, out);
 }
 
 qb_status qb_blend_poses_instances(qb_context *ctx, size_t joint_count, size_t instances, qb_const_pose_soa rest,
@@ -283,14 +298,8 @@ qb_status qb_blend_poses_instances(qb_context *ctx, size_t joint_count, size_t i
 {
     static const char fn[] = "qb_blend_poses_instances";
     if (!ctx) return qb_fail(NULL, QB_ERR_INVALID_ARGUMENT, "%s: ctx is NULL", fn);
-    layer_in stack[16], *in;
-    qb_status st = gather(ctx, fn, layer_count, additive_count, layers, additive, &in, stack);
+    qb_status st = layer_args(ctx, fn, layer_count, additive_count, layers, additive);
     if (st) return st;
-    for (size_t k = 0; k < layer_count + additive_count; k++) {
-        const qb_blend_crowd_layer *l = k < layer_count ? &layers[k] : &additive[k - layer_count];
-        in[k] = (layer_in){&l->pose, l->weights, l->joint_weights};
-    }
-    st = blend(ctx, fn, joint_count, instances, 1, rest, in, layer_count, additive_count, threshold, out);
-    if (in != stack) free(in);
-    return st;
+    const layers_ref in = {NULL, NULL, layers, additive, layer_count};
+    return blend(ctx, fn, joint_count, instances, 1, rest, &in, layer_count, additive_count, threshold, out);
 }
