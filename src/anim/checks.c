@@ -67,7 +67,8 @@ qb_status qb_check_skeleton_size(qb_context *ctx, const char *fn, size_t J, size
 {
     if (J > 32768)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints (int16 parents allow 32768)", fn, J);
-    if (N > SIZE_MAX / 64 / J)
+    size_t JN; /* the product's overflow and bound without a division (~40 cycles) */
+    if (__builtin_mul_overflow(J, N, &JN) || JN > SIZE_MAX / 64)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
     return QB_OK;
 }
