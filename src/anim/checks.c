@@ -75,7 +75,10 @@ qb_status qb_check_skeleton_size(qb_context *ctx, const char *fn, size_t J, size
 
 qb_status qb_check_parents(qb_context *ctx, const char *fn, const int16_t *parents, size_t J)
 {
-    for (size_t j = 0; j < J; j++)
+    /* one pass without branches (the compiler vectorises it), the message's pass only on failure */
+    int bad = 0;
+    for (size_t j = 0; j < J; j++) bad |= (parents[j] < -1) | (parents[j] >= (int)j);
+    for (size_t j = 0; bad && j < J; j++)
         if (parents[j] < -1 || parents[j] >= (int)j)
             return qb_fail(ctx, QB_ERR_INVALID_INPUT,
                            "%s: joint %zu: parent %d is not in [-1, %zu) (parents must come first)",
