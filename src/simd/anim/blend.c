@@ -76,8 +76,9 @@ QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf
  * constants: NL, the layer count (0: j->layers at run time), so that the layer loop unrolls;
  * ADD 0 where there are no additive layers, so that the sums stay in registers; TS 1 where
  * every layer has translations and scales, which the blocks then need not test for.
- * crowd is a constant too: one character's layers all contribute in every lane (the API drops
- * the others), so its accumulation needs no masks. rwu, for one character without joint
+ * crowd is a constant too: 0, one character, whose layers all contribute in every lane (the
+ * API drops the others); 1, a crowd, whose lanes may skip a layer (masks); 2, a crowd whose
+ * every lane has every layer (no masks, the weights still per lane). rwu, for one character without joint
  * weights whose weights reach the threshold: 1 / accw, the same in every lane, made once (the
  * bits of the per-lane division). An element's arithmetic is the same whatever n, the lanes'
  * position or the threads.
