@@ -152,7 +152,7 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
                        J == 0 ? "joint_count" : "instances");
     }
     size_t JN;
-    if (__builtin_mul_overflow(J, N, &JN) || JN > SIZE_MAX / 64) /* no division (~40 cycles) */
+    if (__builtin_mul_overflow(J, N, &JN) || JN > SIZE_MAX / 64) /* no division: slow on every x86 */
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
     qb_const_pose_soa oc = {{out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w},
                             {out.translation.x, out.translation.y, out.translation.z}, out.scale};

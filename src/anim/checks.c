@@ -67,7 +67,7 @@ qb_status qb_check_skeleton_size(qb_context *ctx, const char *fn, size_t J, size
 {
     if (J > 32768)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints (int16 parents allow 32768)", fn, J);
-    size_t JN; /* the product's overflow and bound without a division (~40 cycles) */
+    size_t JN; /* the product's overflow and bound without a division (slow) */
     if (__builtin_mul_overflow(J, N, &JN) || JN > SIZE_MAX / 64)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
     return QB_OK;

@@ -144,7 +144,7 @@ static qb_status check_crowd(qb_context *ctx, const char *fn, size_t tracks, con
                              qb_sample_mode mode, const qb_pose_soa *out, const qb_pose3_soa *out3)
 {
     qb_status st;
-    size_t TI; /* the product's overflow and bound without a division (~40 cycles) */
+    size_t TI; /* the product's overflow and bound without a division (slow) */
     if (__builtin_mul_overflow(instances, tracks, &TI) || TI > SIZE_MAX / 64)
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu instances is too many", fn, instances);
     if ((st = out ? check_out(ctx, fn, mode, out) : check_out3(ctx, fn, mode, out3))) return st;

@@ -75,13 +75,13 @@ QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf
  * and an FMA a layer, then a square root and a division) with the next block's loads. The
  * constants: NL, the layer count (0: j->layers at run time), so that the layer loop unrolls;
  * ADD 0 where there are no additive layers, so that the sums stay in registers; TS 1 where
- * every layer has translations and scales, which the blocks then need not test for.
- * crowd is a constant too: 0, one character, whose layers all contribute in every lane (the
- * API drops the others); 1, a crowd, whose lanes may skip a layer (masks); 2, a crowd whose
- * every lane has every layer (no masks, the weights still per lane). rwu, for one character without joint
- * weights whose weights reach the threshold: 1 / accw, the same in every lane, made once (the
- * bits of the per-lane division). An element's arithmetic is the same whatever n, the lanes'
- * position or the threads.
+ * every layer has translations and scales, which the blocks then need not test for; crowd 0,
+ * one character, whose layers all contribute in every lane (the API drops the others), 1, a
+ * crowd, whose lanes may skip a layer (masks), 2, a crowd whose every lane has every layer (no
+ * masks, the weights still per lane). rwu, for one character without joint weights whose
+ * weights reach the threshold: 1 / accw, the same in every lane, made once (the bits of the
+ * per-lane division). An element's arithmetic is the same whatever n, the lanes' position or
+ * the threads.
  */
 QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t lane, size_t m, const int crowd,
                            const vf *rwu, const size_t NL, const int ADD, const int TS)
@@ -134,14 +134,15 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     }
     uni = uni && !(j->threshold - aw > 0);
     const vf rwu = v_div(v_set1(1.0f), v_set1(aw)), *pu = uni ? &rwu : NULL;
-    /* pos: a crowd whose every layer has weight > 0 in each of these lanes, so no lane skips
-     * one (the masks' selects would keep every sum) */
-    int pos = j->crowd;
-    for (size_t k = 0; pos && k < nl; k++)
-        for (size_t l = l0; l < l1; l++) pos &= j->src[k].w[l] > 0;
     /* ts: every layer has translations and scales, so no block tests for them */
     int ts = nl > 0;
     for (size_t k = 0; k < nl; k++) ts &= j->src[k].t[0] != NULL && j->src[k].s != NULL;
+    /* pos: a crowd of the unmasked form's shapes whose every layer has weight > 0 in each of
+     * these lanes, so no lane skips one (the masks' selects would keep every sum); the weights
+     * are read only for those shapes */
+    int pos = j->crowd && ts && !j->additive && (nl == 2 || nl == 4);
+    for (size_t k = 0; pos && k < nl; k++)
+        for (size_t l = l0; l < l1; l++) pos &= j->src[k].w[l] > 0;
     const size_t lf = l0 + (l1 - l0) / QB_W * QB_W; /* full blocks below lf, the tail after */
 #define QB_BLEND_ROWS(CROWD, RW, NL, ADD, TS)                                                                \
     for (size_t r = r0; r < r1; r++) {                                                                       \
@@ -156,8 +157,8 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     case 8: QB_BLEND_ROWS(CROWD, RW, 4, 0, 1) break;                        \
     default: QB_BLEND_ROWS(CROWD, RW, 0, 1, 0) break;                       \
     }
-    if (j->crowd && pos && ts && !j->additive && nl == 2) QB_BLEND_ROWS(2, NULL, 2, 0, 1)
-    else if (j->crowd && pos && ts && !j->additive && nl == 4) QB_BLEND_ROWS(2, NULL, 4, 0, 1)
+    if (pos && nl == 2) QB_BLEND_ROWS(2, NULL, 2, 0, 1)
+    else if (pos) QB_BLEND_ROWS(2, NULL, 4, 0, 1)
     else if (j->crowd) QB_BLEND_CASES(1, NULL)
     else QB_BLEND_CASES(0, pu)
 #undef QB_BLEND_CASES

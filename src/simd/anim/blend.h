@@ -29,7 +29,7 @@ QB_INLINE void qb_blend_acc_rot(vf acc[4], const vf q[4], vf w, vm c, int first,
     }
 }
 
-/* where c: acc += w x, for a translation or scale component (or the weight, x = 1) */
+/* where c: acc += w x, for a translation or scale component */
 QB_INLINE vf qb_blend_acc_lin(vf acc, vf x, vf w, vm c, int first, int masked)
 {
     vf a = first ? v_mul(w, x) : v_fma(w, x, acc);
