@@ -128,6 +128,12 @@ typedef struct {
     const qb_blend_src *src; /* layers, then additive layers */
     qb_blend_src rest;       /* w and jw unused */
     float threshold;
+    /* found by the API once a call: ts, every normal layer has translations and scales;
+     * uniform, one character without joint weights whose layers' weights sum (wsum, summed in
+     * layer order) to the threshold or more, so every lane's weight is wsum and no lane reads
+     * the rest pose */
+    int ts, uniform;
+    float wsum;
     float *out_r[4], *out_t[3], *out_s; /* out_t[0], out_s NULL: not written */
 } qb_blend_job;
 

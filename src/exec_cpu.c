@@ -169,7 +169,7 @@ static void blend_range(void *arg, size_t b, size_t e)
 static qb_status cpu_blend(qb_context *ctx, const qb_blend_job *j)
 {
     job_range a = {ctx, j, 0};
-    size_t grain = GRAIN_BLEND / j->rows;
+    size_t grain = j->rows == 1 ? GRAIN_BLEND : GRAIN_BLEND / j->rows; /* one character: no division */
     qb_parallel_for(ctx->threads, j->lanes, grain < QB_PAR_ALIGN ? QB_PAR_ALIGN : grain, blend_range, &a);
     return QB_OK;
 }

@@ -157,7 +157,7 @@ static void prob_make(prob *P, uint64_t *s, size_t J, size_t nl, size_t na, int 
         float w = k < nl ? (float)urand(s, 0.05, 1.2) : (float)urand(s, -1.0, 1.0);
         if (k < nl && k == 1 && (flags & 4)) w = -0.25f; /* skipped */
         if (k < nl && (flags & 16)) w = (float)urand(s, 0.0, 0.08); /* below the threshold */
-        int has_jw = (flags & 32) ? 1 : (k % 2 == 1);
+        int has_jw = (flags & 32) ? 1 : (flags & 256) ? 0 : (k % 2 == 1);
         P->L[k] = (qb_blend_layer){p, w, has_jw ? P->jw[k] : NULL};
     }
     P->outp = pose_out(&P->out);
@@ -235,6 +235,20 @@ static void test_oracle(void **state)
             if (!same_bits(Q.out.r[c], P.out.r[c], J)) fail_msg("J=%zu: misaligned arrays change the bits", J);
         prob_free(&P), prob_free(&Q);
     }
+    /* the kernels' form for one character without joint weights (2 and 4 layers with
+     * translations and scales, weights over the threshold), with out's translations, scales,
+     * both or neither left out */
+    static const size_t uj[] = {8, 13, 64, 70};
+    for (size_t ji = 0; ji < sizeof uj / sizeof uj[0]; ji++)
+        for (size_t nl = 2; nl <= 4; nl += 2)
+            for (unsigned o = 0; o < 4; o++) {
+                prob P;
+                prob_make(&P, &s, uj[ji], nl, 0, 0, 256u | o << 6);
+                qb_status st = prob_run(ctx, &P);
+                if (st != QB_OK) fail_msg("J=%zu: %s", uj[ji], qb_context_last_error(ctx));
+                prob_check(&P, "no joint weights");
+                prob_free(&P);
+            }
     qb_context_destroy(ctx);
 }
 
@@ -561,6 +575,26 @@ static void test_validation(void **state)
     qb_blend_crowd_layer CL = {lp, cw, NULL};
     expect(ctx, qb_blend_poses_instances(ctx, 1, 2, rc, &CL, 1, NULL, 0, 0.1f, oc), QB_ERR_INVALID_ARGUMENT,
            "out overlaps rest");
+    /* inputs inside the hull of out's arrays (in address order, apart): refused where they meet
+     * one of out's arrays, taken where they lie between them */
+    qb_const_pose_soa rin = rp;
+    rin.rotation.w = o[1] + 1;
+    expect(ctx, qb_blend_poses(ctx, 2, rin, L, 1, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT, "out overlaps rest");
+    o[1][4] = o[1][5] = 1.0f;
+    rin.rotation.w = o[1] + 4;
+    assert_int_equal(qb_blend_poses(ctx, 2, rin, L, 1, NULL, 0, 0.1f, op), QB_OK);
+    CL.weights = o[2] + 1; /* a crowd layer's weights */
+    expect(ctx, qb_blend_poses_instances(ctx, 1, 2, rc, &CL, 1, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT,
+           "out overlaps layers[0]");
+    CL.weights = cw;
+    union {
+        qb_blend_layer l;
+        float f[24];
+    } u; /* one character's layer, its weight under out's translation.y */
+    u.l = (qb_blend_layer){rp, 1.0f, NULL};
+    qb_pose_soa ou = {{u.f, u.f + 3, u.f + 6, u.f + 9}, {u.f + 12, u.f + 15, u.f + 18}, u.f + 21};
+    expect(ctx, qb_blend_poses(ctx, 2, rp, &u.l, 1, NULL, 0, 0.1f, ou), QB_ERR_INVALID_ARGUMENT,
+           "out overlaps layers[0]");
     CL.weights = NULL;
     expect(ctx, qb_blend_poses_instances(ctx, 1, 2, rc, &CL, 1, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT,
            "layers[0].weights is NULL");

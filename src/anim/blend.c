@@ -66,8 +66,8 @@ static int overlaps(const span *a, const span *b)
     return (a0 < b0 + b->bytes) & (b0 < a0 + a->bytes);
 }
 
-/* [p, p + b) meets [lo, hi): p in (lo - b, hi), one unsigned comparison (b <= lo, which the
- * caller checks); NULL (p = 0) never meets */
+/* [p, p + b) meets [lo, hi), b >= 1: p in (lo - b, hi), one unsigned comparison (exact also
+ * where b > lo: the bound wraps to p < hi); NULL (p = 0) meets only where b > lo */
 static inline int meets(uintptr_t p, size_t b, uintptr_t lo, uintptr_t hi)
 {
     return p - (lo - b + 1) < hi - lo + b - 1;
@@ -140,8 +140,102 @@ static qb_status check_values(qb_context *ctx, const char *fn, const char *what,
     return QB_OK;
 }
 
-static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int crowd, qb_const_pose_soa rest,
-                       const layers_ref *in, size_t nl, size_t na, float threshold, qb_pose_soa out)
+/* a kernel source's pose arrays: rotation required, translation all three or none (t[1] and
+ * t[2] are cleared by gather() where t[0] is NULL) */
+static inline int src_arrays_ok(const qb_blend_src *s)
+{
+    return (s->r[0] != NULL) & (s->r[1] != NULL) & (s->r[2] != NULL) & (s->r[3] != NULL) &
+           !((s->t[0] != NULL) & ((s->t[1] == NULL) | (s->t[2] == NULL)));
+}
+
+/* any array of s meets [lo, hi): its pose arrays have b bytes, its weights wb, its joint
+ * weights jb (0 only for NULL arrays) */
+static inline int src_meets(const qb_blend_src *s, size_t b, size_t wb, size_t jb, uintptr_t lo, uintptr_t hi)
+{
+    int m = 0;
+    for (int c = 0; c < 4; c++) m |= meets((uintptr_t)s->r[c], b, lo, hi);
+    for (int c = 0; c < 3; c++) m |= meets((uintptr_t)s->t[c], b, lo, hi);
+    return m | meets((uintptr_t)s->s, b, lo, hi) | meets((uintptr_t)s->w, wb, lo, hi) |
+           meets((uintptr_t)s->jw, jb, lo, hi);
+}
+
+/* a pose's arrays as a kernel source, t[1] and t[2] NULL without t[0] */
+static inline qb_blend_src gather(const qb_const_pose_soa *p, const float *w, const float *jw)
+{
+    const int t = p->translation.x != NULL;
+    return (qb_blend_src){{p->rotation.x, p->rotation.y, p->rotation.z, p->rotation.w},
+                          {p->translation.x, t ? p->translation.y : NULL, t ? p->translation.z : NULL},
+                          p->scale, w, jw};
+}
+
+/* a layer into *s, and its verdict: non-zero where an array is missing or meets [lo, hi) */
+static inline __attribute__((always_inline)) int take(const qb_const_pose_soa *p, const float *w,
+                                                      const float *jw, size_t E, size_t wb, size_t jwb,
+                                                      uintptr_t lo, uintptr_t hi, qb_blend_src *s)
+{
+    *s = gather(p, w, jw);
+    return (!src_arrays_ok(s)) | (w == NULL) | src_meets(s, E, wb, jwb, lo, hi);
+}
+
+/*
+ * The argument rules of blend() one by one, in their order, with their messages: called only
+ * where its one-pass verdict flags something (a refusal, or out in place of an input pose, or
+ * out's arrays out of address order), so that the common call pays for the verdict alone.
+ * QB_OK when nothing is refused.
+ */
+static __attribute__((noinline, cold)) qb_status blend_rules(qb_context *ctx, const char *fn, size_t J, size_t N,
+                                                             int crowd, const qb_const_pose_soa *rest,
+                                                             const layers_ref *in, size_t nl, size_t na,
+                                                             const qb_const_pose_soa *oc)
+{
+    if (!pose_arrays_ok(rest)) return pose_arrays_fail(ctx, fn, "rest", SIZE_MAX, *rest);
+    if (!pose_arrays_ok(oc)) return pose_arrays_fail(ctx, fn, "out", SIZE_MAX, *oc);
+    for (size_t k = 0; k < nl + na; k++) {
+        const layer_in l = lay(in, k);
+        if (!pose_arrays_ok(l.pose))
+            return pose_arrays_fail(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, *l.pose);
+        if (!l.w)
+            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s[%zu].weights is NULL", fn,
+                           k < nl ? "layers" : "additive", k < nl ? k : k - nl);
+    }
+    /* out's arrays: disjoint from one another (E bytes each); each an input pose array of its
+     * own size exactly (in place) or disjoint from every input */
+    const size_t E = J * N * sizeof(float);
+    span os[8];
+    const size_t no = pose_spans(*oc, E, os);
+    for (size_t a = 1; a < no; a++) { /* by address */
+        span p = os[a];
+        size_t b = a;
+        for (; b > 0 && (uintptr_t)os[b - 1].p > (uintptr_t)p.p; b--) os[b] = os[b - 1];
+        os[b] = p;
+    }
+    for (size_t a = 1; a < no; a++)
+        if ((uintptr_t)os[a].p - (uintptr_t)os[a - 1].p < E)
+            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
+    for (size_t k = 0; k <= nl + na; k++) {
+        span is[10];
+        const layer_in l = k < nl + na ? lay(in, k) : (layer_in){rest, NULL, NULL};
+        size_t ni = pose_spans(*l.pose, k < nl + na ? E : J * sizeof(float), is);
+        if (k < nl + na) {
+            is[ni++] = (span){l.w, (crowd ? N : 1) * sizeof(float), 0};
+            if (l.jw) is[ni++] = (span){l.jw, J * sizeof(float), 0};
+        }
+        for (size_t a = 0; a < no; a++)
+            for (size_t b = 0; b < ni; b++)
+                if (clashes(&os[a], &is[b])) {
+                    if (k == nl + na) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps rest", fn);
+                    return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps %s[%zu] (only the very "
+                                   "arrays of one pose may be shared)", fn, k < nl ? "layers" : "additive",
+                                   k < nl ? k : k - nl);
+                }
+    }
+    return QB_OK;
+}
+
+/* both forms' argument rules, checks and job; crowd is a constant where it is inlined */
+static inline __attribute__((always_inline)) qb_status
+blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, const qb_const_pose_soa *rest,
+      const layers_ref *in, size_t nl, size_t na, float threshold, const qb_pose_soa *out)
 {
     qb_status st;
     if (!(threshold > 0) || !isfinite(threshold))
@@ -154,118 +248,83 @@ static qb_status blend(qb_context *ctx, const char *fn, size_t J, size_t N, int 
     size_t JN;
     if (__builtin_mul_overflow(J, N, &JN) || JN > SIZE_MAX / 64) /* no division: slow on every x86 */
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
-    qb_const_pose_soa oc = {{out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w},
-                            {out.translation.x, out.translation.y, out.translation.z}, out.scale};
-    if (!pose_arrays_ok(&rest)) return pose_arrays_fail(ctx, fn, "rest", SIZE_MAX, rest);
-    if (!pose_arrays_ok(&oc)) return pose_arrays_fail(ctx, fn, "out", SIZE_MAX, oc);
-    for (size_t k = 0; k < nl + na; k++) {
-        const layer_in l = lay(in, k);
-        if (!pose_arrays_ok(l.pose))
-            return pose_arrays_fail(ctx, fn, k < nl ? "layers" : "additive", k < nl ? k : k - nl, *l.pose);
-        if (!l.w)
-            return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %s[%zu].weights is NULL", fn,
-                           k < nl ? "layers" : "additive", k < nl ? k : k - nl);
+    const qb_const_pose_soa oc = {{out->rotation.x, out->rotation.y, out->rotation.z, out->rotation.w},
+                                  {out->translation.x, out->translation.y, out->translation.z}, out->scale};
+    const size_t nk = nl + na, E = JN * sizeof(float), wb = (crowd ? N : 1) * sizeof(float), jwb = J * sizeof(float);
+    qb_blend_src stack[16], *src = nk <= 16 ? stack : malloc(nk * sizeof *src);
+    if (!src) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: no memory for %zu layers", fn, nk);
+    /*
+     * The argument rules as one verdict without branches, blend_rules() judging what it flags:
+     * every pose's arrays present; out's arrays in address order, each E or more bytes past the
+     * one before (arrays allocated in turn or cut from one block are), so disjoint; and no input
+     * array in the hull [lo, hi) of out's, one unsigned comparison an array (meets()). Out in
+     * place of an input pose, or its arrays in another order, go to the rules, which allow them.
+     */
+    const qb_blend_src os = gather(&oc, NULL, NULL);
+    const uintptr_t oa[8] = {(uintptr_t)os.r[0], (uintptr_t)os.r[1], (uintptr_t)os.r[2], (uintptr_t)os.r[3],
+                             (uintptr_t)os.t[0], (uintptr_t)os.t[1], (uintptr_t)os.t[2], (uintptr_t)os.s};
+    int flag = !src_arrays_ok(&os);
+    uintptr_t prev = oa[0];
+    for (int c = 1; c < 8; c++) { /* absent arrays (NULL) are skipped */
+        flag |= (oa[c] != 0) & (oa[c] < prev + E);
+        prev = oa[c] ? oa[c] : prev;
     }
-    /* out's arrays: disjoint from one another; each an input pose array of its own size
-     * exactly (in place) or disjoint from every input */
-    const size_t E = J * N * sizeof(float);
-    /* all of out's arrays have E bytes: sorted by address, they are disjoint when each starts
-     * E or more past the one before. Arrays allocated in turn, or cut from one block, come
-     * sorted: the sort runs only when that first test fails. */
-    uintptr_t st_[8] = {(uintptr_t)oc.rotation.x, (uintptr_t)oc.rotation.y, (uintptr_t)oc.rotation.z,
-                        (uintptr_t)oc.rotation.w};
-    size_t no = 4;
-    if (oc.translation.x)
-        st_[4] = (uintptr_t)oc.translation.x, st_[5] = (uintptr_t)oc.translation.y,
-        st_[6] = (uintptr_t)oc.translation.z, no = 7;
-    if (oc.scale) st_[no++] = (uintptr_t)oc.scale;
-    int apart = 1;
-    for (size_t a = 1; a < no; a++) apart &= st_[a - 1] + E <= st_[a];
-    if (!apart) {
-        for (size_t a = 1; a < no; a++) {
-            uintptr_t p = st_[a];
-            size_t b = a;
-            for (; b > 0 && st_[b - 1] > p; b--) st_[b] = st_[b - 1];
-            st_[b] = p;
+    const uintptr_t lo = oa[0], hi = prev + E;
+    const qb_blend_src rs = gather(rest, NULL, NULL);
+    flag |= (!src_arrays_ok(&rs)) | src_meets(&rs, jwb, 0, 0, lo, hi);
+    /* the layers as the kernels take them, in one pass with their verdicts; one character's
+     * normal layers of weight <= 0 (or NaN) contribute nothing and are left out, and what the
+     * kernels would otherwise find out in every block is found here once: ts, every layer has
+     * translations and scales; uni, no joint weights; aw, the weights' sum in the kernels' order */
+    size_t lj = 0;
+    int ts = 1, uni = !crowd;
+    float aw = 0.0f;
+    for (size_t k = 0; k < nl; k++) {
+        qb_blend_src *s = &src[lj];
+        if (crowd) {
+            const qb_blend_crowd_layer *l = &in->many[k];
+            flag |= take(&l->pose, l->weights, l->joint_weights, E, wb, jwb, lo, hi, s);
+            lj++;
+        } else {
+            const qb_blend_layer *l = &in->one[k];
+            flag |= take(&l->pose, &l->weight, l->joint_weights, E, wb, jwb, lo, hi, s);
+            const int keep = l->weight > 0;
+            aw = keep ? (lj == 0 ? l->weight : aw + l->weight) : aw;
+            lj += (size_t)keep;
+            ts &= (!keep) | ((s->t[0] != NULL) & (s->s != NULL));
+            uni &= (!keep) | (s->jw == NULL);
+            continue;
         }
-        int hit = 0;
-        for (size_t a = 1; a < no; a++) hit |= st_[a] - st_[a - 1] < E;
-        if (hit) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out's arrays overlap", fn);
+        ts &= (s->t[0] != NULL) & (s->s != NULL);
     }
-    const uintptr_t lo = st_[0], hi = st_[no - 1] + E;
-    const span hull = {(const void *)lo, hi - lo, 0};
-    /* the common case without a branch: no input array reaches into the hull of out's */
-    int inside = E > lo;
-    for (size_t k = 0; k <= nl + na; k++) {
-        const layer_in l = k < nl + na ? lay(in, k) : (layer_in){&rest, NULL, NULL};
-        const qb_const_pose_soa *p = l.pose;
-        const size_t b = k < nl + na ? E : J * sizeof(float);
-        inside |= meets((uintptr_t)p->rotation.x, b, lo, hi) | meets((uintptr_t)p->rotation.y, b, lo, hi) |
-                  meets((uintptr_t)p->rotation.z, b, lo, hi) | meets((uintptr_t)p->rotation.w, b, lo, hi) |
-                  meets((uintptr_t)p->scale, b, lo, hi);
-        if (p->translation.x)
-            inside |= meets((uintptr_t)p->translation.x, b, lo, hi) | meets((uintptr_t)p->translation.y, b, lo, hi) |
-                      meets((uintptr_t)p->translation.z, b, lo, hi);
-        if (k < nl + na)
-            inside |= meets((uintptr_t)l.w, (crowd ? N : 1) * sizeof(float), lo, hi) |
-                      meets((uintptr_t)l.jw, J * sizeof(float), lo, hi);
-    }
-    span os[8];
-    if (inside) pose_spans(oc, E, os);
-    for (size_t k = 0; inside && k <= nl + na; k++) {
-        span is[10];
-        const layer_in l = k < nl + na ? lay(in, k) : (layer_in){&rest, NULL, NULL};
-        size_t ni = pose_spans(*l.pose, k < nl + na ? E : J * sizeof(float), is);
-        if (k < nl + na) {
-            is[ni++] = (span){l.w, (crowd ? N : 1) * sizeof(float), 0};
-            if (l.jw) is[ni++] = (span){l.jw, J * sizeof(float), 0};
+    for (size_t k = 0; k < na; k++) {
+        if (crowd) {
+            const qb_blend_crowd_layer *l = &in->many_add[k];
+            flag |= take(&l->pose, l->weights, l->joint_weights, E, wb, jwb, lo, hi, &src[lj + k]);
+        } else {
+            const qb_blend_layer *l = &in->one_add[k];
+            flag |= take(&l->pose, &l->weight, l->joint_weights, E, wb, jwb, lo, hi, &src[lj + k]);
         }
-        /* an input array outside the hull of out's arrays clashes with none of them: one test
-         * an array where poses live apart, the pairs only for arrays inside the hull */
-        int hit = 0;
-        for (size_t b = 0; b < ni; b++)
-            if (overlaps(&hull, &is[b]))
-                for (size_t a = 0; a < no; a++) hit |= clashes(&os[a], &is[b]);
-        if (!hit) continue;
-        for (size_t a = 0; a < no; a++)
-            for (size_t b = 0; b < ni; b++)
-                if (clashes(&os[a], &is[b])) {
-                    if (k == nl + na) return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps rest", fn);
-                    return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: out overlaps %s[%zu] (only the very "
-                                   "arrays of one pose may be shared)", fn, k < nl ? "layers" : "additive",
-                                   k < nl ? k : k - nl);
-                }
     }
+    if (flag && (st = blend_rules(ctx, fn, J, N, crowd, rest, in, nl, na, &oc))) goto done;
     if (ctx->check_inputs) {
         if ((st = check_values(ctx, fn, "layers", in, 0, nl, J, N, crowd)) ||
             (st = check_values(ctx, fn, "additive", in, nl, na, J, N, crowd)))
-            return st;
+            goto done;
         qb_field f[3];
-        qb_pose_fields(rest, f);
+        qb_pose_fields(*rest, f);
         f[0].kind = QB_FIELD_NONZERO_QUAT;
         elem_name en = {"rest", SIZE_MAX, 1, 0};
-        if ((st = qb_check_fields(ctx, fn, f, 3, J, name_elem, &en))) return st;
+        if ((st = qb_check_fields(ctx, fn, f, 3, J, name_elem, &en))) goto done;
     }
-    qb_blend_src stack[16], *src = nl + na <= 16 ? stack : malloc((nl + na) * sizeof *src);
-    if (!src) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: no memory for %zu layers", fn, nl + na);
-    /* one character's normal layers of weight <= 0 (or NaN) contribute nothing: left out */
-    size_t nj = 0;
-    for (size_t k = 0; k < nl + na; k++) {
-        const layer_in l = lay(in, k);
-        if (!crowd && k < nl && !(l.w[0] > 0)) continue;
-        const qb_const_pose_soa p = *l.pose;
-        src[nj++] = (qb_blend_src){{p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w},
-                                   {p.translation.x, p.translation.y, p.translation.z}, p.scale, l.w, l.jw};
-    }
-    qb_blend_job jb = {.rows = crowd ? J : 1, .lanes = crowd ? N : J, .stride = crowd ? N : J, .crowd = crowd,
-                       .layers = nj - na, .additive = na, .src = src,
-                       .rest = {{rest.rotation.x, rest.rotation.y, rest.rotation.z, rest.rotation.w},
-                                {rest.translation.x, rest.translation.y, rest.translation.z}, rest.scale, NULL, NULL},
-                       .threshold = threshold,
-                       .out_r = {out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w},
-                       .out_t = {out.translation.x, out.translation.y, out.translation.z},
-                       .out_s = out.scale};
+    const qb_blend_job jb = {.rows = crowd ? J : 1, .lanes = crowd ? N : J, .stride = crowd ? N : J, .crowd = crowd,
+                             .layers = lj, .additive = na, .src = src, .rest = rs, .threshold = threshold,
+                             .ts = ts & (lj > 0), .uniform = uni & (lj > 0) & !(threshold - aw > 0), .wsum = aw,
+                             .out_r = {out->rotation.x, out->rotation.y, out->rotation.z, out->rotation.w},
+                             .out_t = {out->translation.x, out->translation.y, out->translation.z},
+                             .out_s = out->scale};
     st = ctx->exec->blend(ctx, &jb);
+done:
     if (src != stack) free(src);
     return st;
 }
@@ -289,7 +348,7 @@ qb_status qb_blend_poses(qb_context *ctx, size_t joint_count, qb_const_pose_soa 
     qb_status st = layer_args(ctx, fn, layer_count, additive_count, layers, additive);
     if (st) return st;
     const layers_ref in = {layers, additive, NULL, NULL, layer_count};
-    return blend(ctx, fn, joint_count, 1, 0, rest, &in, layer_count, additive_count, threshold, out);
+    return blend(ctx, fn, joint_count, 1, 0, &rest, &in, layer_count, additive_count, threshold, &out);
 }
 
 qb_status qb_blend_poses_instances(qb_context *ctx, size_t joint_count, size_t instances, qb_const_pose_soa rest,
@@ -302,5 +361,5 @@ qb_status qb_blend_poses_instances(qb_context *ctx, size_t joint_count, size_t i
     qb_status st = layer_args(ctx, fn, layer_count, additive_count, layers, additive);
     if (st) return st;
     const layers_ref in = {NULL, NULL, layers, additive, layer_count};
-    return blend(ctx, fn, joint_count, instances, 1, rest, &in, layer_count, additive_count, threshold, out);
+    return blend(ctx, fn, joint_count, instances, 1, &rest, &in, layer_count, additive_count, threshold, &out);
 }

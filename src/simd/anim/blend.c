@@ -28,21 +28,22 @@ QB_INLINE void load_src(const qb_blend_src *s, size_t e, size_t m, int bc, qb_bx
     x->s = s->s ? (bc ? v_set1(s->s[e]) : ldm(s->s, e, m)) : v_set1(1.0f);
 }
 
-/* the layer weight lw and w = lw x max(joint weight, 0) (or lw) of lanes [l, l + m) of `row` */
-QB_INLINE vf weights(const qb_blend_src *s, size_t row, size_t l, size_t m, vf *lw, const int crowd)
+/* the layer weight lw and w = lw x max(joint weight, 0) (or lw) of lanes [l, l + m) of `row`;
+ * nojw, a constant: the caller knows that the layer has no joint weights */
+QB_INLINE vf weights(const qb_blend_src *s, size_t row, size_t l, size_t m, vf *lw, const int crowd, const int nojw)
 {
     *lw = crowd ? ldm(s->w, l, m) : v_set1(s->w[0]);
-    if (!s->jw) return *lw;
+    if (nojw || !s->jw) return *lw;
     vf jw = crowd ? v_set1(s->jw[row]) : ldm(s->jw, l, m);
     return v_mul(*lw, v_max(jw, v_set1(0.0f)));
 }
 
 /* layer s at element e into acc (qb_blend_acc), each component loaded where it is used */
 QB_INLINE void add_layer(const qb_blend_src *s, size_t e, size_t row, size_t lane, size_t m, qb_bxf *acc, vf *accw,
-                         vm *any, const int first, const int crowd, const int TS)
+                         vm *any, const int first, const int crowd, const int TS, const int UNI)
 {
     const vf zero = v_set1(0.0f);
-    vf lw, w = weights(s, row, lane, m, &lw, crowd);
+    vf lw, w = weights(s, row, lane, m, &lw, crowd, UNI);
     const vm c = v_gt(lw, zero);
     const int mk = crowd == 1; /* lanes may skip the layer */
     vf q[4];
@@ -60,12 +61,13 @@ QB_INLINE void add_layer(const qb_blend_src *s, size_t e, size_t row, size_t lan
     *any = first ? (mk ? c : v_eq(zero, zero)) : (mk ? v_mor(*any, c) : *any);
 }
 
-QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf *o)
+/* ots, a constant: the caller knows that out has translations and scales */
+QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf *o, const int ots)
 {
     for (int k = 0; k < 4; k++) stm(j->out_r[k], e, m, o->r[k]);
-    if (j->out_t[0])
+    if (ots || j->out_t[0])
         for (int k = 0; k < 3; k++) stm(j->out_t[k], e, m, o->t[k]);
-    if (j->out_s) stm(j->out_s, e, m, o->s);
+    if (ots || j->out_s) stm(j->out_s, e, m, o->s);
 }
 
 /*
@@ -80,11 +82,12 @@ QB_INLINE void out_store(const qb_blend_job *j, size_t e, size_t m, const qb_bxf
  * crowd, whose lanes may skip a layer (masks), 2, a crowd whose every lane has every layer (no
  * masks, the weights still per lane). rwu, for one character without joint weights whose
  * weights reach the threshold: 1 / accw, the same in every lane, made once (the bits of the
- * per-lane division). An element's arithmetic is the same whatever n, the lanes' position or
- * the threads.
+ * per-lane division). UNI, rwu's case known to the compiler with its kin: no joint weights, and
+ * out has translations and scales, so that no block tests for them. An element's arithmetic is
+ * the same whatever n, the lanes' position or the threads.
  */
 QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t lane, size_t m, const int crowd,
-                           const vf *rwu, const size_t NL, const int ADD, const int TS)
+                           const vf *rwu, const size_t NL, const int ADD, const int TS, const int UNI)
 {
     const vf zero = v_set1(0.0f), thr = v_set1(j->threshold);
     qb_bxf acc = {{zero, zero, zero, zero}, {zero, zero, zero}, zero}, x;
@@ -92,10 +95,10 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
     vm any = v_gt(zero, zero);
     const size_t nl = NL ? NL : j->layers;
     if (nl) /* the first layer: acc is still zero (lanes a crowd's layer skips keep it) */
-        add_layer(&j->src[0], e, row, lane, m, &acc, &accw, &any, 1, crowd, TS);
-    for (size_t k = 1; k < nl; k++) add_layer(&j->src[k], e, row, lane, m, &acc, &accw, &any, 0, crowd, TS);
+        add_layer(&j->src[0], e, row, lane, m, &acc, &accw, &any, 1, crowd, TS, UNI);
+    for (size_t k = 1; k < nl; k++) add_layer(&j->src[k], e, row, lane, m, &acc, &accw, &any, 0, crowd, TS, UNI);
     qb_bxf out;
-    if (rwu) { /* every lane has the layers' weights and no rest pose */
+    if (UNI || rwu) { /* every lane has the layers' weights and no rest pose */
         const vf rn = v_div(v_set1(1.0f), v_sqrt(v_dot4(acc.r, acc.r)));
         QB_UNROLL for (int k = 0; k < 4; k++) out.r[k] = v_mul(acc.r[k], rn);
         QB_UNROLL for (int k = 0; k < 3; k++) out.t[k] = v_mul(acc.t[k], *rwu);
@@ -110,7 +113,7 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
     for (size_t k = j->layers; ADD && k < j->layers + j->additive; k++) {
         const qb_blend_src *s = &j->src[k];
         if (!crowd && (s->w[0] == 0 || s->w[0] != s->w[0])) continue;
-        vf lw, w = weights(s, row, lane, m, &lw, crowd);
+        vf lw, w = weights(s, row, lane, m, &lw, crowd, 0);
         const vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
         w = v_sel(neg, v_xor(w, v_signmask()), w); /* |lw| x max(joint weight, 0) */
         load_src(s, e, m, 0, &x);
@@ -118,25 +121,16 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
         else if (s->w[0] > 0) qb_blend_add_s(&out, &x, w, neg, c, 1);
         else qb_blend_add_s(&out, &x, w, neg, c, -1);
     }
-    out_store(j, e, m, &out);
+    out_store(j, e, m, &out, UNI);
 }
 
 void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
 {
     const size_t N = j->stride, nl = j->layers;
     /* one character without joint weights: every lane's weight is the same sum, in the same
-     * order, and the threshold test the same */
-    int uni = !j->crowd && nl > 0;
-    float aw = 0.0f;
-    for (size_t k = 0; uni && k < nl; k++) {
-        if (j->src[k].jw) uni = 0;
-        aw = k == 0 ? j->src[k].w[0] : aw + j->src[k].w[0];
-    }
-    uni = uni && !(j->threshold - aw > 0);
-    const vf rwu = v_div(v_set1(1.0f), v_set1(aw)), *pu = uni ? &rwu : NULL;
-    /* ts: every layer has translations and scales, so no block tests for them */
-    int ts = nl > 0;
-    for (size_t k = 0; k < nl; k++) ts &= j->src[k].t[0] != NULL && j->src[k].s != NULL;
+     * order, and 1 / wsum the per-lane division's bits */
+    const vf rwu = v_div(v_set1(1.0f), v_set1(j->wsum)), *pu = j->uniform ? &rwu : NULL;
+    const int ts = j->ts;
     /* pos: a crowd of the unmasked form's shapes whose every layer has weight > 0 in each of
      * these lanes, so no lane skips one (the masks' selects would keep every sum); the weights
      * are read only for those shapes */
@@ -144,21 +138,25 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     for (size_t k = 0; pos && k < nl; k++)
         for (size_t l = l0; l < l1; l++) pos &= j->src[k].w[l] > 0;
     const size_t lf = l0 + (l1 - l0) / QB_W * QB_W; /* full blocks below lf, the tail after */
-#define QB_BLEND_ROWS(CROWD, RW, NL, ADD, TS)                                                                \
-    for (size_t r = r0; r < r1; r++) {                                                                       \
-        for (size_t l = l0; l < lf; l += QB_W) blend_block(j, r * N + l, r, l, QB_W, CROWD, RW, NL, ADD, TS); \
-        if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, RW, 0, 1, 0);                         \
+#define QB_BLEND_ROWS(CROWD, RW, NL, ADD, TS, UNI)                                                                \
+    for (size_t r = r0; r < r1; r++) {                                                                            \
+        for (size_t l = l0; l < lf; l += QB_W) blend_block(j, r * N + l, r, l, QB_W, CROWD, RW, NL, ADD, TS, UNI); \
+        if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, RW, 0, 1, 0, 0);                           \
     }
+    /* uni: rwu's case with every layer's translations and scales and out's */
+    const int uni = j->uniform && ts && j->out_t[0] && j->out_s;
 #define QB_BLEND_CASES(CROWD, RW)                                            \
-    switch (j->additive || nl > 4 ? 0 : nl + 4 * ts) {                       \
-    case 2: QB_BLEND_ROWS(CROWD, RW, 2, 0, 0) break;                        \
-    case 4: QB_BLEND_ROWS(CROWD, RW, 4, 0, 0) break;                        \
-    case 6: QB_BLEND_ROWS(CROWD, RW, 2, 0, 1) break;                        \
-    case 8: QB_BLEND_ROWS(CROWD, RW, 4, 0, 1) break;                        \
-    default: QB_BLEND_ROWS(CROWD, RW, 0, 1, 0) break;                       \
+    switch (j->additive || nl > 4 ? 0 : nl + 4 * ts + 8 * uni) {             \
+    case 2: QB_BLEND_ROWS(CROWD, RW, 2, 0, 0, 0) break;                     \
+    case 4: QB_BLEND_ROWS(CROWD, RW, 4, 0, 0, 0) break;                     \
+    case 6: QB_BLEND_ROWS(CROWD, RW, 2, 0, 1, 0) break;                     \
+    case 8: QB_BLEND_ROWS(CROWD, RW, 4, 0, 1, 0) break;                     \
+    case 14: if (!CROWD) QB_BLEND_ROWS(CROWD, RW, 2, 0, 1, 1) break;       \
+    case 16: if (!CROWD) QB_BLEND_ROWS(CROWD, RW, 4, 0, 1, 1) break;       \
+    default: QB_BLEND_ROWS(CROWD, RW, 0, 1, 0, 0) break;                    \
     }
-    if (pos && nl == 2) QB_BLEND_ROWS(2, NULL, 2, 0, 1)
-    else if (pos) QB_BLEND_ROWS(2, NULL, 4, 0, 1)
+    if (pos && nl == 2) QB_BLEND_ROWS(2, NULL, 2, 0, 1, 0)
+    else if (pos) QB_BLEND_ROWS(2, NULL, 4, 0, 1, 0)
     else if (j->crowd) QB_BLEND_CASES(1, NULL)
     else QB_BLEND_CASES(0, pu)
 #undef QB_BLEND_CASES

@@ -21,9 +21,10 @@ typedef struct {
  * c is true in every lane and the selects go. */
 QB_INLINE void qb_blend_acc_rot(vf acc[4], const vf q[4], vf w, vm c, int first, int masked)
 {
-    vm flip = v_lt(first ? v_set1(0.0f) : v_dot4(acc, q), v_set1(0.0f));
+    /* the flip as a sign bit where the dot is < 0 (one select), then four xors */
+    const vf zero = v_set1(0.0f), fs = first ? zero : v_sel(v_lt(v_dot4(acc, q), zero), v_signmask(), zero);
     QB_UNROLL for (int k = 0; k < 4; k++) {
-        vf f = first ? q[k] : v_sel(flip, v_xor(q[k], v_signmask()), q[k]);
+        vf f = first ? q[k] : v_xor(q[k], fs);
         vf a = first ? v_mul(w, f) : v_fma(w, f, acc[k]);
         acc[k] = masked ? v_sel(c, a, acc[k]) : a;
     }
