@@ -261,15 +261,19 @@ blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, cons
      * place of an input pose, or its arrays in another order, go to the rules, which allow them.
      */
     const qb_blend_src os = gather(&oc, NULL, NULL);
-    const uintptr_t oa[8] = {(uintptr_t)os.r[0], (uintptr_t)os.r[1], (uintptr_t)os.r[2], (uintptr_t)os.r[3],
-                             (uintptr_t)os.t[0], (uintptr_t)os.t[1], (uintptr_t)os.t[2], (uintptr_t)os.s};
     int flag = !src_arrays_ok(&os);
-    uintptr_t prev = oa[0];
-    for (int c = 1; c < 8; c++) { /* absent arrays (NULL) are skipped */
-        flag |= (oa[c] != 0) & (oa[c] < prev + E);
-        prev = oa[c] ? oa[c] : prev;
+    /* each present array E or more bytes past the one before: a difference taken as signed,
+     * so that arrays out of order give a negative one (user addresses are far below 2^63) */
+#define QB_APART(a, b) ((intptr_t)((uintptr_t)(b) - (uintptr_t)(a)) < (intptr_t)E)
+    flag |= QB_APART(os.r[0], os.r[1]) | QB_APART(os.r[1], os.r[2]) | QB_APART(os.r[2], os.r[3]);
+    const float *last = os.r[3];
+    if (os.t[0]) {
+        flag |= QB_APART(last, os.t[0]) | QB_APART(os.t[0], os.t[1]) | QB_APART(os.t[1], os.t[2]);
+        last = os.t[2];
     }
-    const uintptr_t lo = oa[0], hi = prev + E;
+    if (os.s) flag |= QB_APART(last, os.s), last = os.s;
+#undef QB_APART
+    const uintptr_t lo = (uintptr_t)os.r[0], hi = (uintptr_t)last + E;
     const qb_blend_src rs = gather(rest, NULL, NULL);
     flag |= (!src_arrays_ok(&rs)) | src_meets(&rs, jwb, 0, 0, lo, hi);
     /* the layers as the kernels take them, in one pass with their verdicts; one character's

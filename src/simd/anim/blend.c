@@ -124,41 +124,59 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
     out_store(j, e, m, &out, UNI);
 }
 
+/*
+ * The rows [r0, r1) x lanes [l0, l1) of one form (blend_block's constants), each form its own
+ * function so that each call sets up only what its blocks use. uniform: rwu's case (one
+ * character); the tail takes the general form.
+ */
+#define QB_BLEND_FORM(NAME, CROWD, NL, ADD, TS, UNI)                                                        \
+    static __attribute__((noinline)) void NAME(const qb_blend_job *j, int uniform, size_t r0, size_t r1,    \
+                                               size_t l0, size_t l1)                                        \
+    {                                                                                                       \
+        const size_t N = j->stride, lf = l0 + (l1 - l0) / QB_W * QB_W; /* full blocks below lf */          \
+        const vf rwv = v_div(v_set1(1.0f), v_set1(j->wsum)), *rw = !(CROWD) && (UNI || uniform) ? &rwv : NULL; \
+        for (size_t r = r0; r < r1; r++) {                                                                  \
+            for (size_t l = l0; l < lf; l += QB_W) blend_block(j, r * N + l, r, l, QB_W, CROWD, rw, NL, ADD, TS, UNI); \
+            if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, rw, 0, 1, 0, 0);                \
+        }                                                                                                   \
+    }
+QB_BLEND_FORM(one_nl2, 0, 2, 0, 0, 0)
+QB_BLEND_FORM(one_nl4, 0, 4, 0, 0, 0)
+QB_BLEND_FORM(one_nl2_ts, 0, 2, 0, 1, 0)
+QB_BLEND_FORM(one_nl4_ts, 0, 4, 0, 1, 0)
+QB_BLEND_FORM(one_nl2_uni, 0, 2, 0, 1, 1)
+QB_BLEND_FORM(one_nl4_uni, 0, 4, 0, 1, 1)
+QB_BLEND_FORM(one_any, 0, 0, 1, 0, 0)
+QB_BLEND_FORM(crowd_nl2, 1, 2, 0, 0, 0)
+QB_BLEND_FORM(crowd_nl4, 1, 4, 0, 0, 0)
+QB_BLEND_FORM(crowd_nl2_ts, 1, 2, 0, 1, 0)
+QB_BLEND_FORM(crowd_nl4_ts, 1, 4, 0, 1, 0)
+QB_BLEND_FORM(crowd_any, 1, 0, 1, 0, 0)
+QB_BLEND_FORM(full_nl2_ts, 2, 2, 0, 1, 0)
+QB_BLEND_FORM(full_nl4_ts, 2, 4, 0, 1, 0)
+#undef QB_BLEND_FORM
+
 void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
 {
-    const size_t N = j->stride, nl = j->layers;
-    /* one character without joint weights: every lane's weight is the same sum, in the same
-     * order, and 1 / wsum the per-lane division's bits */
-    const vf rwu = v_div(v_set1(1.0f), v_set1(j->wsum)), *pu = j->uniform ? &rwu : NULL;
+    typedef void form_fn(const qb_blend_job *, int, size_t, size_t, size_t, size_t);
+    const size_t nl = j->layers;
     const int ts = j->ts;
-    /* pos: a crowd of the unmasked form's shapes whose every layer has weight > 0 in each of
+    /* uni: one character's uniform weights (rwu) with every layer's translations and scales,
+     * and out's */
+    const int uni = j->uniform && ts && j->out_t[0] && j->out_s;
+    /* full: a crowd of the unmasked form's shapes whose every layer has weight > 0 in each of
      * these lanes, so no lane skips one (the masks' selects would keep every sum); the weights
      * are read only for those shapes */
-    int pos = j->crowd && ts && !j->additive && (nl == 2 || nl == 4);
-    for (size_t k = 0; pos && k < nl; k++)
-        for (size_t l = l0; l < l1; l++) pos &= j->src[k].w[l] > 0;
-    const size_t lf = l0 + (l1 - l0) / QB_W * QB_W; /* full blocks below lf, the tail after */
-#define QB_BLEND_ROWS(CROWD, RW, NL, ADD, TS, UNI)                                                                \
-    for (size_t r = r0; r < r1; r++) {                                                                            \
-        for (size_t l = l0; l < lf; l += QB_W) blend_block(j, r * N + l, r, l, QB_W, CROWD, RW, NL, ADD, TS, UNI); \
-        if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, RW, 0, 1, 0, 0);                           \
-    }
-    /* uni: rwu's case with every layer's translations and scales and out's */
-    const int uni = j->uniform && ts && j->out_t[0] && j->out_s;
-#define QB_BLEND_CASES(CROWD, RW)                                            \
-    switch (j->additive || nl > 4 ? 0 : nl + 4 * ts + 8 * uni) {             \
-    case 2: QB_BLEND_ROWS(CROWD, RW, 2, 0, 0, 0) break;                     \
-    case 4: QB_BLEND_ROWS(CROWD, RW, 4, 0, 0, 0) break;                     \
-    case 6: QB_BLEND_ROWS(CROWD, RW, 2, 0, 1, 0) break;                     \
-    case 8: QB_BLEND_ROWS(CROWD, RW, 4, 0, 1, 0) break;                     \
-    case 14: if (!CROWD) QB_BLEND_ROWS(CROWD, RW, 2, 0, 1, 1) break;       \
-    case 16: if (!CROWD) QB_BLEND_ROWS(CROWD, RW, 4, 0, 1, 1) break;       \
-    default: QB_BLEND_ROWS(CROWD, RW, 0, 1, 0, 0) break;                    \
-    }
-    if (pos && nl == 2) QB_BLEND_ROWS(2, NULL, 2, 0, 1, 0)
-    else if (pos) QB_BLEND_ROWS(2, NULL, 4, 0, 1, 0)
-    else if (j->crowd) QB_BLEND_CASES(1, NULL)
-    else QB_BLEND_CASES(0, pu)
-#undef QB_BLEND_CASES
-#undef QB_BLEND_ROWS
+    int full = j->crowd && ts && !j->additive && (nl == 2 || nl == 4);
+    for (size_t k = 0; full && k < nl; k++)
+        for (size_t l = l0; l < l1; l++) full &= j->src[k].w[l] > 0;
+    /* the forms by layer count (unrolled for 2 and 4), ts and uni */
+    static form_fn *const one[] = {one_nl2, one_nl4, one_nl2_ts, one_nl4_ts, one_nl2_uni, one_nl4_uni};
+    static form_fn *const crowd[] = {crowd_nl2, crowd_nl4, crowd_nl2_ts, crowd_nl4_ts};
+    form_fn *f;
+    if (full) f = nl == 2 ? full_nl2_ts : full_nl4_ts;
+    else if (j->additive || (nl != 2 && nl != 4)) f = j->crowd ? crowd_any : one_any;
+    else if (j->crowd) f = crowd[nl / 4 + 2 * ts];
+    else f = one[nl / 4 + 2 * ts + 2 * uni];
+    f(j, j->uniform, r0, r1, l0, l1);
 }
