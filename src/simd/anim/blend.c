@@ -156,6 +156,15 @@ QB_BLEND_FORM(full_nl2_ts, 2, 2, 0, 1, 0)
 QB_BLEND_FORM(full_nl4_ts, 2, 4, 0, 1, 0)
 #undef QB_BLEND_FORM
 
+/* every layer's weight > 0 in lanes [l0, l1) of a crowd */
+static __attribute__((noinline)) int all_positive(const qb_blend_job *j, size_t l0, size_t l1)
+{
+    int full = 1;
+    for (size_t k = 0; k < j->layers; k++)
+        for (size_t l = l0; l < l1; l++) full &= j->src[k].w[l] > 0;
+    return full;
+}
+
 void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
 {
     typedef void form_fn(const qb_blend_job *, int, size_t, size_t, size_t, size_t);
@@ -167,9 +176,7 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     /* full: a crowd of the unmasked form's shapes whose every layer has weight > 0 in each of
      * these lanes, so no lane skips one (the masks' selects would keep every sum); the weights
      * are read only for those shapes */
-    int full = j->crowd && ts && !j->additive && (nl == 2 || nl == 4);
-    for (size_t k = 0; full && k < nl; k++)
-        for (size_t l = l0; l < l1; l++) full &= j->src[k].w[l] > 0;
+    const int full = j->crowd && ts && !j->additive && (nl == 2 || nl == 4) && all_positive(j, l0, l1);
     /* the forms by layer count (unrolled for 2 and 4), ts and uni */
     static form_fn *const one[] = {one_nl2, one_nl4, one_nl2_ts, one_nl4_ts, one_nl2_uni, one_nl4_uni};
     static form_fn *const crowd[] = {crowd_nl2, crowd_nl4, crowd_nl2_ts, crowd_nl4_ts};
