@@ -134,6 +134,8 @@ typedef struct {
      * the rest pose */
     int ts, uniform;
     float wsum;
+    /* no input array lies inside the hull of out's (so none is out's, in place) */
+    int apart;
     float *out_r[4], *out_t[3], *out_s; /* out_t[0], out_s NULL: not written */
 } qb_blend_job;
 

@@ -519,6 +519,18 @@ static void test_in_place(void **state)
         assert_true(same_bits(dst->s, P.out.s, 45));
         prob_free(&P);
     }
+    /* one character's uniform weights with out's rotation.x on a layer's translation.x (the
+     * very array of a pose, which the rules allow): the bits of separate arrays */
+    prob P;
+    prob_make(&P, &s, 45, 2, 0, 0, 256);
+    assert_int_equal(prob_run(ctx, &P), QB_OK);
+    float want_r[45], want_t[45];
+    memcpy(want_r, P.out.r[0], sizeof want_r), memcpy(want_t, P.out.t[0], sizeof want_t);
+    P.outp.rotation.x = P.lay[0].t[0];
+    assert_int_equal(prob_run(ctx, &P), QB_OK);
+    if (!same_bits(P.lay[0].t[0], want_r, 45) || !same_bits(P.out.t[0], want_t, 45))
+        fail_msg("out's rotation on a layer's translation changes the bits");
+    prob_free(&P);
     qb_context_destroy(ctx);
 }
 

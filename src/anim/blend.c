@@ -324,6 +324,7 @@ blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, cons
     const qb_blend_job jb = {.rows = crowd ? J : 1, .lanes = crowd ? N : J, .stride = crowd ? N : J, .crowd = crowd,
                              .layers = lj, .additive = na, .src = src, .rest = rs, .threshold = threshold,
                              .ts = ts & (lj > 0), .uniform = uni & (lj > 0) & !(threshold - aw > 0), .wsum = aw,
+                             .apart = !flag,
                              .out_r = {out->rotation.x, out->rotation.y, out->rotation.z, out->rotation.w},
                              .out_t = {out->translation.x, out->translation.y, out->translation.z},
                              .out_s = out->scale};

@@ -140,6 +140,67 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
             if (lf < l1) blend_block(j, r * N + lf, r, lf, l1 - lf, CROWD, rw, 0, 1, 0, 0);                \
         }                                                                                                   \
     }
+/*
+ * The uniform form (UNI) a component at a time where no input array lies inside the hull of
+ * out's (j->apart): a pass for the rotations, then one for the translations and scales, each
+ * with its arrays' pointers in registers rather than reloaded in every block, and the
+ * rotations' chain (dots, flip, square root, division) in a loop short enough that the core
+ * keeps several blocks of it in flight. The operations, and so the bits, are blend_block's.
+ */
+QB_INLINE void uni_split(const qb_blend_job *j, const size_t NL, size_t l0, size_t l1)
+{
+    const size_t lf = l0 + (l1 - l0) / QB_W * QB_W;
+    const vf zero = v_set1(0.0f), one = v_set1(1.0f), rwu = v_div(one, v_set1(j->wsum));
+    vf w[4];
+    QB_UNROLL for (size_t k = 0; k < NL; k++) w[k] = v_set1(j->src[k].w[0]);
+    {
+        const float *r[4][4];
+        QB_UNROLL for (size_t k = 0; k < NL; k++) QB_UNROLL for (int c = 0; c < 4; c++) r[k][c] = j->src[k].r[c];
+        float *o[4] = {j->out_r[0], j->out_r[1], j->out_r[2], j->out_r[3]};
+        for (size_t l = l0; l < lf; l += QB_W) {
+            vf acc[4], q[4];
+            QB_UNROLL for (int c = 0; c < 4; c++) q[c] = v_load(r[0][c] + l);
+            qb_blend_acc_rot(acc, q, w[0], v_eq(zero, zero), 1, 0);
+            QB_UNROLL for (size_t k = 1; k < NL; k++) {
+                QB_UNROLL for (int c = 0; c < 4; c++) q[c] = v_load(r[k][c] + l);
+                qb_blend_acc_rot(acc, q, w[k], v_eq(zero, zero), 0, 0);
+            }
+            const vf rn = v_div(one, v_sqrt(v_dot4(acc, acc)));
+            QB_UNROLL for (int c = 0; c < 4; c++) v_store(o[c] + l, v_mul(acc[c], rn));
+        }
+    }
+    {
+        const float *x[4][4];
+        QB_UNROLL for (size_t k = 0; k < NL; k++) {
+            QB_UNROLL for (int c = 0; c < 3; c++) x[k][c] = j->src[k].t[c];
+            x[k][3] = j->src[k].s;
+        }
+        float *o[4] = {j->out_t[0], j->out_t[1], j->out_t[2], j->out_s};
+        for (size_t l = l0; l < lf; l += QB_W)
+            QB_UNROLL for (int c = 0; c < 4; c++) {
+                vf a = qb_blend_acc_lin(zero, v_load(x[0][c] + l), w[0], v_eq(zero, zero), 1, 0);
+                QB_UNROLL for (size_t k = 1; k < NL; k++)
+                    a = qb_blend_acc_lin(a, v_load(x[k][c] + l), w[k], v_eq(zero, zero), 0, 0);
+                v_store(o[c] + l, v_mul(a, rwu));
+            }
+    }
+    if (lf < l1) blend_block(j, lf, 0, lf, l1 - lf, 0, &rwu, 0, 1, 0, 0);
+}
+
+static __attribute__((noinline)) void one_nl2_split(const qb_blend_job *j, int uniform, size_t r0, size_t r1,
+                                                    size_t l0, size_t l1)
+{
+    (void)uniform, (void)r0, (void)r1;
+    uni_split(j, 2, l0, l1);
+}
+
+static __attribute__((noinline)) void one_nl4_split(const qb_blend_job *j, int uniform, size_t r0, size_t r1,
+                                                    size_t l0, size_t l1)
+{
+    (void)uniform, (void)r0, (void)r1;
+    uni_split(j, 4, l0, l1);
+}
+
 QB_BLEND_FORM(one_nl2, 0, 2, 0, 0, 0)
 QB_BLEND_FORM(one_nl4, 0, 4, 0, 0, 0)
 QB_BLEND_FORM(one_nl2_ts, 0, 2, 0, 1, 0)
@@ -184,6 +245,7 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     if (full) f = nl == 2 ? full_nl2_ts : full_nl4_ts;
     else if (j->additive || (nl != 2 && nl != 4)) f = j->crowd ? crowd_any : one_any;
     else if (j->crowd) f = crowd[nl / 4 + 2 * ts];
+    else if (uni && j->apart) f = nl == 2 ? one_nl2_split : one_nl4_split;
     else f = one[nl / 4 + 2 * ts + 2 * uni];
     f(j, j->uniform, r0, r1, l0, l1);
 }
