@@ -274,8 +274,11 @@ blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, cons
     if (os.s) flag |= QB_APART(last, os.s), last = os.s;
 #undef QB_APART
     const uintptr_t lo = (uintptr_t)os.r[0], hi = (uintptr_t)last + E;
-    const qb_blend_src rs = gather(rest, NULL, NULL);
-    flag |= (!src_arrays_ok(&rs)) | src_meets(&rs, jwb, 0, 0, lo, hi);
+    /* the job is filled in place, field by field: a copy of a record just written a pointer at
+     * a time would be read back in 16-byte pieces that the stores cannot forward */
+    qb_blend_job jb;
+    jb.rest = gather(rest, NULL, NULL);
+    flag |= (!src_arrays_ok(&jb.rest)) | src_meets(&jb.rest, jwb, 0, 0, lo, hi);
     /* the layers as the kernels take them, in one pass with their verdicts; one character's
      * normal layers of weight <= 0 (or NaN) contribute nothing and are left out, and what the
      * kernels would otherwise find out in every block is found here once: ts, every layer has
@@ -321,13 +324,12 @@ blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, cons
         elem_name en = {"rest", SIZE_MAX, 1, 0};
         if ((st = qb_check_fields(ctx, fn, f, 3, J, name_elem, &en))) goto done;
     }
-    const qb_blend_job jb = {.rows = crowd ? J : 1, .lanes = crowd ? N : J, .stride = crowd ? N : J, .crowd = crowd,
-                             .layers = lj, .additive = na, .src = src, .rest = rs, .threshold = threshold,
-                             .ts = ts & (lj > 0), .uniform = uni & (lj > 0) & !(threshold - aw > 0), .wsum = aw,
-                             .apart = !flag,
-                             .out_r = {out->rotation.x, out->rotation.y, out->rotation.z, out->rotation.w},
-                             .out_t = {out->translation.x, out->translation.y, out->translation.z},
-                             .out_s = out->scale};
+    jb.rows = crowd ? J : 1, jb.lanes = crowd ? N : J, jb.stride = crowd ? N : J, jb.crowd = crowd;
+    jb.layers = lj, jb.additive = na, jb.src = src, jb.threshold = threshold;
+    jb.ts = ts & (lj > 0), jb.uniform = uni & (lj > 0) & !(threshold - aw > 0), jb.wsum = aw, jb.apart = !flag;
+    jb.out_r[0] = out->rotation.x, jb.out_r[1] = out->rotation.y, jb.out_r[2] = out->rotation.z;
+    jb.out_r[3] = out->rotation.w, jb.out_t[0] = out->translation.x, jb.out_t[1] = out->translation.y;
+    jb.out_t[2] = out->translation.z, jb.out_s = out->scale;
     st = ctx->exec->blend(ctx, &jb);
 done:
     if (src != stack) free(src);
