@@ -157,11 +157,27 @@ QB_INLINE void uni_split(const qb_blend_job *j, const size_t NL, size_t l0, size
         const float *r[4][4];
         QB_UNROLL for (size_t k = 0; k < NL; k++) QB_UNROLL for (int c = 0; c < 4; c++) r[k][c] = j->src[k].r[c];
         float *o[4] = {j->out_r[0], j->out_r[1], j->out_r[2], j->out_r[3]};
+        /* four layers: the first two's sum parked in out (exact: a float stored and loaded),
+         * so that each pass holds 12 pointers rather than 20 */
+        const size_t NH = NL == 4 ? 2 : NL;
+        if (NL == 4)
+            for (size_t l = l0; l < lf; l += QB_W) {
+                vf acc[4], q[4];
+                QB_UNROLL for (int c = 0; c < 4; c++) q[c] = v_load(r[0][c] + l);
+                qb_blend_acc_rot(acc, q, w[0], v_eq(zero, zero), 1, 0);
+                QB_UNROLL for (int c = 0; c < 4; c++) q[c] = v_load(r[1][c] + l);
+                qb_blend_acc_rot(acc, q, w[1], v_eq(zero, zero), 0, 0);
+                QB_UNROLL for (int c = 0; c < 4; c++) v_store(o[c] + l, acc[c]);
+            }
         for (size_t l = l0; l < lf; l += QB_W) {
             vf acc[4], q[4];
-            QB_UNROLL for (int c = 0; c < 4; c++) q[c] = v_load(r[0][c] + l);
-            qb_blend_acc_rot(acc, q, w[0], v_eq(zero, zero), 1, 0);
-            QB_UNROLL for (size_t k = 1; k < NL; k++) {
+            if (NL == 4) {
+                QB_UNROLL for (int c = 0; c < 4; c++) acc[c] = v_load(o[c] + l);
+            } else {
+                QB_UNROLL for (int c = 0; c < 4; c++) q[c] = v_load(r[0][c] + l);
+                qb_blend_acc_rot(acc, q, w[0], v_eq(zero, zero), 1, 0);
+            }
+            QB_UNROLL for (size_t k = NL == 4 ? NH : 1; k < NL; k++) {
                 QB_UNROLL for (int c = 0; c < 4; c++) q[c] = v_load(r[k][c] + l);
                 qb_blend_acc_rot(acc, q, w[k], v_eq(zero, zero), 0, 0);
             }
