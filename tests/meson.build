@@ -38,10 +38,12 @@ test('euler', test_euler, env : test_env, timeout : 300)
 
 # concurrency: 16 threads on one context per backend (OpenCL included), mixed calls for
 # QBT_STRESS_SECONDS (default 1 s) a backend, every output bit-identical to a single-threaded run
-# (tests/test_stress.c); setup.sh runs it again under ThreadSanitizer
+# (tests/test_stress.c); setup.sh runs it again under ThreadSanitizer. LeakSanitizer's own
+# tracer can fail at exit under load, every case passed: lsan_retry.sh runs the program again
+# for that error alone (a leak report still fails)
 test_stress = executable('test_stress', 'test_stress.c', dependencies : [qbt_test_dep, thread_dep, m_dep])
-test('stress', test_stress, env : test_env + {'POCL_CACHE_DIR' : meson.current_build_dir() / 'pocl-cache'},
-  timeout : 300)
+test('stress', find_program('sh'), args : [files('lsan_retry.sh'), test_stress.full_path()], depends : test_stress,
+  env : test_env + {'POCL_CACHE_DIR' : meson.current_build_dir() / 'pocl-cache'}, timeout : 300)
 
 # the README's example compiles against the public header alone and runs
 example = executable('example', '../docs/example.c', dependencies : [qbatch_dep])
