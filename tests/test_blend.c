@@ -152,12 +152,13 @@ static void prob_make(prob *P, uint64_t *s, size_t J, size_t nl, size_t na, int 
             }
         qb_const_pose_soa p = pose_in(&P->lay[k], 1);
         if ((flags & 1) && k == 0) p.translation.x = p.translation.y = p.translation.z = NULL;
+        if ((flags & 1024) && k == nl) p.translation.x = p.translation.y = p.translation.z = NULL;
         if ((flags & 2) && k == nl + na - 1) p.scale = NULL;
         for (size_t e = 0; e < J; e++) P->jw[k][e] = (float)urand(s, -0.2, 1.0);
         float w = k < nl ? (float)urand(s, 0.05, 1.2) : (float)urand(s, -1.0, 1.0);
         if (k < nl && k == 1 && (flags & 4)) w = -0.25f; /* skipped */
         if (k < nl && (flags & 16)) w = (float)urand(s, 0.0, 0.08); /* below the threshold */
-        int has_jw = (flags & 32) ? 1 : (flags & 256) ? 0 : (k % 2 == 1);
+        int has_jw = (flags & 32) ? 1 : (flags & 256) ? (flags & 512) && k >= nl : (k % 2 == 1);
         P->L[k] = (qb_blend_layer){p, w, has_jw ? P->jw[k] : NULL};
     }
     P->outp = pose_out(&P->out);
@@ -236,14 +237,17 @@ static void test_oracle(void **state)
         prob_free(&P), prob_free(&Q);
     }
     /* the kernels' form for one character without joint weights (2 and 4 layers with
-     * translations and scales, weights over the threshold), with out's translations, scales,
-     * both or neither left out */
+     * translations and scales, weights over the threshold), with none, one or two additive
+     * layers (either sign), with out's translations, scales, both or neither left out; then
+     * one additive layer with joint weights, without translations, without scales */
     static const size_t uj[] = {8, 13, 64, 70};
+    static const unsigned more_add[] = {512, 1024, 2};
     for (size_t ji = 0; ji < sizeof uj / sizeof uj[0]; ji++)
         for (size_t nl = 2; nl <= 4; nl += 2)
-            for (unsigned o = 0; o < 4; o++) {
+            for (unsigned o = 0; o < 15; o++) {
                 prob P;
-                prob_make(&P, &s, uj[ji], nl, 0, 0, 256u | o << 6);
+                prob_make(&P, &s, uj[ji], nl, o < 12 ? o / 4 : 1, 0,
+                          256u | (o < 12 ? (o % 4) << 6 : more_add[o - 12]));
                 qb_status st = prob_run(ctx, &P);
                 if (st != QB_OK) fail_msg("J=%zu: %s", uj[ji], qb_context_last_error(ctx));
                 prob_check(&P, "no joint weights");

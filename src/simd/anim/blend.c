@@ -147,7 +147,25 @@ QB_INLINE void blend_block(const qb_blend_job *j, size_t e, size_t row, size_t l
  * rotations' chain (dots, flip, square root, division) in a loop short enough that the core
  * keeps several blocks of it in flight. The operations, and so the bits, are blend_block's.
  */
-QB_INLINE void uni_split(const qb_blend_job *j, const size_t NL, size_t l0, size_t l1)
+/* additive layer k (one character, no joint weights) into o at lane l, where its weight is not 0:
+ * blend_block's step; a caller passes only the components it keeps, the rest are dead */
+QB_INLINE void split_add(const qb_blend_job *j, size_t k, size_t l, qb_bxf *o, const int rot)
+{
+    const qb_blend_src *s = &j->src[j->layers + k];
+    const float a = s->w[0];
+    if (a == 0 || a != a) return;
+    const vf zero = v_set1(0.0f), lw = v_set1(a);
+    const vm neg = v_lt(lw, zero), c = v_mor(neg, v_gt(lw, zero));
+    const vf w = v_sel(neg, v_xor(lw, v_signmask()), lw);
+    qb_bxf x;
+    QB_UNROLL for (int q = 0; q < 4; q++) x.r[q] = rot ? v_load(s->r[q] + l) : zero;
+    QB_UNROLL for (int q = 0; q < 3; q++) x.t[q] = rot ? zero : v_load(s->t[q] + l);
+    x.s = rot ? zero : v_load(s->s + l);
+    if (a > 0) qb_blend_add_s(o, &x, w, neg, c, 1);
+    else qb_blend_add_s(o, &x, w, neg, c, -1);
+}
+
+QB_INLINE void uni_split(const qb_blend_job *j, const size_t NL, const int ADD, size_t l0, size_t l1)
 {
     const size_t lf = l0 + (l1 - l0) / QB_W * QB_W;
     const vf zero = v_set1(0.0f), one = v_set1(1.0f), rwu = v_div(one, v_set1(j->wsum));
@@ -182,7 +200,14 @@ QB_INLINE void uni_split(const qb_blend_job *j, const size_t NL, size_t l0, size
                 qb_blend_acc_rot(acc, q, w[k], v_eq(zero, zero), 0, 0);
             }
             const vf rn = v_div(one, v_sqrt(v_dot4(acc, acc)));
-            QB_UNROLL for (int c = 0; c < 4; c++) v_store(o[c] + l, v_mul(acc[c], rn));
+            if (!ADD) {
+                QB_UNROLL for (int c = 0; c < 4; c++) v_store(o[c] + l, v_mul(acc[c], rn));
+                continue;
+            }
+            qb_bxf ob = {{v_mul(acc[0], rn), v_mul(acc[1], rn), v_mul(acc[2], rn), v_mul(acc[3], rn)},
+                         {zero, zero, zero}, zero};
+            for (size_t k = 0; k < j->additive; k++) split_add(j, k, l, &ob, 1);
+            QB_UNROLL for (int c = 0; c < 4; c++) v_store(o[c] + l, ob.r[c]);
         }
     }
     {
@@ -192,30 +217,44 @@ QB_INLINE void uni_split(const qb_blend_job *j, const size_t NL, size_t l0, size
             x[k][3] = j->src[k].s;
         }
         float *o[4] = {j->out_t[0], j->out_t[1], j->out_t[2], j->out_s};
-        for (size_t l = l0; l < lf; l += QB_W)
+        for (size_t l = l0; !ADD && l < lf; l += QB_W)
             QB_UNROLL for (int c = 0; c < 4; c++) {
                 vf a = qb_blend_acc_lin(zero, v_load(x[0][c] + l), w[0], v_eq(zero, zero), 1, 0);
                 QB_UNROLL for (size_t k = 1; k < NL; k++)
                     a = qb_blend_acc_lin(a, v_load(x[k][c] + l), w[k], v_eq(zero, zero), 0, 0);
                 v_store(o[c] + l, v_mul(a, rwu));
             }
+        for (size_t l = l0; ADD && l < lf; l += QB_W) {
+            vf ts[4];
+            QB_UNROLL for (int c = 0; c < 4; c++) {
+                vf a = qb_blend_acc_lin(zero, v_load(x[0][c] + l), w[0], v_eq(zero, zero), 1, 0);
+                QB_UNROLL for (size_t k = 1; k < NL; k++)
+                    a = qb_blend_acc_lin(a, v_load(x[k][c] + l), w[k], v_eq(zero, zero), 0, 0);
+                ts[c] = v_mul(a, rwu);
+            }
+            {
+                qb_bxf ob = {{zero, zero, zero, zero}, {ts[0], ts[1], ts[2]}, ts[3]};
+                for (size_t k = 0; k < j->additive; k++) split_add(j, k, l, &ob, 0);
+                ts[0] = ob.t[0], ts[1] = ob.t[1], ts[2] = ob.t[2], ts[3] = ob.s;
+            }
+            QB_UNROLL for (int c = 0; c < 4; c++) v_store(o[c] + l, ts[c]);
+        }
     }
     if (lf < l1) blend_block(j, lf, 0, lf, l1 - lf, 0, &rwu, 0, 1, 0, 0);
 }
 
-static __attribute__((noinline)) void one_nl2_split(const qb_blend_job *j, int uniform, size_t r0, size_t r1,
-                                                    size_t l0, size_t l1)
-{
-    (void)uniform, (void)r0, (void)r1;
-    uni_split(j, 2, l0, l1);
-}
-
-static __attribute__((noinline)) void one_nl4_split(const qb_blend_job *j, int uniform, size_t r0, size_t r1,
-                                                    size_t l0, size_t l1)
-{
-    (void)uniform, (void)r0, (void)r1;
-    uni_split(j, 4, l0, l1);
-}
+#define QB_SPLIT_FORM(NAME, NL, ADD)                                                                          \
+    static __attribute__((noinline)) void NAME(const qb_blend_job *j, int uniform, size_t r0, size_t r1,     \
+                                               size_t l0, size_t l1)                                         \
+    {                                                                                                        \
+        (void)uniform, (void)r0, (void)r1;                                                                   \
+        uni_split(j, NL, ADD, l0, l1);                                                                       \
+    }
+QB_SPLIT_FORM(one_nl2_split, 2, 0)
+QB_SPLIT_FORM(one_nl4_split, 4, 0)
+QB_SPLIT_FORM(one_nl2_split_add, 2, 1)
+QB_SPLIT_FORM(one_nl4_split_add, 4, 1)
+#undef QB_SPLIT_FORM
 
 QB_BLEND_FORM(one_nl2, 0, 2, 0, 0, 0)
 QB_BLEND_FORM(one_nl4, 0, 4, 0, 0, 0)
@@ -258,10 +297,18 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     static form_fn *const one[] = {one_nl2, one_nl4, one_nl2_ts, one_nl4_ts, one_nl2_uni, one_nl4_uni};
     static form_fn *const crowd[] = {crowd_nl2, crowd_nl4, crowd_nl2_ts, crowd_nl4_ts};
     form_fn *f;
+    /* one character's additive layers without joint weights, with translations and scales,
+     * go with the uniform split (split_add) */
+    int add_ok = !j->crowd;
+    for (size_t k = 0; add_ok && k < j->additive; k++) {
+        const qb_blend_src *s = &j->src[nl + k];
+        add_ok = !s->jw && s->t[0] && s->s;
+    }
     if (full) f = nl == 2 ? full_nl2_ts : full_nl4_ts;
+    else if (uni && add_ok && j->apart && (nl == 2 || nl == 4))
+        f = j->additive ? (nl == 2 ? one_nl2_split_add : one_nl4_split_add) : (nl == 2 ? one_nl2_split : one_nl4_split);
     else if (j->additive || (nl != 2 && nl != 4)) f = j->crowd ? crowd_any : one_any;
     else if (j->crowd) f = crowd[nl / 4 + 2 * ts];
-    else if (uni && j->apart) f = nl == 2 ? one_nl2_split : one_nl4_split;
     else f = one[nl / 4 + 2 * ts + 2 * uni];
     f(j, j->uniform, r0, r1, l0, l1);
 }
