@@ -288,21 +288,19 @@ blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, cons
     float aw = 0.0f;
     for (size_t k = 0; k < nl; k++) {
         qb_blend_src *s = &src[lj];
+        int keep = 1;
         if (crowd) {
             const qb_blend_crowd_layer *l = &in->many[k];
             flag |= take(&l->pose, l->weights, l->joint_weights, E, wb, jwb, lo, hi, s);
-            lj++;
         } else {
             const qb_blend_layer *l = &in->one[k];
             flag |= take(&l->pose, &l->weight, l->joint_weights, E, wb, jwb, lo, hi, s);
-            const int keep = l->weight > 0;
+            keep = l->weight > 0;
             aw = keep ? (lj == 0 ? l->weight : aw + l->weight) : aw;
-            lj += (size_t)keep;
-            ts &= (!keep) | ((s->t[0] != NULL) & (s->s != NULL));
             uni &= (!keep) | (s->jw == NULL);
-            continue;
         }
-        ts &= (s->t[0] != NULL) & (s->s != NULL);
+        ts &= (!keep) | ((s->t[0] != NULL) & (s->s != NULL));
+        lj += (size_t)keep;
     }
     for (size_t k = 0; k < na; k++) {
         if (crowd) {

@@ -299,13 +299,13 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     form_fn *f;
     /* one character's additive layers without joint weights, with translations and scales,
      * go with the uniform split (split_add) */
-    int add_ok = !j->crowd;
+    int add_ok = uni && j->apart; /* uni implies one character */
     for (size_t k = 0; add_ok && k < j->additive; k++) {
         const qb_blend_src *s = &j->src[nl + k];
         add_ok = !s->jw && s->t[0] && s->s;
     }
     if (full) f = nl == 2 ? full_nl2_ts : full_nl4_ts;
-    else if (uni && add_ok && j->apart && (nl == 2 || nl == 4))
+    else if (add_ok && (nl == 2 || nl == 4))
         f = j->additive ? (nl == 2 ? one_nl2_split_add : one_nl4_split_add) : (nl == 2 ? one_nl2_split : one_nl4_split);
     else if (j->additive || (nl != 2 && nl != 4)) f = j->crowd ? crowd_any : one_any;
     else if (j->crowd) f = crowd[nl / 4 + 2 * ts];
