@@ -116,7 +116,7 @@ typedef struct {
  * layers all have weight > 0 (the API leaves the others out); a crowd's weights are any.
  */
 typedef struct {
-    const float *r[4], *t[3], *s; /* t[0] NULL: zero translations; s NULL: unit scales */
+    const float *r[4], *t[3], *s; /* t[0] NULL: zero translations (t[1], t[2] unread); s NULL: unit scales */
     const float *w;               /* the layer's weight(s) */
     const float *jw;              /* NULL, or per-joint weights (negative read as 0) */
 } qb_blend_src;
@@ -140,6 +140,143 @@ typedef struct {
 } qb_blend_job;
 
 /*
+ * What the blend API hands its backend's take (qb_blend_take_lanes): the caller's arguments,
+ * layers and additive as qb_blend_layer (crowd 0) or qb_blend_crowd_layer (crowd 1) records,
+ * and the arrays' sizes in bytes: E a layer pose's and out's, jwb the rest pose's and joint
+ * weights', wb a layer's weights'.
+ */
+typedef struct {
+    const qb_const_pose_soa *rest;
+    const qb_pose_soa *out;
+    const void *layers, *additive;
+    size_t nl, na, E, jwb, wb;
+    int crowd;
+} qb_blend_args;
+
+_Static_assert(sizeof(qb_blend_layer) == 80 && sizeof(qb_blend_crowd_layer) == 80 && sizeof(qb_blend_src) == 80 &&
+                   offsetof(qb_blend_layer, weight) == 64 && offsetof(qb_blend_layer, joint_weights) == 72 &&
+                   offsetof(qb_blend_crowd_layer, weights) == 64 && offsetof(qb_blend_crowd_layer, joint_weights) == 72 &&
+                   offsetof(qb_blend_src, w) == 64 && offsetof(qb_blend_src, jw) == 72 &&
+                   sizeof(qb_const_pose_soa) == 64 && sizeof(qb_pose_soa) == 64 && offsetof(qb_blend_job, out_s) ==
+                   offsetof(qb_blend_job, out_r) + 56,
+               "a layer record is a pose's eight arrays, then its weight(s), then its joint weights");
+
+/*
+ * The blend API's take, written once on 64-bit lanes (four pointers a vector, GCC's and Clang's
+ * vector extension) and compiled by each backend with its flags: copies the rest pose, out's
+ * arrays and every layer (normal then additive, none left out) into the job and src, and
+ * returns non-zero where the API's rules must judge the call (src/anim/blend.c): an array
+ * missing (a rotation array; translation y or z beside x; a layer's weights), out's arrays
+ * not in address order E or more bytes apart, or an input array meeting the hull [lo, hi) of
+ * out's. Each test's answer is a lane's sign bit:
+ *   NULL: x == 0;
+ *   [x, x + b) meets [lo, hi), b >= 1: x in (lo - b, hi), that is d = x - (lo - b + 1) in
+ *   [0, hi - lo + b - 1), where ~d & (d - (hi - lo + b - 1)) has the sign bit (exact while
+ *   addresses and sizes are below 2^62: sizes here are below 2^58, user addresses below 2^57).
+ */
+typedef uint64_t qb_u64x2 __attribute__((vector_size(16)));
+typedef uint64_t qb_u64x4 __attribute__((vector_size(32)));
+
+/* four pointers at p in 16-byte pieces: the caller has often just written them (arguments
+ * by value are copied in 16-byte pieces), and a wider load across two stores waits for them
+ * to reach the cache instead of taking their data */
+static inline void qb_take_load4(qb_u64x4 *v, const void *p)
+{
+    qb_u64x2 a, b;
+    __builtin_memcpy(&a, p, sizeof a);
+    __builtin_memcpy(&b, (const char *)p + sizeof a, sizeof b);
+    *v = __builtin_shufflevector(a, b, 0, 1, 2, 3);
+}
+
+#define QB_TAKE_NULL(x) ((x) == 0)
+#define QB_TAKE_MEETS(d, x, c1, c2) ((d) = (x) - (c1), ~(d) & ((d) - (c2)))
+
+/* a pose's {r0..r3} and {t0, t1, t2, s} into *bad: a rotation array missing, t1 or t2 missing
+ * beside t0, an array meeting the hull (t0..t2 looked at only where t0 is set); vectors go by
+ * pointer (no vector in a signature: the same code in every ISA's ABI) */
+static inline void qb_take_pose(qb_u64x4 *bad, const qb_u64x4 *r, const qb_u64x4 *t, const qb_u64x4 *c1,
+                                const qb_u64x4 *c2)
+{
+    const qb_u64x4 zt = (qb_u64x4)QB_TAKE_NULL(*t), t12 = {0, ~0ull, ~0ull, 0};
+    const qb_u64x4 tn = __builtin_shufflevector(zt, zt, 0, 0, 0, 0) & t12; /* t1, t2 where t0 is NULL */
+    qb_u64x4 d;
+    *bad |= (qb_u64x4)QB_TAKE_NULL(*r) | QB_TAKE_MEETS(d, *r, *c1, *c2);
+    *bad |= (QB_TAKE_MEETS(d, *t, *c1, *c2) | (zt & t12)) & ~tn;
+}
+
+static inline __attribute__((always_inline)) int qb_blend_take_lanes(const qb_blend_args *a, qb_blend_job *jb,
+                                                                   qb_blend_src *src)
+{
+    const size_t E = a->E;
+    qb_u64x4 o0, o1, bad = {0, 0, 0, 0};
+    qb_take_load4(&o0, a->out);
+    qb_take_load4(&o1, (const char *)a->out + sizeof o0);
+    __builtin_memcpy(jb->out_r, &o0, sizeof o0);
+    __builtin_memcpy(jb->out_t, &o1, sizeof o1);
+    /* out: its present arrays in address order, each E or more bytes past the one before (a
+     * difference below E, taken as signed, has the sign bit of difference - E), which also
+     * finds a NULL among them past the first: rotation.x NULL is the one to look for */
+    const qb_pose_soa *out = a->out;
+    bad[0] = (uint64_t)(out->rotation.x == NULL) << 63;
+    uintptr_t last;
+    if (out->translation.x && out->scale) { /* translations and scales: the seven differences at once */
+        const qb_u64x4 n0 = __builtin_shufflevector(o0, o1, 1, 2, 3, 4), n1 = __builtin_shufflevector(o1, o1, 1, 2, 3, 3);
+        const qb_u64x4 first3 = {~0ull, ~0ull, ~0ull, 0};
+        bad |= ((n0 - o0) - E) | (((n1 - o1) - E) & first3);
+        last = (uintptr_t)out->scale;
+    } else { /* the present arrays in turn */
+        const float *const p[8] = {out->rotation.x, out->rotation.y, out->rotation.z, out->rotation.w,
+                                   out->translation.x, out->translation.y, out->translation.z, out->scale};
+        int f = 0;
+        last = (uintptr_t)p[3];
+        for (int k = 1; k < 4; k++) f |= (intptr_t)((uintptr_t)p[k] - (uintptr_t)p[k - 1]) < (intptr_t)E;
+        if (p[4]) {
+            for (int k = 4; k < 7; k++) f |= (intptr_t)((uintptr_t)p[k] - (k == 4 ? last : (uintptr_t)p[k - 1])) < (intptr_t)E;
+            last = (uintptr_t)p[6];
+        }
+        if (p[7]) f |= (intptr_t)((uintptr_t)p[7] - last) < (intptr_t)E, last = (uintptr_t)p[7];
+        bad |= (qb_u64x4){(uint64_t)f << 63, 0, 0, 0};
+    }
+    const uintptr_t lo = (uintptr_t)out->rotation.x, span = last + E - lo;
+    const qb_u64x4 one = {1, 1, 1, 1};
+    const qb_u64x4 c1 = (lo + one) - E, c2 = (span - one) + E;
+    const qb_u64x4 r1 = (lo + one) - a->jwb, r2 = (span - one) + a->jwb;
+    const qb_u64x2 w1 = {lo + 1 - a->wb, lo + 1 - a->jwb}, w2 = {span - 1 + a->wb, span - 1 + a->jwb};
+    const qb_u64x2 wreq = {~0ull, 0};
+    qb_u64x2 bw = {0, 0}, d;
+    {
+        qb_u64x4 r, t;
+        const qb_u64x4 z = {0, 0, 0, 0};
+        qb_take_load4(&r, a->rest);
+        qb_take_load4(&t, (const char *)a->rest + sizeof r);
+        __builtin_memcpy(jb->rest.r, &r, sizeof r);
+        __builtin_memcpy(jb->rest.t, &t, sizeof t);
+        __builtin_memcpy(&jb->rest.w, &z, 2 * sizeof(void *));
+        qb_take_pose(&bad, &r, &t, &r1, &r2);
+    }
+    const size_t n = a->nl + a->na;
+    for (size_t k = 0; k < n; k++) {
+        const char *l = k < a->nl ? (const char *)a->layers + 80 * k : (const char *)a->additive + 80 * (k - a->nl);
+        qb_u64x4 r, t;
+        uint64_t w, jw;
+        qb_take_load4(&r, l);
+        qb_take_load4(&t, l + 32);
+        /* a character's weight is the record's own float (4 bytes, often just written) */
+        if (a->crowd) __builtin_memcpy(&w, l + 64, sizeof w);
+        else w = (uintptr_t)(l + 64);
+        __builtin_memcpy(&jw, l + 72, sizeof jw);
+        const qb_u64x2 x = {w, jw};
+        __builtin_memcpy(&src[k], &r, sizeof r);
+        __builtin_memcpy(src[k].t, &t, sizeof t);
+        __builtin_memcpy(&src[k].w, &x, sizeof x);
+        qb_take_pose(&bad, &r, &t, &c1, &c2);
+        bw |= ((qb_u64x2)QB_TAKE_NULL(x) & wreq) | QB_TAKE_MEETS(d, x, w1, w2);
+    }
+    bw |= __builtin_shufflevector(bad, bad, 0, 1) | __builtin_shufflevector(bad, bad, 2, 3);
+    return (int)((bw[0] | bw[1]) >> 63);
+}
+
+/*
  * Affine local to model (qb_local_to_model_affine_batch) of instances [i0, i1): element
  * (joint j, instance i) of the local pose at j * N + i, instance i's matrices at
  * model + 12 * i * J, each joint's after its parent's (src/anim/affine.c has the formulas).
@@ -160,6 +297,8 @@ typedef struct {
     void (*blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1);
     /* instances [i0, i1): every backend gives the reference's bits (double, rounded once) */
     void (*l2m_affine)(const qb_affine_job *j, size_t i0, size_t i1);
+    /* qb_blend_take_lanes compiled with the backend's flags */
+    int (*blend_take)(const qb_blend_args *a, qb_blend_job *jb, qb_blend_src *src);
 } qb_anim_table;
 
 extern const qb_anim_table qb_anim_table_scalar;

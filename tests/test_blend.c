@@ -567,12 +567,47 @@ static void test_validation(void **state)
            "additive[0].pose.rotation.z is NULL");
     bad = rp, bad.translation.y = NULL;
     expect(ctx, qb_blend_poses(ctx, 2, bad, L, 1, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT, "rest.translation.x is set");
+    bad = rp, bad.translation.z = NULL;
+    expect(ctx, qb_blend_poses(ctx, 2, bad, L, 1, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT, "rest.translation.x is set");
+    LB[1].pose = bad;
+    expect(ctx, qb_blend_poses(ctx, 2, rp, LB, 2, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT,
+           "layers[1].pose.translation.x is set");
     qb_pose_soa ob = op;
     ob.rotation.w = NULL;
     expect(ctx, qb_blend_poses(ctx, 2, rp, L, 1, NULL, 0, 0.1f, ob), QB_ERR_INVALID_ARGUMENT, "out.rotation.w is NULL");
+    { /* out.rotation.x NULL with every input, the layer's record too, above out's other arrays */
+        float *hb = calloc(64, sizeof(float));
+        assert_non_null(hb);
+        hb[22] = hb[23] = hb[30] = hb[31] = 1.0f;
+        const qb_const_pose_soa hp = {{hb + 16, hb + 18, hb + 20, hb + 22}, {hb + 24, hb + 26, hb + 28}, hb + 30};
+        qb_blend_layer *hl = (qb_blend_layer *)(hb + 32);
+        hb[56] = hb[57] = 1.0f; /* joint weights (a NULL array would meet a hull from 0) */
+        *hl = (qb_blend_layer){hp, 1.0f, hb + 56};
+        const qb_pose_soa ho = {{NULL, hb + 2, hb + 4, hb + 6}, {hb + 8, hb + 10, hb + 12}, hb + 14};
+        expect(ctx, qb_blend_poses(ctx, 2, hp, hl, 1, NULL, 0, 0.1f, ho), QB_ERR_INVALID_ARGUMENT,
+               "out.rotation.x is NULL");
+        free(hb);
+    }
+    for (int c = 0; c < 5; c++) { /* each of out's arrays it needs */
+        ob = op;
+        if (c < 4) *(&ob.rotation.x + c) = NULL;
+        else ob.translation.z = NULL;
+        expect(ctx, qb_blend_poses(ctx, 2, rp, L, 1, NULL, 0, 0.1f, ob), QB_ERR_INVALID_ARGUMENT, c < 4 ? "is NULL" : "out.translation.x is set");
+        ob.scale = NULL;
+        expect(ctx, qb_blend_poses(ctx, 2, rp, L, 1, NULL, 0, 0.1f, ob), QB_ERR_INVALID_ARGUMENT, c < 4 ? "is NULL" : "out.translation.x is set");
+    }
     /* overlaps: out's own arrays, partial overlap with a layer, the weights */
     ob = op, ob.rotation.y = o[0] + 1;
     expect(ctx, qb_blend_poses(ctx, 2, rp, L, 1, NULL, 0, 0.1f, ob), QB_ERR_INVALID_ARGUMENT, "out's arrays overlap");
+    ob = op, ob.translation.x = ob.translation.y = ob.translation.z = NULL, ob.scale = o[3] + 1;
+    expect(ctx, qb_blend_poses(ctx, 2, rp, L, 1, NULL, 0, 0.1f, ob), QB_ERR_INVALID_ARGUMENT, "out's arrays overlap");
+    { /* joint weights whose second element is out's first */
+        float jo[9] = {1, 1, 0, 0, 0, 0, 0, 0, 0};
+        qb_blend_layer LO = {rp, 1.0f, jo};
+        qb_pose_soa oo = {{jo + 1, jo + 3, jo + 5, jo + 7}, {NULL, NULL, NULL}, NULL};
+        expect(ctx, qb_blend_poses(ctx, 2, rp, &LO, 1, NULL, 0, 0.1f, oo), QB_ERR_INVALID_ARGUMENT,
+               "out overlaps layers[0]");
+    }
     for (int k = 0; k < 64; k++) big[k] = k == 24 || k == 25 || k >= 56 ? 1.0f : 0.0f;
     qb_const_pose_soa lp = {{big, big + 8, big + 16, big + 24}, {big + 32, big + 40, big + 48}, big + 56};
     qb_blend_layer LP = {lp, 1.0f, NULL};
@@ -599,6 +634,25 @@ static void test_validation(void **state)
     o[1][4] = o[1][5] = 1.0f;
     rin.rotation.w = o[1] + 4;
     assert_int_equal(qb_blend_poses(ctx, 2, rin, L, 1, NULL, 0, 0.1f, op), QB_OK);
+    /* each translation and scale array of the rest pose and of a layer one element into one of
+     * out's arrays: refused; translation y or z there without x: not read, so taken */
+    for (int c = 0; c < 4; c++) {
+        qb_const_pose_soa pr = rp;
+        const float *onto = o[1 + 2 * c] + 1;
+        if (c == 0) pr.translation.x = onto;
+        else if (c == 1) pr.translation.y = onto;
+        else if (c == 2) pr.translation.z = onto;
+        else pr.scale = onto;
+        expect(ctx, qb_blend_poses(ctx, 2, pr, L, 1, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT, "out overlaps rest");
+        qb_blend_layer LT[2] = {L[0], {pr, 1.0f, NULL}};
+        expect(ctx, qb_blend_poses(ctx, 2, rp, LT, 2, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT,
+               "out overlaps layers[1]");
+        if (c == 1 || c == 2) {
+            pr.translation.x = NULL, pr.translation.y = pr.translation.z = onto;
+            LT[1].pose = pr;
+            assert_int_equal(qb_blend_poses(ctx, 2, pr, LT, 2, NULL, 0, 0.1f, op), QB_OK);
+        }
+    }
     CL.weights = o[2] + 1; /* a crowd layer's weights */
     expect(ctx, qb_blend_poses_instances(ctx, 1, 2, rc, &CL, 1, NULL, 0, 0.1f, op), QB_ERR_INVALID_ARGUMENT,
            "out overlaps layers[0]");

@@ -66,13 +66,6 @@ static int overlaps(const span *a, const span *b)
     return (a0 < b0 + b->bytes) & (b0 < a0 + a->bytes);
 }
 
-/* [p, p + b) meets [lo, hi), b >= 1: p in (lo - b, hi), one unsigned comparison (exact also
- * where b > lo: the bound wraps to p < hi); NULL (p = 0) meets only where b > lo */
-static inline int meets(uintptr_t p, size_t b, uintptr_t lo, uintptr_t hi)
-{
-    return p - (lo - b + 1) < hi - lo + b - 1;
-}
-
 /* a shares memory with b other than as the very same pose array */
 static int clashes(const span *a, const span *b)
 {
@@ -138,43 +131,6 @@ static qb_status check_values(qb_context *ctx, const char *fn, const char *what,
         if ((st = qb_check_fields(ctx, fn, f, 3, J * N, name_elem, &en))) return st;
     }
     return QB_OK;
-}
-
-/* a kernel source's pose arrays: rotation required, translation all three or none (t[1] and
- * t[2] are cleared by gather() where t[0] is NULL) */
-static inline int src_arrays_ok(const qb_blend_src *s)
-{
-    return (s->r[0] != NULL) & (s->r[1] != NULL) & (s->r[2] != NULL) & (s->r[3] != NULL) &
-           !((s->t[0] != NULL) & ((s->t[1] == NULL) | (s->t[2] == NULL)));
-}
-
-/* any array of s meets [lo, hi): its pose arrays have b bytes, its weights wb, its joint
- * weights jb (0 only for NULL arrays) */
-static inline int src_meets(const qb_blend_src *s, size_t b, size_t wb, size_t jb, uintptr_t lo, uintptr_t hi)
-{
-    int m = 0;
-    for (int c = 0; c < 4; c++) m |= meets((uintptr_t)s->r[c], b, lo, hi);
-    for (int c = 0; c < 3; c++) m |= meets((uintptr_t)s->t[c], b, lo, hi);
-    return m | meets((uintptr_t)s->s, b, lo, hi) | meets((uintptr_t)s->w, wb, lo, hi) |
-           meets((uintptr_t)s->jw, jb, lo, hi);
-}
-
-/* a pose's arrays as a kernel source, t[1] and t[2] NULL without t[0] */
-static inline qb_blend_src gather(const qb_const_pose_soa *p, const float *w, const float *jw)
-{
-    const int t = p->translation.x != NULL;
-    return (qb_blend_src){{p->rotation.x, p->rotation.y, p->rotation.z, p->rotation.w},
-                          {p->translation.x, t ? p->translation.y : NULL, t ? p->translation.z : NULL},
-                          p->scale, w, jw};
-}
-
-/* a layer into *s, and its verdict: non-zero where an array is missing or meets [lo, hi) */
-static inline __attribute__((always_inline)) int take(const qb_const_pose_soa *p, const float *w,
-                                                      const float *jw, size_t E, size_t wb, size_t jwb,
-                                                      uintptr_t lo, uintptr_t hi, qb_blend_src *s)
-{
-    *s = gather(p, w, jw);
-    return (!src_arrays_ok(s)) | (w == NULL) | src_meets(s, E, wb, jwb, lo, hi);
 }
 
 /*
@@ -248,70 +204,55 @@ blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, cons
     size_t JN;
     if (__builtin_mul_overflow(J, N, &JN) || JN > SIZE_MAX / 64) /* no division: slow on every x86 */
         return qb_fail(ctx, QB_ERR_INVALID_ARGUMENT, "%s: %zu joints x %zu instances is too large", fn, J, N);
-    const qb_const_pose_soa oc = {{out->rotation.x, out->rotation.y, out->rotation.z, out->rotation.w},
-                                  {out->translation.x, out->translation.y, out->translation.z}, out->scale};
     const size_t nk = nl + na, E = JN * sizeof(float), wb = (crowd ? N : 1) * sizeof(float), jwb = J * sizeof(float);
     qb_blend_src stack[16], *src = nk <= 16 ? stack : malloc(nk * sizeof *src);
     if (!src) return qb_fail(ctx, QB_ERR_OUT_OF_MEMORY, "%s: no memory for %zu layers", fn, nk);
     /*
-     * The argument rules as one verdict without branches, blend_rules() judging what it flags:
+     * The argument rules as one verdict without branches, the backend's take
+     * (qb_blend_take_lanes, src/anim_jobs.h), which also copies the arguments into the job:
      * every pose's arrays present; out's arrays in address order, each E or more bytes past the
-     * one before (arrays allocated in turn or cut from one block are), so disjoint; and no input
-     * array in the hull [lo, hi) of out's, one unsigned comparison an array (meets()). Out in
-     * place of an input pose, or its arrays in another order, go to the rules, which allow them.
+     * one before (arrays allocated in turn or cut from one block are), so disjoint; and no
+     * input array in the hull of out's. blend_rules() judges what it flags: out in place of an
+     * input pose, or its arrays in another order, are allowed there.
      */
-    const qb_blend_src os = gather(&oc, NULL, NULL);
-    int flag = !src_arrays_ok(&os);
-    /* each present array E or more bytes past the one before: a difference taken as signed,
-     * so that arrays out of order give a negative one (user addresses are far below 2^63) */
-#define QB_APART(a, b) ((intptr_t)((uintptr_t)(b) - (uintptr_t)(a)) < (intptr_t)E)
-    flag |= QB_APART(os.r[0], os.r[1]) | QB_APART(os.r[1], os.r[2]) | QB_APART(os.r[2], os.r[3]);
-    const float *last = os.r[3];
-    if (os.t[0]) {
-        flag |= QB_APART(last, os.t[0]) | QB_APART(os.t[0], os.t[1]) | QB_APART(os.t[1], os.t[2]);
-        last = os.t[2];
-    }
-    if (os.s) flag |= QB_APART(last, os.s), last = os.s;
-#undef QB_APART
-    const uintptr_t lo = (uintptr_t)os.r[0], hi = (uintptr_t)last + E;
-    /* the job is filled in place, field by field: a copy of a record just written a pointer at
-     * a time would be read back in 16-byte pieces that the stores cannot forward */
     qb_blend_job jb;
-    jb.rest = gather(rest, NULL, NULL);
-    flag |= (!src_arrays_ok(&jb.rest)) | src_meets(&jb.rest, jwb, 0, 0, lo, hi);
-    /* the layers as the kernels take them, in one pass with their verdicts; one character's
-     * normal layers of weight <= 0 (or NaN) contribute nothing and are left out, and what the
-     * kernels would otherwise find out in every block is found here once: ts, every layer has
-     * translations and scales; uni, no joint weights; aw, the weights' sum in the kernels' order */
+    const qb_blend_args args = {rest, out, crowd ? (const void *)in->many : (const void *)in->one,
+                                crowd ? (const void *)in->many_add : (const void *)in->one_add,
+                                nl, na, E, jwb, wb, crowd};
+    const int flag = ctx->anim->blend_take(&args, &jb, src);
+    /* what the kernels would otherwise find out in every block, found here once: ts, every kept
+     * layer has translations and scales; uni, no joint weights; aw, the weights' sum in the
+     * kernels' order. One character's normal layers of weight <= 0 (or NaN) contribute nothing
+     * and are left out of src (the take copied every one, for its verdict). */
     size_t lj = 0;
     int ts = 1, uni = !crowd;
     float aw = 0.0f;
     for (size_t k = 0; k < nl; k++) {
-        qb_blend_src *s = &src[lj];
+        const qb_const_pose_soa *p;
         int keep = 1;
         if (crowd) {
-            const qb_blend_crowd_layer *l = &in->many[k];
-            flag |= take(&l->pose, l->weights, l->joint_weights, E, wb, jwb, lo, hi, s);
+            p = &in->many[k].pose;
         } else {
             const qb_blend_layer *l = &in->one[k];
-            flag |= take(&l->pose, &l->weight, l->joint_weights, E, wb, jwb, lo, hi, s);
+            p = &l->pose;
             keep = l->weight > 0;
             aw = keep ? (lj == 0 ? l->weight : aw + l->weight) : aw;
-            uni &= (!keep) | (s->jw == NULL);
+            uni &= (!keep) | (l->joint_weights == NULL);
         }
-        ts &= (!keep) | ((s->t[0] != NULL) & (s->s != NULL));
+        ts &= (!keep) | ((p->translation.x != NULL) & (p->scale != NULL));
         lj += (size_t)keep;
     }
-    for (size_t k = 0; k < na; k++) {
-        if (crowd) {
-            const qb_blend_crowd_layer *l = &in->many_add[k];
-            flag |= take(&l->pose, l->weights, l->joint_weights, E, wb, jwb, lo, hi, &src[lj + k]);
-        } else {
-            const qb_blend_layer *l = &in->one_add[k];
-            flag |= take(&l->pose, &l->weight, l->joint_weights, E, wb, jwb, lo, hi, &src[lj + k]);
-        }
+    if (lj < nl) {
+        size_t d = 0;
+        for (size_t k = 0; k < nl; k++)
+            if (in->one[k].weight > 0) src[d++] = src[k];
+        for (size_t k = 0; k < na; k++) src[d++] = src[nl + k];
     }
-    if (flag && (st = blend_rules(ctx, fn, J, N, crowd, rest, in, nl, na, &oc))) goto done;
+    if (flag) {
+        const qb_const_pose_soa oc = {{out->rotation.x, out->rotation.y, out->rotation.z, out->rotation.w},
+                                      {out->translation.x, out->translation.y, out->translation.z}, out->scale};
+        if ((st = blend_rules(ctx, fn, J, N, crowd, rest, in, nl, na, &oc))) goto done;
+    }
     if (ctx->check_inputs) {
         if ((st = check_values(ctx, fn, "layers", in, 0, nl, J, N, crowd)) ||
             (st = check_values(ctx, fn, "additive", in, nl, na, J, N, crowd)))
@@ -325,9 +266,6 @@ blend(qb_context *ctx, const char *fn, size_t J, size_t N, const int crowd, cons
     jb.rows = crowd ? J : 1, jb.lanes = crowd ? N : J, jb.stride = crowd ? N : J, jb.crowd = crowd;
     jb.layers = lj, jb.additive = na, jb.src = src, jb.threshold = threshold;
     jb.ts = ts & (lj > 0), jb.uniform = uni & (lj > 0) & !(threshold - aw > 0), jb.wsum = aw, jb.apart = !flag;
-    jb.out_r[0] = out->rotation.x, jb.out_r[1] = out->rotation.y, jb.out_r[2] = out->rotation.z;
-    jb.out_r[3] = out->rotation.w, jb.out_t[0] = out->translation.x, jb.out_t[1] = out->translation.y;
-    jb.out_t[2] = out->translation.z, jb.out_s = out->scale;
     st = ctx->exec->blend(ctx, &jb);
 done:
     if (src != stack) free(src);

@@ -96,3 +96,8 @@ void qb_ref_anim_blend(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
 {
     for (size_t r = r0; r < r1; r++) blend_row(j, r, l0, l1);
 }
+
+int qb_ref_anim_blend_take(const qb_blend_args *a, qb_blend_job *jb, qb_blend_src *src)
+{
+    return qb_blend_take_lanes(a, jb, src);
+}

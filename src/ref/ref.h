@@ -92,6 +92,7 @@ void qb_ref_anim_l2m_affine(const qb_affine_job *j, size_t i0, size_t i1);
 void qb_ref_anim_skin_lbs(const qb_skin_job *j, size_t v0, size_t v1);
 void qb_ref_anim_skin_dqs(const qb_skin_job *j, size_t v0, size_t v1);
 void qb_ref_anim_blend(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1);
+int qb_ref_anim_blend_take(const qb_blend_args *a, qb_blend_job *jb, qb_blend_src *src);
 /* QB_INTERP_SPLINE: rotation (unit) and, where asked, translation and scale at fraction u of
  * the segment from key a0 to a1 (a1 == a0 at a track's last key), in double (spline.c) */
 void qb_ref_spline_eval(const qb_clip *c, size_t a0, size_t a1, double u, double *out_r, double *out_t,

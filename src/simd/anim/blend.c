@@ -312,3 +312,8 @@ void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, s
     else f = one[nl / 4 + 2 * ts + 2 * uni];
     f(j, j->uniform, r0, r1, l0, l1);
 }
+
+int QB_FN(anim_blend_take)(const qb_blend_args *a, qb_blend_job *jb, qb_blend_src *src)
+{
+    return qb_blend_take_lanes(a, jb, src);
+}
