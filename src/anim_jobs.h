@@ -176,6 +176,17 @@ _Static_assert(sizeof(qb_blend_layer) == 80 && sizeof(qb_blend_crowd_layer) == 8
  */
 typedef uint64_t qb_u64x2 __attribute__((vector_size(16)));
 typedef uint64_t qb_u64x4 __attribute__((vector_size(32)));
+/* lanes i, j, k, l of the eight of a and b; a and b as one vector; half h of v: Clang's and
+ * GCC 12's builtin, GCC's own shuffle and copies before it */
+#if defined(__clang__) || __GNUC__ >= 12
+#define QB_SHUF4(a, b, i, j, k, l) __builtin_shufflevector(a, b, i, j, k, l)
+#define QB_CAT2(a, b) __builtin_shufflevector(a, b, 0, 1, 2, 3)
+#define QB_HALF(v, h) __builtin_shufflevector(v, v, 2 * (h), 2 * (h) + 1)
+#else
+#define QB_SHUF4(a, b, i, j, k, l) __builtin_shuffle(a, b, (qb_u64x4){i, j, k, l})
+#define QB_CAT2(a, b) ((qb_u64x4){(a)[0], (a)[1], (b)[0], (b)[1]})
+#define QB_HALF(v, h) ((qb_u64x2){(v)[2 * (h)], (v)[2 * (h) + 1]})
+#endif
 
 /* four pointers at p in 16-byte pieces: the caller has often just written them (arguments
  * by value are copied in 16-byte pieces), and a wider load across two stores waits for them
@@ -185,7 +196,7 @@ static inline void qb_take_load4(qb_u64x4 *v, const void *p)
     qb_u64x2 a, b;
     __builtin_memcpy(&a, p, sizeof a);
     __builtin_memcpy(&b, (const char *)p + sizeof a, sizeof b);
-    *v = __builtin_shufflevector(a, b, 0, 1, 2, 3);
+    *v = QB_CAT2(a, b);
 }
 
 #define QB_TAKE_NULL(x) ((x) == 0)
@@ -198,7 +209,7 @@ static inline void qb_take_pose(qb_u64x4 *bad, const qb_u64x4 *r, const qb_u64x4
                                 const qb_u64x4 *c2)
 {
     const qb_u64x4 zt = (qb_u64x4)QB_TAKE_NULL(*t), t12 = {0, ~0ull, ~0ull, 0};
-    const qb_u64x4 tn = __builtin_shufflevector(zt, zt, 0, 0, 0, 0) & t12; /* t1, t2 where t0 is NULL */
+    const qb_u64x4 tn = QB_SHUF4(zt, zt, 0, 0, 0, 0) & t12; /* t1, t2 where t0 is NULL */
     qb_u64x4 d;
     *bad |= (qb_u64x4)QB_TAKE_NULL(*r) | QB_TAKE_MEETS(d, *r, *c1, *c2);
     *bad |= (QB_TAKE_MEETS(d, *t, *c1, *c2) | (zt & t12)) & ~tn;
@@ -220,7 +231,7 @@ static inline __attribute__((always_inline)) int qb_blend_take_lanes(const qb_bl
     bad[0] = (uint64_t)(out->rotation.x == NULL) << 63;
     uintptr_t last;
     if (out->translation.x && out->scale) { /* translations and scales: the seven differences at once */
-        const qb_u64x4 n0 = __builtin_shufflevector(o0, o1, 1, 2, 3, 4), n1 = __builtin_shufflevector(o1, o1, 1, 2, 3, 3);
+        const qb_u64x4 n0 = QB_SHUF4(o0, o1, 1, 2, 3, 4), n1 = QB_SHUF4(o1, o1, 1, 2, 3, 3);
         const qb_u64x4 first3 = {~0ull, ~0ull, ~0ull, 0};
         bad |= ((n0 - o0) - E) | (((n1 - o1) - E) & first3);
         last = (uintptr_t)out->scale;
@@ -272,7 +283,7 @@ static inline __attribute__((always_inline)) int qb_blend_take_lanes(const qb_bl
         qb_take_pose(&bad, &r, &t, &c1, &c2);
         bw |= ((qb_u64x2)QB_TAKE_NULL(x) & wreq) | QB_TAKE_MEETS(d, x, w1, w2);
     }
-    bw |= __builtin_shufflevector(bad, bad, 0, 1) | __builtin_shufflevector(bad, bad, 2, 3);
+    bw |= QB_HALF(bad, 0) | QB_HALF(bad, 1);
     return (int)((bw[0] | bw[1]) >> 63);
 }
 
