@@ -281,34 +281,45 @@ static __attribute__((noinline)) int all_positive(const qb_blend_job *j, size_t 
     return full;
 }
 
+typedef void form_fn(const qb_blend_job *, int, size_t, size_t, size_t, size_t);
+
+/* a crowd's form: full, one of the unmasked form's shapes whose every layer has weight > 0 in
+ * each of these lanes, so no lane skips one (the masks' selects would keep every sum); the
+ * weights are read only for those shapes */
+static __attribute__((noinline)) void crowd_blend(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
+{
+    static form_fn *const crowd[] = {crowd_nl2, crowd_nl4, crowd_nl2_ts, crowd_nl4_ts};
+    const size_t nl = j->layers;
+    const int ts = j->ts, shape = !j->additive && (nl == 2 || nl == 4);
+    form_fn *f;
+    if (shape && ts && all_positive(j, l0, l1)) f = nl == 2 ? full_nl2_ts : full_nl4_ts;
+    else if (!shape) f = crowd_any;
+    else f = crowd[nl / 4 + 2 * ts];
+    f(j, j->uniform, r0, r1, l0, l1);
+}
+
 void QB_FN(anim_blend)(const qb_blend_job *j, size_t r0, size_t r1, size_t l0, size_t l1)
 {
-    typedef void form_fn(const qb_blend_job *, int, size_t, size_t, size_t, size_t);
-    const size_t nl = j->layers;
-    const int ts = j->ts;
-    /* uni: one character's uniform weights (rwu) with every layer's translations and scales,
-     * and out's */
-    const int uni = j->uniform && ts && j->out_t[0] && j->out_s;
-    /* full: a crowd of the unmasked form's shapes whose every layer has weight > 0 in each of
-     * these lanes, so no lane skips one (the masks' selects would keep every sum); the weights
-     * are read only for those shapes */
-    const int full = j->crowd && ts && !j->additive && (nl == 2 || nl == 4) && all_positive(j, l0, l1);
-    /* the forms by layer count (unrolled for 2 and 4), ts and uni */
+    if (j->crowd) {
+        crowd_blend(j, r0, r1, l0, l1);
+        return;
+    }
+    /* one character: the forms by layer count (unrolled for 2 and 4), ts and uni, uniform
+     * weights (rwu) with every layer's translations and scales, and out's */
     static form_fn *const one[] = {one_nl2, one_nl4, one_nl2_ts, one_nl4_ts, one_nl2_uni, one_nl4_uni};
-    static form_fn *const crowd[] = {crowd_nl2, crowd_nl4, crowd_nl2_ts, crowd_nl4_ts};
-    form_fn *f;
-    /* one character's additive layers without joint weights, with translations and scales,
-     * go with the uniform split (split_add) */
-    int add_ok = uni && j->apart; /* uni implies one character */
+    const size_t nl = j->layers;
+    const int ts = j->ts, uni = j->uniform && ts && j->out_t[0] && j->out_s, shape = nl == 2 || nl == 4;
+    /* additive layers without joint weights, with translations and scales, go with the uniform
+     * split (split_add) */
+    int add_ok = uni && j->apart;
     for (size_t k = 0; add_ok && k < j->additive; k++) {
         const qb_blend_src *s = &j->src[nl + k];
         add_ok = !s->jw && s->t[0] && s->s;
     }
-    if (full) f = nl == 2 ? full_nl2_ts : full_nl4_ts;
-    else if (add_ok && (nl == 2 || nl == 4))
+    form_fn *f;
+    if (add_ok && shape)
         f = j->additive ? (nl == 2 ? one_nl2_split_add : one_nl4_split_add) : (nl == 2 ? one_nl2_split : one_nl4_split);
-    else if (j->additive || (nl != 2 && nl != 4)) f = j->crowd ? crowd_any : one_any;
-    else if (j->crowd) f = crowd[nl / 4 + 2 * ts];
+    else if (j->additive || !shape) f = one_any;
     else f = one[nl / 4 + 2 * ts + 2 * uni];
     f(j, j->uniform, r0, r1, l0, l1);
 }
