@@ -457,15 +457,27 @@ typedef struct {
     uint16_t *jx;
     float *wt;
     vertex *va, *vo;
+    float *pn, *pno; /* ozz's interleaving: 24-byte position + normal vertices, in and out */
 } skin_bufs;
 
-/* the job of skinning row r (6..10 of the table): LBS positions, LBS + normals, LBS AoS,
- * DQS, DQS AoS */
+/* the skinning rows of the table, in its order */
+static const int skin_rows[] = {6, 7, 8, 23, 9, 10, 24};
+enum { SKIN_ROWS = sizeof skin_rows / sizeof skin_rows[0] };
+
+/* the job of skinning row r (6..10, 23, 24 of the table): LBS positions, LBS + normals, LBS
+ * AoS, DQS, DQS AoS, LBS and DQS on 24-byte position + normal vertices with the joints and
+ * weights in their own streams */
 static skin_arg skin_row(qb_context *ctx, int r, const skin_bufs *B, const float *mat, const float *dq, size_t PJ)
 {
-    int aos = r == 8 || r == 10, normals = r != 6, dqs = r >= 9;
+    int aos = r == 8 || r == 10, pn = r == 23 || r == 24, normals = r != 6, dqs = r == 9 || r == 10 || r == 24;
     skin_arg a = {ctx, dqs ? dq : mat, PJ, {.vertex_count = B->nv, .influences = 4}, dqs};
-    if (aos) {
+    if (pn) {
+        a.d.joints = B->jx, a.d.joint_stride = 8, a.d.weights = B->wt, a.d.weight_stride = 16;
+        a.d.positions = (qb_attr3){B->pn, B->pn + 1, B->pn + 2, 24};
+        a.d.normals = (qb_attr3){B->pn + 3, B->pn + 4, B->pn + 5, 24};
+        a.d.out_positions = (qb_attr3_out){B->pno, B->pno + 1, B->pno + 2, 24};
+        a.d.out_normals = (qb_attr3_out){B->pno + 3, B->pno + 4, B->pno + 5, 24};
+    } else if (aos) {
         const vertex *va = B->va, *vo = B->vo;
         a.d.joints = va->j, a.d.joint_stride = sizeof *va, a.d.weights = va->w, a.d.weight_stride = sizeof *va;
         a.d.positions = (qb_attr3){&va->pos[0], &va->pos[1], &va->pos[2], sizeof *va};
@@ -499,7 +511,8 @@ static void skin_opencl(sk_run *s, const char *const *rows, const skin_bufs *B, 
     qb_context_opencl_stats(ctx, &st);
     say(s, "\nOpenCL (kernels/skin.cl, sample.cl, l2m.cl) on %s, whole device, %zu vertices a call: median (min)\n"
            "ns per vertex end to end, and the kernel's own time in the last call:\n", st.device_name, B->nv);
-    for (int r = 6; r <= 10; r++) {
+    for (int k = 0; k < SKIN_ROWS; k++) {
+        const int r = skin_rows[k];
         if (!want(s, rows[r], "opencl")) continue;
         skin_arg a = skin_row(ctx, r, B, mat, dq, PJ);
         double med, mn;
@@ -710,6 +723,7 @@ int bench_skinning_suite(const bench_config *c)
     uint16_t *jx = qb_aligned_alloc(NV * 4 * sizeof(uint16_t));
     float *wt = falloc(NV * 4);
     vertex *va = qb_aligned_alloc(NV * sizeof(vertex)), *vo = qb_aligned_alloc(NV * sizeof(vertex));
+    float *pn = falloc(6 * NV), *pno = falloc(6 * NV);
     for (size_t v = 0; v < NV; v++) {
         px[v] = (float)uni(), py[v] = (float)uni(), pz[v] = (float)uni();
         nx[v] = 0.6f, ny[v] = 0.8f, nz[v] = 0.0f;
@@ -721,12 +735,13 @@ int bench_skinning_suite(const bench_config *c)
         memcpy(va[v].nrm, (float[3]){nx[v], ny[v], nz[v]}, 12);
         memcpy(va[v].j, jx + 4 * v, 8);
         memcpy(va[v].w, wt + 4 * v, 16);
+        memcpy(pn + 6 * v, (float[6]){px[v], py[v], pz[v], nx[v], ny[v], nz[v]}, 24);
     }
-    const skin_bufs bufs = {NV, px, py, pz, nx, ny, nz, ox, oy, oz, onx, ony, onz, jx, wt, va, vo};
+    const skin_bufs bufs = {NV, px, py, pz, nx, ny, nz, ox, oy, oz, onx, ony, onz, jx, wt, va, vo, pn, pno};
     qb_pose_soa model = pose(PJ), bind = pose(PJ);
     float *mat = falloc(12 * PJ), *dq = falloc(8 * PJ);
 
-    enum { ROWS = 23, BLEND0 = 13, L2M64 = 22 };
+    enum { ROWS = 25, BLEND0 = 13, L2M64 = 22 };
     const char *rows[ROWS] = {"sample playback 60 Hz, 64 joints (nlerp)", "sample playback 60 Hz, 128 joints (nlerp)",
                               "sample random seeks, 64 joints (nlerp)", "sample random seeks, 128 joints (nlerp)",
                               "local to model, 128 joints, 1 instance", "local to model, 128 joints, 16 instances",
@@ -738,14 +753,16 @@ int bench_skinning_suite(const bench_config *c)
                               "blend 64 joints x 4 layers", "blend 128 joints x 4 layers",
                               "blend 64 joints x 2, joint weights on one", "blend 128 joints x 2, joint weights on one",
                               "blend 64 joints, 2 layers + 1 additive", "blend 128 joints, 2 layers + 1 additive",
-                              "blend crowd 16 inst x 64 joints x 2 layers", "local to model, 64 joints, 1 instance"};
+                              "blend crowd 16 inst x 64 joints x 2 layers", "local to model, 64 joints, 1 instance",
+                              "LBS 4 infl, positions + normals, 24-byte interleaved",
+                              "DQS 4 infl, positions + normals, 24-byte interleaved"};
     /* the table's order: each row beside its kin */
-    static const int order[ROWS] = {0, 1, 2, 3, 12, 22, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14, 15, 16, 17, 18, 19, 20, 21};
+    static const int order[ROWS] = {0, 1, 2, 3, 12, 22, 4, 5, 6, 7, 8, 23, 9, 10, 24, 11, 13, 14, 15, 16, 17, 18, 19, 20, 21};
     static const char *const ozz[ROWS] = {"7.2", "7.2", "66", "66", "5.8", "-", "3.4", "4.4", "-", "-", "-", "-", "-",
-                                          "-", "-", "-", "-", "-", "-", "-", "-", "-", "-"};
+                                          "-", "-", "-", "-", "-", "-", "-", "-", "-", "-", "-", "-"};
     static const char *const floor_[ROWS] = {"<=4.8", "<=4.8", "<=16", "<=16", "<=5.8", "<=1.45", "<=2.1",
                                              "<=2.75", "-", "<=3.0", "-", "-", "-", "-", "-", "-", "-", "-", "-",
-                                             "-", "-", "-", "-"};
+                                             "-", "-", "-", "-", "-", "-"};
     int sel[ROWS], n_sel = 0;
     for (int r = 0; r < ROWS; r++) {
         sel[r] = 0;
@@ -755,7 +772,7 @@ int bench_skinning_suite(const bench_config *c)
     int n_other = want(s, frame_row, qb_backend_name(s->best)) || want(s, dram_rows[0], qb_backend_name(s->best)) ||
                   want(s, dram_rows[1], qb_backend_name(s->best));
     if (use_cl)
-        for (int r = 6; r <= 10; r++) n_other |= want(s, rows[r], "opencl");
+        for (int k = 0; k < SKIN_ROWS; k++) n_other |= want(s, rows[skin_rows[k]], "opencl");
     if (use_cl) n_other |= want(s, cl_crowd_row, "opencl") || want(s, cl_l2m_row, "opencl");
     if (!n_sel && !n_other) {
         fprintf(stderr, "qbatch-bench: %s matches no row of the skinning suite (its rows: \"%s\", ..., \"%s\", "
@@ -773,7 +790,7 @@ int bench_skinning_suite(const bench_config *c)
         say(s, "%sqbatch-bench --suite skinning: %s, %d samples a row, %.3g s of calls a row; median (min) ns\n"
                "per joint or per vertex\n(ozz: ozz-animation 0.16's figures for the Zen 5 machine of docs/skinning.md, "
                "not run here; floor: the project's target for the row)\n\n", ti ? "\n" : "", thn, reps, s->min_time);
-        say(s, "%-44s", "row");
+        say(s, "%-52s", "row");
         for (int b = 0; b < 4; b++)
             if (any ? use[b] : 1) say(s, " %18s", qb_backend_name(bes[b]));
         say(s, " %6s %8s\n", "ozz", "floor");
@@ -822,7 +839,8 @@ int bench_skinning_suite(const bench_config *c)
             qb_palette_matrices(ctx, cpose(model), cpose(bind), PJ, mat);
             for (size_t j = 0; j < PJ; j++) bind.scale[j] = model.scale[j] = 1.0f;
             qb_palette_dual_quats(ctx, cpose(model), cpose(bind), PJ, dq);
-            for (int r = 6; r <= 10; r++) {
+            for (int k = 0; k < SKIN_ROWS; k++) {
+                const int r = skin_rows[k];
                 if (!ROW(r)) continue;
                 skin_arg a = skin_row(ctx, r, &bufs, mat, dq, PJ);
                 timeit(s, run_skin, &a, 1000000, (double)NV, &med[r][b], &mn[r][b]);
@@ -858,7 +876,7 @@ int bench_skinning_suite(const bench_config *c)
         for (int oi = 0; oi < ROWS; oi++) {
             const int r = order[oi];
             if (!sel[r]) continue;
-            say(s, "%-44s", rows[r]);
+            say(s, "%-52s", rows[r]);
             for (int b = 0; b < 4; b++) {
                 if (any ? !use[b] : 0) continue;
                 char cell[32];

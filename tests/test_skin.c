@@ -28,6 +28,7 @@ typedef struct {
     uint16_t *jx;
     float *wt;
     aos_vertex *aos;
+    float *pn; /* ozz's interleaving: 24-byte position + normal vertices, joints and weights apart */
 } skin_data;
 
 static void make_skin(uint64_t *s, skin_data *d, size_t n, int k)
@@ -39,6 +40,7 @@ static void make_skin(uint64_t *s, skin_data *d, size_t n, int k)
     d->jx = calloc(n * (size_t)k + 1, sizeof(uint16_t));
     d->wt = calloc(n * (size_t)k + 1, sizeof(float));
     d->aos = calloc(n + 1, sizeof(aos_vertex));
+    d->pn = calloc(6 * (n + 1), sizeof(float));
     for (size_t v = 0; v < n; v++) {
         double sum = 0, w[8];
         for (int i = 0; i < k; i++) w[i] = urand(s, 0.01, 1), sum += w[i];
@@ -52,6 +54,8 @@ static void make_skin(uint64_t *s, skin_data *d, size_t n, int k)
         d->nx[v] = (float)(nv[0] / nn), d->ny[v] = (float)(nv[1] / nn), d->nz[v] = (float)(nv[2] / nn);
         aos_vertex *a = &d->aos[v];
         a->pos[0] = d->px[v], a->pos[1] = d->py[v], a->pos[2] = d->pz[v];
+        const float pv[6] = {d->px[v], d->py[v], d->pz[v], d->nx[v], d->ny[v], d->nz[v]};
+        memcpy(d->pn + 6 * v, pv, sizeof pv);
         a->nrm[0] = d->nx[v], a->nrm[1] = d->ny[v], a->nrm[2] = d->nz[v];
         for (int i = 0; i < k; i++) a->j[i] = d->jx[v * (size_t)k + (size_t)i], a->w[i] = d->wt[v * (size_t)k + (size_t)i];
     }
@@ -59,15 +63,25 @@ static void make_skin(uint64_t *s, skin_data *d, size_t n, int k)
 
 static void free_skin(skin_data *d)
 {
-    free(d->px - 1), free(d->jx), free(d->wt), free(d->aos);
+    free(d->px - 1), free(d->jx), free(d->wt), free(d->aos), free(d->pn);
 }
 
-/* desc for vertices [from, from + n) of d, SoA or AoS; outputs in o (6 SoA arrays or AoS) */
+/* desc for vertices [from, from + n) of d: aos 0 SoA, 1 the interleaved vertex, 2 24-byte
+ * position + normal vertices (joints and weights in their own streams); outputs in o (6 SoA
+ * arrays; for aos 2, 24-byte vertices from o[0]) or oa */
 static qb_skin_desc skin_desc(const skin_data *d, size_t from, size_t n, int aos, int normals,
                               float *const *o, aos_vertex *oa)
 {
     qb_skin_desc s = {.vertex_count = n, .influences = d->k};
-    if (aos) {
+    if (aos == 2) {
+        const float *a = d->pn + 6 * from;
+        s.joints = d->jx + from * (size_t)d->k, s.joint_stride = 2 * (size_t)d->k;
+        s.weights = d->wt + from * (size_t)d->k, s.weight_stride = 4 * (size_t)d->k;
+        s.positions = (qb_attr3){a, a + 1, a + 2, 24};
+        if (normals) s.normals = (qb_attr3){a + 3, a + 4, a + 5, 24};
+        s.out_positions = (qb_attr3_out){o[0], o[0] + 1, o[0] + 2, 24};
+        s.out_normals = (qb_attr3_out){o[0] + 3, o[0] + 4, o[0] + 5, 24};
+    } else if (aos) {
         const aos_vertex *a = d->aos + from;
         s.joints = a->j, s.joint_stride = sizeof *a, s.weights = a->w, s.weight_stride = sizeof *a;
         s.positions = (qb_attr3){&a->pos[0], &a->pos[1], &a->pos[2], sizeof *a};
@@ -158,7 +172,9 @@ static void oracle_skin(int dqs, const float *pal, const uint16_t *jx, const flo
 
 static void read_out(int aos, float *const *o, const aos_vertex *oa, size_t v, float *g)
 {
-    if (aos) {
+    if (aos == 2) {
+        for (int c = 0; c < 6; c++) g[c] = o[0][6 * v + (size_t)c];
+    } else if (aos) {
         for (int c = 0; c < 3; c++) g[c] = oa[v].pos[c], g[3 + c] = oa[v].nrm[c];
     } else {
         for (int c = 0; c < 6; c++) g[c] = o[c][v];
@@ -179,7 +195,7 @@ static void test_skin(void **state)
         skin_data d;
         make_skin(&s, &d, N, k);
         for (int dqs = 0; dqs < 2; dqs++)
-            for (int aos = 0; aos < 2; aos++)
+            for (int aos = 0; aos < 3; aos++)
                 for (int normals = 0; normals < 2; normals++) {
                     const float *pal = dqs ? dq : mat;
                     qb_skin_desc sd = skin_desc(&d, 0, N, aos, normals, o, oa);
@@ -193,18 +209,26 @@ static void test_skin(void **state)
                         for (int c = 0; c < (normals ? 6 : 3); c++)
                             if (!(fabsl(g[c] - ref[c]) <= 3e-6L * (1 + fabsl(ref[c]))))
                                 fail_msg("%s k=%d %s%s vertex %zu comp %d: %.9g vs %.9Lg", dqs ? "dqs" : "lbs", k,
-                                         aos ? "aos" : "soa", normals ? "+normals" : "", v, c, (double)g[c], ref[c]);
+                                         aos == 2 ? "pn24" : aos ? "aos" : "soa", normals ? "+normals" : "", v, c,
+                                         (double)g[c], ref[c]);
                     }
                     /* tails at a shifted position are bit-identical to the big batch */
                     for (size_t n = 0; n <= 35; n++) {
                         size_t from = 3 + n;
                         qb_skin_desc td = skin_desc(&d, from, n, aos, normals, to, ta);
-                        if (aos) memset(ta, 0xA5, (N + 1) * sizeof *ta);
+                        if (aos == 1) memset(ta, 0xA5, (N + 1) * sizeof *ta);
+                        if (aos == 2) memset(to[0], 0xA5, 6 * (N + 1) * sizeof(float));
                         st = dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &td) : qb_skin_lbs(ctx, pal, SK_JOINTS, &td);
                         assert_int_equal(st, QB_OK);
                         /* interleaved outputs: only each vertex's position (and normal) written,
                          * the rest of the vertex and the vertices past n as they were */
-                        for (size_t v = 0; aos && v <= n; v++) {
+                        for (size_t v = 0; aos == 2 && v <= n; v++) /* 24-byte vertices likewise */
+                            for (size_t byte = 0; byte < 24; byte++)
+                                if (!(v < n && (byte < 12 || normals)) &&
+                                    ((const unsigned char *)(to[0] + 6 * v))[byte] != 0xA5)
+                                    fail_msg("%s k=%d tail n=%zu: 24-byte vertex %zu byte %zu written",
+                                             dqs ? "dqs" : "lbs", k, n, v, byte);
+                        for (size_t v = 0; aos == 1 && v <= n; v++) {
                             const unsigned char *b = (const unsigned char *)&ta[v];
                             for (size_t byte = 0; byte < sizeof *ta; byte++) {
                                 const size_t pos = offsetof(aos_vertex, pos), nrm = offsetof(aos_vertex, nrm);

@@ -456,10 +456,10 @@ int main(int argc, char** argv) {
                       emit(name, "ns/vertex", timeit(op, [&] { job.Run(); }, static_cast<double>(NV)));
                     }});
   }
-  // ozz's own AoS habit, no qbatch counterpart: 24-byte interleaved position + normal, the
-  // index and weight streams apart (8- and 16-byte strides), 24-byte interleaved output.
+  // ozz's own AoS habit: 24-byte interleaved position + normal, the index and weight streams
+  // apart (8- and 16-byte strides), 24-byte interleaved output (qbatch's row of that name).
   {
-    const std::string name = "ozz only: LBS 4 infl, positions + normals, 24-byte interleaved";
+    const std::string name = "LBS 4 infl, positions + normals, 24-byte interleaved";
     rows.push_back({name, "ns/vertex", [&, name](const Options& op) {
                       std::vector<float> vi(6 * NV), vo(6 * NV, 0.0f);
                       for (size_t v = 0; v < NV; v++)
