@@ -34,10 +34,11 @@ static const char *filter_risk(const char *re)
 {
     if (strlen(re) > 4096) return "longer than 4096 characters"; /* bench/ozz/run.sh's row list is ~700 */
     double growth = 1;
-    int after_repeat = 0, in_bracket = 0;
+    int after_repeat = 0;
+    const char *open = NULL; /* the '[' of the bracket expression p is in */
     for (const char *p = re; *p; p++) {
-        if (in_bracket) { /* [...]: literal up to the closing ']' (a ']' first is literal) */
-            if (*p == ']' && p[-1] != '[' && !(p[-1] == '^' && p[-2] == '[')) in_bracket = 0;
+        if (open) { /* [...]: literal up to the closing ']'; one right after "[" or "[^" is literal */
+            if (*p == ']' && p != open + 1 && !(p == open + 2 && open[1] == '^')) open = NULL;
             continue;
         }
         if (*p == '\\') {
@@ -46,7 +47,7 @@ static const char *filter_risk(const char *re)
             continue;
         }
         if (*p == '[') {
-            in_bracket = 1, after_repeat = 0;
+            open = p, after_repeat = 0;
             continue;
         }
         if (*p == '*' || *p == '+' || *p == '?' || *p == '{') {

@@ -96,6 +96,9 @@ bad("bad --benchmark_filter", ["--benchmark_filter", "slerp("], "slerp(", "--ben
 # regcomp's tree grows exponentially with stacked or nested repeats: refused before it
 bad("--benchmark_filter with stacked repeats", ["--benchmark_filter", "s" + "+" * 40 + "lerp"],
     "repetition directly after another")
+# a bracket holding '[' and then ']' ends there: what follows is looked at
+bad("--benchmark_filter with stacked repeats after a bracket holding '['",
+    ["--benchmark_filter", "a[]b[]c" + "s" + "+" * 40], "repetition directly after another")
 bad("--benchmark_filter with nested repeats", ["--benchmark_filter", "(" * 14 + "a+" + ")+" * 13 + ")"],
     "4096 times")
 bad("--benchmark_filter matching nothing", ["--benchmark_filter", "^nothing$", "--no-roof"], "matches no row")
