@@ -577,14 +577,15 @@ else:
     check("--ab PREFIX BUILD # SKIP no shared library in the build", True)
 
 
-def bad_ab(name, args, *needles):
-    """exit status 2 at once (nothing run), the message names the problem, no --out file"""
+def bad_ab(name, args, *needles, pair=None):
+    """exit status 2, the message names the problem, no --out file; refused before any child runs
+    (no pair named), or, where a child refuses (pair=1), stopped at the first pair"""
     d = tempfile.mkdtemp()
     out = os.path.join(d, "ab.csv")
-    t0 = time.time()
     rc, so, se = run(["--out", out] + args)
     ok = rc == 2 and all(n in se for n in needles) and not os.path.exists(out) and os.listdir(d) == []
-    check("--ab, bad input: " + name, ok and time.time() - t0 < 10, "rc=%d stderr=%r" % (rc, se[:400]))
+    ok = ok and (("in pair %d (" % pair) in se and ("in pair %d (" % (pair + 1)) not in se if pair else " in pair " not in se)
+    check("--ab, bad input: " + name, ok, "rc=%d stderr=%r" % (rc, se[:400]))
     shutil.rmtree(d)
 
 
@@ -608,7 +609,7 @@ bad_ab("--out in a missing folder", ["--ab", "backend:scalar", "backend:scalar",
        "/nonexistent/dir/ab.csv")
 bad_ab("a child refusing the options (a filter matching no row)",
        ["--ab", "backend:scalar", "backend:scalar", "--benchmark_filter", "^nothing$", "--ab-wait", "0"],
-       "refused the options", "matches no row")
+       "refused the options", "matches no row", pair=1)
 for b in unavailable:
     bad_ab("an unavailable backend %s" % b, ["--ab", "backend:scalar", "backend:" + b], "not available here")
 shutil.rmtree(empty)
