@@ -205,10 +205,12 @@ QB_INLINE void v_blend_records(const float *base, const uint32_t *off, size_t os
         for (int k = 0; k < K; k++) {
             const float *p = base + off[(size_t)l * ostride + (size_t)k];
             const __m256 x = _mm256_loadu_ps(p);
-            lo[l] = w ? _mm256_fmadd_ps(_mm256_broadcast_ss(&w[l * wstride + (size_t)k]), x, lo[l]) : k ? _mm256_add_ps(lo[l], x) : x;
+            /* one broadcast load serves both halves of the record (the load ports bound this loop) */
+            const __m256 wk = w ? _mm256_broadcast_ss(&w[l * wstride + (size_t)k]) : _mm256_setzero_ps();
+            lo[l] = w ? _mm256_fmadd_ps(wk, x, lo[l]) : k ? _mm256_add_ps(lo[l], x) : x;
             if (R > 8) {
                 const __m128 y = _mm_loadu_ps(p + 8);
-                hi[l] = w ? _mm_fmadd_ps(_mm_broadcast_ss(&w[l * wstride + (size_t)k]), y, hi[l]) : k ? _mm_add_ps(hi[l], y) : y;
+                hi[l] = w ? _mm_fmadd_ps(_mm256_castps256_ps128(wk), y, hi[l]) : k ? _mm_add_ps(hi[l], y) : y;
             }
         }
     }
