@@ -101,6 +101,7 @@ typedef struct {
     size_t opstride;
     float *on[3];
     size_t onstride;
+    int pn_out;   /* interleaved outputs with on = op + 3 at one stride: 6 floats stored a vertex */
     int prefetch; /* software prefetch ahead of the streams (batches far beyond the caches) */
     int stream;   /* non-temporal stores of the outputs (SoA, 64-byte aligned, beyond the caches) */
 } qb_skin_job;

@@ -67,8 +67,9 @@ static void free_skin(skin_data *d)
 }
 
 /* desc for vertices [from, from + n) of d: aos 0 SoA, 1 the interleaved vertex, 2 24-byte
- * position + normal vertices (joints and weights in their own streams); outputs in o (6 SoA
- * arrays; for aos 2, 24-byte vertices from o[0]) or oa */
+ * position + normal vertices (joints and weights in their own streams), 3 the interleaved
+ * vertex in, 28-byte vertices out (position, normal, 4 bytes the kernels leave alone); outputs
+ * in o (6 SoA arrays; for aos 2 and 3, 24- or 28-byte vertices from o[0]) or oa */
 static qb_skin_desc skin_desc(const skin_data *d, size_t from, size_t n, int aos, int normals,
                               float *const *o, aos_vertex *oa)
 {
@@ -88,6 +89,10 @@ static qb_skin_desc skin_desc(const skin_data *d, size_t from, size_t n, int aos
         if (normals) s.normals = (qb_attr3){&a->nrm[0], &a->nrm[1], &a->nrm[2], sizeof *a};
         s.out_positions = (qb_attr3_out){&oa->pos[0], &oa->pos[1], &oa->pos[2], sizeof *oa};
         s.out_normals = (qb_attr3_out){&oa->nrm[0], &oa->nrm[1], &oa->nrm[2], sizeof *oa};
+        if (aos == 3) {
+            s.out_positions = (qb_attr3_out){o[0], o[0] + 1, o[0] + 2, 28};
+            s.out_normals = (qb_attr3_out){o[0] + 3, o[0] + 4, o[0] + 5, 28};
+        }
     } else {
         s.joints = d->jx + from * (size_t)d->k, s.joint_stride = 2 * (size_t)d->k;
         s.weights = d->wt + from * (size_t)d->k, s.weight_stride = 4 * (size_t)d->k;
@@ -172,8 +177,8 @@ static void oracle_skin(int dqs, const float *pal, const uint16_t *jx, const flo
 
 static void read_out(int aos, float *const *o, const aos_vertex *oa, size_t v, float *g)
 {
-    if (aos == 2) {
-        for (int c = 0; c < 6; c++) g[c] = o[0][6 * v + (size_t)c];
+    if (aos >= 2) {
+        for (int c = 0; c < 6; c++) g[c] = o[0][(aos == 2 ? 6 : 7) * v + (size_t)c];
     } else if (aos) {
         for (int c = 0; c < 3; c++) g[c] = oa[v].pos[c], g[3 + c] = oa[v].nrm[c];
     } else {
@@ -187,7 +192,7 @@ static void test_skin(void **state)
     float mat[12 * SK_JOINTS], dq[8 * SK_JOINTS];
     qb_context *ctx = skin_setup(state, &s, mat, dq);
     const size_t N = 900; /* >= 16 x joints: the padded-palette path of qb_skin_lbs */
-    float *obuf = calloc(6 * (N + 8), sizeof(float)), *tbuf = calloc(6 * (N + 8), sizeof(float));
+    float *obuf = calloc(7 * (N + 8), sizeof(float)), *tbuf = calloc(7 * (N + 8), sizeof(float));
     float *o[6], *to[6];
     for (int c = 0; c < 6; c++) o[c] = obuf + (size_t)c * (N + 8), to[c] = tbuf + (size_t)c * (N + 8) + 1;
     aos_vertex *oa = calloc(N + 1, sizeof *oa), *ta = calloc(N + 1, sizeof *ta);
@@ -195,7 +200,7 @@ static void test_skin(void **state)
         skin_data d;
         make_skin(&s, &d, N, k);
         for (int dqs = 0; dqs < 2; dqs++)
-            for (int aos = 0; aos < 3; aos++)
+            for (int aos = 0; aos < 4; aos++)
                 for (int normals = 0; normals < 2; normals++) {
                     const float *pal = dqs ? dq : mat;
                     qb_skin_desc sd = skin_desc(&d, 0, N, aos, normals, o, oa);
@@ -209,7 +214,8 @@ static void test_skin(void **state)
                         for (int c = 0; c < (normals ? 6 : 3); c++)
                             if (!(fabsl(g[c] - ref[c]) <= 3e-6L * (1 + fabsl(ref[c]))))
                                 fail_msg("%s k=%d %s%s vertex %zu comp %d: %.9g vs %.9Lg", dqs ? "dqs" : "lbs", k,
-                                         aos == 2 ? "pn24" : aos ? "aos" : "soa", normals ? "+normals" : "", v, c,
+                                         aos == 3 ? "aos>pn28" : aos == 2 ? "pn24" : aos ? "aos" : "soa",
+                                         normals ? "+normals" : "", v, c,
                                          (double)g[c], ref[c]);
                     }
                     /* tails at a shifted position are bit-identical to the big batch */
@@ -217,17 +223,17 @@ static void test_skin(void **state)
                         size_t from = 3 + n;
                         qb_skin_desc td = skin_desc(&d, from, n, aos, normals, to, ta);
                         if (aos == 1) memset(ta, 0xA5, (N + 1) * sizeof *ta);
-                        if (aos == 2) memset(to[0], 0xA5, 6 * (N + 1) * sizeof(float));
+                        if (aos >= 2) memset(to[0], 0xA5, 7 * (N + 1) * sizeof(float));
                         st = dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &td) : qb_skin_lbs(ctx, pal, SK_JOINTS, &td);
                         assert_int_equal(st, QB_OK);
                         /* interleaved outputs: only each vertex's position (and normal) written,
                          * the rest of the vertex and the vertices past n as they were */
-                        for (size_t v = 0; aos == 2 && v <= n; v++) /* 24-byte vertices likewise */
-                            for (size_t byte = 0; byte < 24; byte++)
-                                if (!(v < n && (byte < 12 || normals)) &&
-                                    ((const unsigned char *)(to[0] + 6 * v))[byte] != 0xA5)
-                                    fail_msg("%s k=%d tail n=%zu: 24-byte vertex %zu byte %zu written",
-                                             dqs ? "dqs" : "lbs", k, n, v, byte);
+                        for (size_t v = 0, vb = aos == 2 ? 24 : 28; aos >= 2 && v <= n; v++) /* 24-, 28-byte likewise */
+                            for (size_t byte = 0; byte < vb; byte++)
+                                if (!(v < n && (byte < 12 || (normals && byte < 24))) &&
+                                    ((const unsigned char *)(to[0]) + vb * v)[byte] != 0xA5)
+                                    fail_msg("%s k=%d tail n=%zu: %zu-byte vertex %zu byte %zu written",
+                                             dqs ? "dqs" : "lbs", k, n, vb, v, byte);
                         for (size_t v = 0; aos == 1 && v <= n; v++) {
                             const unsigned char *b = (const unsigned char *)&ta[v];
                             for (size_t byte = 0; byte < sizeof *ta; byte++) {

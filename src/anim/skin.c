@@ -136,6 +136,11 @@ static qb_status check_skin(qb_context *ctx, const char *fn, const float *palett
         j->nstride = d->normals.stride;
         j->on[0] = d->out_normals.x, j->on[1] = d->out_normals.y, j->on[2] = d->out_normals.z;
         j->onstride = d->out_normals.stride;
+        /* a position and its normal side by side in each output vertex (ozz's 24-byte
+         * vertices, most engines' layouts): the kernels store the six floats together */
+        const qb_attr3_out *op = &d->out_positions, *on = &d->out_normals;
+        j->pn_out = op->stride == on->stride && op->stride >= 6 * sizeof(float) && op->y == op->x + 1 &&
+                    op->z == op->x + 2 && on->x == op->x + 3 && on->y == op->x + 4 && on->z == op->x + 5;
     }
     return QB_OK;
 }

@@ -22,7 +22,8 @@
  * supply (each behind a QB_LAYER_<NAME> define):
  *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
  *   v_load_fields v_store_xyz (up to 4 consecutive floats a lane at a byte stride: fields of
- *   interleaved vertices, nothing else read or written)
+ *   interleaved vertices, nothing else read or written), v_store_xyz2 (two such triples side
+ *   by side: a vertex's position and normal, 6 floats)
  *   v_norm2_aos4 (the squared norms of QB_W interleaved quaternions, lanes in any order)
  * To add an ISA: write vec_<isa>.h with these, add a branch below, a line to the ISA dict in
  * src/meson.build, a row in src/dispatch.c's backend table and a backend enum value (docs/hacking.md,
@@ -78,6 +79,16 @@ QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
         float *q = (float *)((char *)p + l * stride);
         q[0] = b[0][l], q[1] = b[1][l], q[2] = b[2][l];
     }
+}
+#endif
+
+/* Two triples side by side: lane l < m writes a[0..5] to the six floats at (char *)p + l *
+ * stride and nothing else (a position and the normal after it); here two 3-field stores. */
+#ifndef QB_LAYER_STORE_XYZ2
+QB_INLINE void v_store_xyz2(float *p, size_t stride, size_t m, const vf *a)
+{
+    v_store_xyz(p, stride, m, a[0], a[1], a[2]);
+    v_store_xyz(p + 3, stride, m, a[3], a[4], a[5]);
 }
 #endif
 

@@ -284,4 +284,26 @@ QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
     }
 }
 
+/* Six floats a lane (v_store_xyz2): a 4x4 transpose within the 128-bit halves of the first
+ * four gives lane l's floats 0..3 in one xmm (a 16-byte store), an unpack of the last two
+ * its floats 4, 5 in one half of an xmm (an 8-byte store): two stores a lane, not four. */
+#define QB_LAYER_STORE_XYZ2
+QB_INLINE void v_store_xyz2(float *p, size_t stride, size_t m, const vf *a)
+{
+    const __m256 t0 = _mm256_unpacklo_ps(a[0], a[1]), t1 = _mm256_unpackhi_ps(a[0], a[1]);
+    const __m256 t2 = _mm256_unpacklo_ps(a[2], a[3]), t3 = _mm256_unpackhi_ps(a[2], a[3]);
+    const __m256 r[4] = {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xEE),
+                         _mm256_shuffle_ps(t1, t3, 0x44), _mm256_shuffle_ps(t1, t3, 0xEE)};
+    const __m256 u[2] = {_mm256_unpacklo_ps(a[4], a[5]), _mm256_unpackhi_ps(a[4], a[5])}; /* lanes 0 1 4 5, 2 3 6 7 */
+    _Pragma("GCC unroll 8") for (int l = 0; l < 8; l++) {
+        if ((size_t)l >= m) break;
+        const __m128 v = l < 4 ? _mm256_castps256_ps128(r[l]) : _mm256_extractf128_ps(r[l - 4], 1);
+        const __m128 w = l < 4 ? _mm256_castps256_ps128(u[(l & 3) >> 1]) : _mm256_extractf128_ps(u[(l & 3) >> 1], 1);
+        float *q = (float *)((char *)p + (size_t)l * stride);
+        _mm_storeu_ps(q, v);
+        if (l & 1) _mm_storeh_pi((__m64 *)(q + 4), w);
+        else _mm_storel_pi((__m64 *)(q + 4), w);
+    }
+}
+
 #endif /* QBATCH_VEC_AVX2_H */

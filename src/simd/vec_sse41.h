@@ -241,4 +241,24 @@ QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
     }
 }
 
+/* Six floats a lane (v_store_xyz2): a 4x4 transpose of the first four gives lane l's floats
+ * 0..3 (a 16-byte store), an unpack of the last two its floats 4, 5 in one half of a
+ * register (an 8-byte store): two stores a lane, not four. */
+#define QB_LAYER_STORE_XYZ2
+QB_INLINE void v_store_xyz2(float *p, size_t stride, size_t m, const vf *a)
+{
+    const __m128 t0 = _mm_unpacklo_ps(a[0], a[1]), t1 = _mm_unpackhi_ps(a[0], a[1]);
+    const __m128 t2 = _mm_unpacklo_ps(a[2], a[3]), t3 = _mm_unpackhi_ps(a[2], a[3]);
+    const __m128 r[4] = {_mm_shuffle_ps(t0, t2, 0x44), _mm_shuffle_ps(t0, t2, 0xEE), _mm_shuffle_ps(t1, t3, 0x44),
+                         _mm_shuffle_ps(t1, t3, 0xEE)};
+    const __m128 u[2] = {_mm_unpacklo_ps(a[4], a[5]), _mm_unpackhi_ps(a[4], a[5])}; /* lanes 0 1, 2 3 */
+    _Pragma("GCC unroll 4") for (int l = 0; l < 4; l++) {
+        if ((size_t)l >= m) break;
+        float *q = (float *)((char *)p + (size_t)l * stride);
+        _mm_storeu_ps(q, r[l]);
+        if (l & 1) _mm_storeh_pi((__m64 *)(q + 4), u[l >> 1]);
+        else _mm_storel_pi((__m64 *)(q + 4), u[l >> 1]);
+    }
+}
+
 #endif /* QBATCH_VEC_SSE41_H */

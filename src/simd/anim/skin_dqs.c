@@ -38,14 +38,15 @@ QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, 
     for (int e = 0; e < 8; e++) b[e] = v_set1(0.0f);
     for (int k = 0; k < K; k++) skin_dqs_add(D[k], w[k], B, b);
     const vf kq = skin_dqs_finish(b, tr);
-    vf p[3], o[3];
+    vf p[3], o[6];
     ld_attr3(j->p, j->pstride, v, m, p);
     skin_transform(b, kq, p, tr, o);
-    st_attr3(j->op, j->opstride, v, m, o, j->stream);
     if (j->nrm[0]) {
         ld_attr3(j->nrm, j->nstride, v, m, p);
-        skin_rotate(b, kq, p, o);
-        st_attr3(j->on, j->onstride, v, m, o, j->stream);
+        skin_rotate(b, kq, p, o + 3);
+        st_pn(j, v, m, o);
+    } else {
+        st_attr3(j->op, j->opstride, v, m, o, j->stream);
     }
 }
 

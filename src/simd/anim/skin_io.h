@@ -71,6 +71,18 @@ QB_INLINE void st_attr3(float *const *p, size_t stride, size_t v, size_t m, cons
         for (int c = 0; c < 3; c++) st_attr(p[c], stride, v, m, a[c], nt);
 }
 
+/* A block's output positions o[0..2] and normals o[3..5]: one 6-float store a vertex where
+ * the normal follows the position in one interleaved vertex (j->pn_out), else each apart */
+QB_INLINE void st_pn(const qb_skin_job *j, size_t v, size_t m, const vf *o)
+{
+    if (j->pn_out) {
+        v_store_xyz2((float *)AT(j->op[0], v, j->opstride), j->opstride, m, o);
+    } else {
+        st_attr3(j->op, j->opstride, v, m, o, j->stream);
+        st_attr3(j->on, j->onstride, v, m, o + 3, j->stream);
+    }
+}
+
 /* Software prefetch of the streams SKIN_AHEAD vertices ahead of block v (every line of that
  * block's span in each stream; a prefetch never faults, past the end included). With AoS
  * vertices the span of one field covers the others only roughly (their lines may differ by

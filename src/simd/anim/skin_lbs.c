@@ -12,14 +12,15 @@ QB_INLINE void lbs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     if (j->prefetch) skin_prefetch(j, v);
     /* palette offsets from the chunk's table, weights straight from the vertex stream */
     v_blend_records(j->palette, off, (size_t)K, AT(j->w, v, j->wstride), j->wstride / sizeof(float), K, 12, m, M);
-    vf p[3], o[3];
+    vf p[3], o[6];
     ld_attr3(j->p, j->pstride, v, m, p);
     skin_lbs_apply(M, p, 1, o);
-    st_attr3(j->op, j->opstride, v, m, o, j->stream);
     if (j->nrm[0]) {
         ld_attr3(j->nrm, j->nstride, v, m, p);
-        skin_lbs_apply(M, p, 0, o);
-        st_attr3(j->on, j->onstride, v, m, o, j->stream);
+        skin_lbs_apply(M, p, 0, o + 3);
+        st_pn(j, v, m, o);
+    } else {
+        st_attr3(j->op, j->opstride, v, m, o, j->stream);
     }
 }
 
