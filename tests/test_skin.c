@@ -457,6 +457,13 @@ static void test_guard(void **state)
                 d2.aos = va;
                 qb_skin_desc ad = skin_desc(&d2, 0, n, 1, 1, NULL, vo);
                 assert_int_equal(dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &ad) : qb_skin_lbs(ctx, pal, SK_JOINTS, &ad), QB_OK);
+                /* 24-byte position + normal vertices in and out (the 6-float stores), flush
+                 * against the page; joints and weights in their streams above */
+                d2.pn = gcopy(&g[gi++], d.pn, n * 24, at_end);
+                d2.jx = (uint16_t *)sd.joints, d2.wt = (float *)sd.weights;
+                float *po = gcopy(&g[gi++], NULL, n * 24, at_end);
+                qb_skin_desc pd = skin_desc(&d2, 0, n, 2, 1, &po, NULL);
+                assert_int_equal(dqs ? qb_skin_dqs(ctx, pal, SK_JOINTS, &pd) : qb_skin_lbs(ctx, pal, SK_JOINTS, &pd), QB_OK);
                 for (int k = 0; k < gi; k++) guarded_free(g[k]);
             }
             free_skin(&d);
