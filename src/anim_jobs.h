@@ -101,7 +101,9 @@ typedef struct {
     size_t opstride;
     float *on[3];
     size_t onstride;
-    int pn_out;   /* interleaved outputs with on = op + 3 at one stride: 6 floats stored a vertex */
+    int pn_in;    /* interleaved inputs with nrm = p + 3, packed at 24 bytes: 6 floats read a vertex */
+    int pn_out;   /* outputs with on = op + 3 at one stride: 1, 6 floats stored a vertex; 2, packed
+                     at 24 bytes (whole blocks as contiguous records) */
     int prefetch; /* software prefetch ahead of the streams (batches far beyond the caches) */
     int stream;   /* non-temporal stores of the outputs (SoA, 64-byte aligned, beyond the caches) */
 } qb_skin_job;

@@ -141,6 +141,10 @@ static qb_status check_skin(qb_context *ctx, const char *fn, const float *palett
         const qb_attr3_out *op = &d->out_positions, *on = &d->out_normals;
         j->pn_out = op->stride == on->stride && op->stride >= 6 * sizeof(float) && op->y == op->x + 1 &&
                     op->z == op->x + 2 && on->x == op->x + 3 && on->y == op->x + 4 && on->z == op->x + 5;
+        j->pn_out += j->pn_out && op->stride == 6 * sizeof(float);
+        const qb_attr3 *ip = &d->positions, *in = &d->normals;
+        j->pn_in = ip->stride == 6 * sizeof(float) && in->stride == ip->stride && ip->y == ip->x + 1 &&
+                   ip->z == ip->x + 2 && in->x == ip->x + 3 && in->y == ip->x + 4 && in->z == ip->x + 5;
     }
     return QB_OK;
 }

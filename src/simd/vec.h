@@ -23,7 +23,8 @@
  *   v_dot4_accurate (a four-term dot product within ~0.5 ulp: Dot2 with FMA, or in double)
  *   v_load_fields v_store_xyz (up to 4 consecutive floats a lane at a byte stride: fields of
  *   interleaved vertices, nothing else read or written), v_store_xyz2 (two such triples side
- *   by side: a vertex's position and normal, 6 floats)
+ *   by side: a vertex's position and normal, 6 floats), v_load_aos6 v_store_aos6 (QB_W such
+ *   records packed at 24 bytes, whole blocks)
  *   v_norm2_aos4 (the squared norms of QB_W interleaved quaternions, lanes in any order)
  * To add an ISA: write vec_<isa>.h with these, add a branch below, a line to the ISA dict in
  * src/meson.build, a row in src/dispatch.c's backend table and a backend enum value (docs/hacking.md,
@@ -90,6 +91,19 @@ QB_INLINE void v_store_xyz2(float *p, size_t stride, size_t m, const vf *a)
     v_store_xyz(p, stride, m, a[0], a[1], a[2]);
     v_store_xyz(p + 3, stride, m, a[3], a[4], a[5]);
 }
+#endif
+
+/* QB_W packed 6-float records (a vertex's position and normal, 24 bytes each) <-> 6
+ * registers, whole blocks only; here as two field loads and the 6-float store */
+#ifndef QB_LAYER_LOAD_AOS6
+QB_INLINE void v_load_aos6(const float *p, vf *o)
+{
+    v_load_fields(p, 6 * sizeof(float), QB_W, 4, o);
+    v_load_fields(p + 4, 6 * sizeof(float), QB_W, 2, o + 4);
+}
+#endif
+#ifndef QB_LAYER_STORE_AOS6
+QB_INLINE void v_store_aos6(float *p, const vf *a) { v_store_xyz2(p, 6 * sizeof(float), QB_W, a); }
 #endif
 
 /* |q|^2 of QB_W interleaved quaternions, in a lane order of the layer's choosing (the input

@@ -25,7 +25,7 @@ QB_INLINE void dqs_load(const qb_skin_job *j, size_t v, size_t m, const int K, c
     }
 }
 
-QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, vf (*D)[8], const vf *w)
+QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, vf (*D)[8], const vf *w, const int pn)
 {
     /* best: the largest-weight influence (strict >: the first wins ties, as in the reference) */
     vf B[4], bw = w[0], b[8], tr[3];
@@ -38,14 +38,21 @@ QB_INLINE void dqs_apply(const qb_skin_job *j, size_t v, size_t m, const int K, 
     for (int e = 0; e < 8; e++) b[e] = v_set1(0.0f);
     for (int k = 0; k < K; k++) skin_dqs_add(D[k], w[k], B, b);
     const vf kq = skin_dqs_finish(b, tr);
-    vf p[3], o[6];
-    ld_attr3(j->p, j->pstride, v, m, p);
-    skin_transform(b, kq, p, tr, o);
-    if (j->nrm[0]) {
-        ld_attr3(j->nrm, j->nstride, v, m, p);
-        skin_rotate(b, kq, p, o + 3);
+    vf p[6], o[6];
+    if (pn && m == QB_W) { /* 24-byte position + normal vertices (j->pn_in), a whole block */
+        v_load_aos6(AT(j->p[0], v, j->pstride), p);
+        skin_transform(b, kq, p, tr, o);
+        skin_rotate(b, kq, p + 3, o + 3);
+        st_pn(j, v, m, o);
+    } else if (j->nrm[0]) {
+        ld_attr3(j->p, j->pstride, v, m, p);
+        skin_transform(b, kq, p, tr, o);
+        ld_attr3(j->nrm, j->nstride, v, m, p + 3);
+        skin_rotate(b, kq, p + 3, o + 3);
         st_pn(j, v, m, o);
     } else {
+        ld_attr3(j->p, j->pstride, v, m, p);
+        skin_transform(b, kq, p, tr, o);
         st_attr3(j->op, j->opstride, v, m, o, j->stream);
     }
 }
@@ -55,7 +62,7 @@ QB_INLINE void dqs_block(const qb_skin_job *j, size_t v, size_t m, const int K, 
     vf D[8][8], w[8];
     if (K < 1 || K > 8) return; /* the API allows 1..8 */
     dqs_load(j, v, m, K, off, D, w);
-    dqs_apply(j, v, m, K, D, w);
+    dqs_apply(j, v, m, K, D, w, 0);
 }
 
 /* whole blocks from v to e (a multiple of QB_W apart), pipelined two blocks deep: the loads of
@@ -68,9 +75,10 @@ QB_INLINE void dqs_blocks(const qb_skin_job *j, size_t v, size_t e, const int K,
 {
     vf D0[8][8], w0[8], D1[8][8], w1[8], D2[8][8], w2[8];
     const size_t ob = QB_W * (size_t)K, nb = (e - v) / QB_W;
+    const int pn = j->pn_in && j->nrm[0]; /* loop-invariant: one predicted branch a block */
     if (K < 1 || K > 8 || v >= e) return;
 #define DQS_LD(b, D, w) if ((b) < nb) dqs_load(j, v + (b) * QB_W, QB_W, K, off + (b) * ob, D, w)
-#define DQS_AP(b, D, w) if ((b) < nb) dqs_apply(j, v + (b) * QB_W, QB_W, K, D, w)
+#define DQS_AP(b, D, w) if ((b) < nb) dqs_apply(j, v + (b) * QB_W, QB_W, K, D, w, pn)
     DQS_LD(0, D0, w0);
     DQS_LD(1, D1, w1);
     for (size_t b = 0; b < nb; b += 3) {

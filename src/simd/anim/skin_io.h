@@ -75,7 +75,9 @@ QB_INLINE void st_attr3(float *const *p, size_t stride, size_t v, size_t m, cons
  * the normal follows the position in one interleaved vertex (j->pn_out), else each apart */
 QB_INLINE void st_pn(const qb_skin_job *j, size_t v, size_t m, const vf *o)
 {
-    if (j->pn_out) {
+    if (j->pn_out == 2 && m == QB_W) {
+        v_store_aos6((float *)AT(j->op[0], v, j->opstride), o);
+    } else if (j->pn_out) {
         v_store_xyz2((float *)AT(j->op[0], v, j->opstride), j->opstride, m, o);
     } else {
         st_attr3(j->op, j->opstride, v, m, o, j->stream);
