@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "aos6.h"
 #include "records.h"
 
 #define QB_W 8
@@ -307,30 +308,21 @@ QB_INLINE void v_store_xyz2(float *p, size_t stride, size_t m, const vf *a)
 }
 
 /* QB_W packed 6-float records (a vertex's position and normal, 24 bytes) <-> 6 registers:
- * records 0..3 in the low 128-bit halves, 4..7 in the high ones, each half the SSE4.1
- * layer's 12-shuffle network (vec_sse41.h; the way back its inverse); quads come in as a 128-bit load and an insert
- * from memory and go out as 256-bit stores of two quads (nothing outside the 192 bytes) */
+ * records 0..3 in the low 128-bit halves, 4..7 in the high ones, each half aos6.h's network;
+ * quads come in as a 128-bit load and an insert from memory and go out as 256-bit stores of
+ * two quads (nothing outside the 192 bytes touched) */
 #define QB_LAYER_LOAD_AOS6
 #define QB_LAYER_STORE_AOS6
 QB_INLINE void v_load_aos6(const float *p, vf *o)
 {
     __m256 q[6];
     for (int i = 0; i < 6; i++) q[i] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4 * i)), _mm_loadu_ps(p + 24 + 4 * i), 1);
-    const __m256 a = _mm256_shuffle_ps(q[0], q[1], 0xE4), b = _mm256_shuffle_ps(q[3], q[4], 0xE4); /* floats 0, 1 */
-    const __m256 c = _mm256_shuffle_ps(q[0], q[2], 0x4E), d = _mm256_shuffle_ps(q[3], q[5], 0x4E); /* 2, 3 */
-    const __m256 e = _mm256_shuffle_ps(q[1], q[2], 0xE4), f = _mm256_shuffle_ps(q[4], q[5], 0xE4); /* 4, 5 */
-    o[0] = _mm256_shuffle_ps(a, b, 0x88), o[1] = _mm256_shuffle_ps(a, b, 0xDD);
-    o[2] = _mm256_shuffle_ps(c, d, 0x88), o[3] = _mm256_shuffle_ps(c, d, 0xDD);
-    o[4] = _mm256_shuffle_ps(e, f, 0x88), o[5] = _mm256_shuffle_ps(e, f, 0xDD);
+    QB_AOS6_TO_SOA(__m256, _mm256_shuffle_ps, q, o);
 }
 QB_INLINE void v_store_aos6(float *p, const vf *a)
 {
-    const __m256 l01 = _mm256_unpacklo_ps(a[0], a[1]), h01 = _mm256_unpackhi_ps(a[0], a[1]);
-    const __m256 l23 = _mm256_unpacklo_ps(a[2], a[3]), h23 = _mm256_unpackhi_ps(a[2], a[3]);
-    const __m256 l45 = _mm256_unpacklo_ps(a[4], a[5]), h45 = _mm256_unpackhi_ps(a[4], a[5]);
-    const __m256 q[6] = {_mm256_shuffle_ps(l01, l23, 0x44), _mm256_shuffle_ps(l45, l01, 0xE4),
-                         _mm256_shuffle_ps(l23, l45, 0xEE), _mm256_shuffle_ps(h01, h23, 0x44),
-                         _mm256_shuffle_ps(h45, h01, 0xE4), _mm256_shuffle_ps(h23, h45, 0xEE)};
+    __m256 q[6];
+    QB_SOA_TO_AOS6(__m256, _mm256_shuffle_ps, _mm256_unpacklo_ps, _mm256_unpackhi_ps, a, q);
     for (int i = 0; i < 3; i++) {
         _mm256_storeu_ps(p + 8 * i, _mm256_permute2f128_ps(q[2 * i], q[2 * i + 1], 0x20));
         _mm256_storeu_ps(p + 24 + 8 * i, _mm256_permute2f128_ps(q[2 * i], q[2 * i + 1], 0x31));

@@ -11,6 +11,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "aos6.h"
 #include "records.h"
 
 #define QB_W 16
@@ -366,9 +367,9 @@ QB_INLINE void v_store_xyz(float *p, size_t stride, size_t m, vf x, vf y, vf z)
 
 /* QB_W packed 6-float records (a vertex's position and normal, 24 bytes) <-> 6 registers:
  * the 96 floats are 6 zmm loads L0..L5, 24 quads; quad i of 4-record group g is quad 6 g + i.
- * Lane blends and 4-lane shuffles put quad i of every group into Q_i (group g in 128-bit
- * lane g), then each lane is the SSE4.1 layer's 12-shuffle network (vec_sse41.h); the way
- * back is the inverse, 6 zmm stores (nothing outside the 384 bytes touched). */
+ * Lane blends and 4-lane shuffles put quad i of every group into q_i (group g in 128-bit lane
+ * g), then each lane is aos6.h's network; the way back is the inverse, 6 zmm stores (nothing
+ * outside the 384 bytes touched). */
 #define QB_LAYER_LOAD_AOS6
 #define QB_LAYER_STORE_AOS6
 QB_INLINE void v_load_aos6(const float *p, vf *o)
@@ -382,24 +383,15 @@ QB_INLINE void v_load_aos6(const float *p, vf *o)
     const __m512 q[6] = {_mm512_shuffle_f32x4(m01, m34, 0x88), _mm512_shuffle_f32x4(m01, m34, 0xDD),
                          _mm512_shuffle_f32x4(n02, n35, 0x22), _mm512_shuffle_f32x4(n02, n35, 0x77),
                          _mm512_shuffle_f32x4(p12, p45, 0x88), _mm512_shuffle_f32x4(p12, p45, 0xDD)};
-    const __m512 a = _mm512_shuffle_ps(q[0], q[1], 0xE4), b = _mm512_shuffle_ps(q[3], q[4], 0xE4); /* floats 0, 1 */
-    const __m512 c = _mm512_shuffle_ps(q[0], q[2], 0x4E), d = _mm512_shuffle_ps(q[3], q[5], 0x4E); /* 2, 3 */
-    const __m512 e = _mm512_shuffle_ps(q[1], q[2], 0xE4), f = _mm512_shuffle_ps(q[4], q[5], 0xE4); /* 4, 5 */
-    o[0] = _mm512_shuffle_ps(a, b, 0x88), o[1] = _mm512_shuffle_ps(a, b, 0xDD);
-    o[2] = _mm512_shuffle_ps(c, d, 0x88), o[3] = _mm512_shuffle_ps(c, d, 0xDD);
-    o[4] = _mm512_shuffle_ps(e, f, 0x88), o[5] = _mm512_shuffle_ps(e, f, 0xDD);
+    QB_AOS6_TO_SOA(__m512, _mm512_shuffle_ps, q, o);
 }
 QB_INLINE void v_store_aos6(float *p, const vf *a)
 {
-    const __m512 l01 = _mm512_unpacklo_ps(a[0], a[1]), h01 = _mm512_unpackhi_ps(a[0], a[1]);
-    const __m512 l23 = _mm512_unpacklo_ps(a[2], a[3]), h23 = _mm512_unpackhi_ps(a[2], a[3]);
-    const __m512 l45 = _mm512_unpacklo_ps(a[4], a[5]), h45 = _mm512_unpackhi_ps(a[4], a[5]);
-    const __m512 q0 = _mm512_shuffle_ps(l01, l23, 0x44), q1 = _mm512_shuffle_ps(l45, l01, 0xE4);
-    const __m512 q2 = _mm512_shuffle_ps(l23, l45, 0xEE), q3 = _mm512_shuffle_ps(h01, h23, 0x44);
-    const __m512 q4 = _mm512_shuffle_ps(h45, h01, 0xE4), q5 = _mm512_shuffle_ps(h23, h45, 0xEE);
-    const __m512 a01 = _mm512_shuffle_f32x4(q0, q1, 0x88), a23 = _mm512_shuffle_f32x4(q2, q3, 0x88);
-    const __m512 b23 = _mm512_shuffle_f32x4(q2, q3, 0xDD), b45 = _mm512_shuffle_f32x4(q4, q5, 0xDD);
-    const __m512 c45 = _mm512_shuffle_f32x4(q4, q5, 0x88), c01 = _mm512_shuffle_f32x4(q0, q1, 0xDD);
+    __m512 q[6];
+    QB_SOA_TO_AOS6(__m512, _mm512_shuffle_ps, _mm512_unpacklo_ps, _mm512_unpackhi_ps, a, q);
+    const __m512 a01 = _mm512_shuffle_f32x4(q[0], q[1], 0x88), a23 = _mm512_shuffle_f32x4(q[2], q[3], 0x88);
+    const __m512 b23 = _mm512_shuffle_f32x4(q[2], q[3], 0xDD), b45 = _mm512_shuffle_f32x4(q[4], q[5], 0xDD);
+    const __m512 c45 = _mm512_shuffle_f32x4(q[4], q[5], 0x88), c01 = _mm512_shuffle_f32x4(q[0], q[1], 0xDD);
     _mm512_storeu_ps(p, _mm512_shuffle_f32x4(a01, a23, 0x88));
     _mm512_storeu_ps(p + 16, _mm512_shuffle_f32x4(c45, c01, 0x88));
     _mm512_storeu_ps(p + 32, _mm512_shuffle_f32x4(b23, b45, 0x88));

@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "aos6.h"
 #include "records.h"
 #include <string.h>
 
@@ -261,25 +262,15 @@ QB_INLINE void v_store_xyz2(float *p, size_t stride, size_t m, const vf *a)
     }
 }
 
-/* QB_W packed 6-float records (a vertex's position and normal, 24 bytes) -> 6 registers:
- * the 4 records are 6 quads q0..q5, and record r's float f sits in quad (6 r + f) / 4; one
- * shufps pairs each two records' floats f, f + 1, a second gathers a float of all four (12
- * shuffles, 6 loads, nothing outside the 96 bytes read). The way back stays vec.h's
- * (v_store_xyz2 of the 4 records: 2 fewer shuffles, the port SSE4.1 runs short of). */
+/* QB_W packed 6-float records (a vertex's position and normal, 24 bytes) -> 6 registers: 6
+ * quad loads and aos6.h's network (nothing outside the 96 bytes read). The way back stays
+ * vec.h's (v_store_xyz2 of the 4 records: 2 fewer shuffles, the port SSE4.1 runs short of). */
 #define QB_LAYER_LOAD_AOS6
-QB_INLINE void v_aos6_soa_(const __m128 *q, __m128 *o)
-{
-    const __m128 a = _mm_shuffle_ps(q[0], q[1], 0xE4), b = _mm_shuffle_ps(q[3], q[4], 0xE4); /* floats 0, 1 */
-    const __m128 c = _mm_shuffle_ps(q[0], q[2], 0x4E), d = _mm_shuffle_ps(q[3], q[5], 0x4E); /* 2, 3 */
-    const __m128 e = _mm_shuffle_ps(q[1], q[2], 0xE4), f = _mm_shuffle_ps(q[4], q[5], 0xE4); /* 4, 5 */
-    o[0] = _mm_shuffle_ps(a, b, 0x88), o[1] = _mm_shuffle_ps(a, b, 0xDD);
-    o[2] = _mm_shuffle_ps(c, d, 0x88), o[3] = _mm_shuffle_ps(c, d, 0xDD);
-    o[4] = _mm_shuffle_ps(e, f, 0x88), o[5] = _mm_shuffle_ps(e, f, 0xDD);
-}
 QB_INLINE void v_load_aos6(const float *p, vf *o)
 {
     __m128 q[6];
     for (int i = 0; i < 6; i++) q[i] = _mm_loadu_ps(p + 4 * i);
-    v_aos6_soa_(q, o);
+    QB_AOS6_TO_SOA(__m128, _mm_shuffle_ps, q, o);
 }
+
 #endif /* QBATCH_VEC_SSE41_H */
